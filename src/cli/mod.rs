@@ -1,0 +1,44 @@
+//! Argument parsing and the exit-code contract: 0 ok, 1 an expectation failed, 2 bad input.
+
+mod robot_cmd;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Obstacle-avoiding control of redundant arms, checked in physics.
+#[derive(Parser)]
+#[command(name = "clearance", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Load a URDF chain and print its joints, limits and link positions.
+    Robot(robot_cmd::Args),
+}
+
+/// Exit status for bad input (files, flags, values).
+pub(crate) const EXIT_BAD_INPUT: u8 = 2;
+
+pub(crate) fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { EXIT_BAD_INPUT } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match cli.command {
+        Command::Robot(a) => robot_cmd::run(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(report) => {
+            eprintln!("{report:?}");
+            ExitCode::from(EXIT_BAD_INPUT)
+        }
+    }
+}

@@ -1,0 +1,7 @@
+//! clearance: the obstacle-avoidance scheme of Liu, Hu & Wang (2007) for redundant
+//! arms, solved by the simplified dual neural network and checked inside Rapier.
+#![warn(missing_docs)]
+// `!(x > 0.0)` is how this crate rejects NaN along with non-positive values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod robot;

@@ -1,0 +1,224 @@
+//! The arm: a serial chain loaded from a URDF, and its kinematics.
+//!
+//! Pure nalgebra; no physics engine. `links[0]` is the chosen base link and
+//! `joints[i]` connects `links[i]` (parent) to `links[i + 1]` (child).
+
+mod error;
+mod kinematics;
+mod urdf;
+
+pub use error::RobotError;
+pub use kinematics::Frames;
+
+use nalgebra::{Isometry3, Matrix3, Point3, Unit, Vector3};
+use std::path::PathBuf;
+
+/// How a joint moves its child link.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about `axis` within position limits [rad].
+    Revolute,
+    /// Rotation about `axis` without position limits [rad].
+    Continuous,
+    /// Translation along `axis` within position limits [m].
+    Prismatic,
+    /// No motion: the child is rigidly attached.
+    Fixed,
+}
+
+impl JointKind {
+    /// True for joints that contribute a degree of freedom.
+    pub fn is_movable(self) -> bool {
+        !matches!(self, JointKind::Fixed)
+    }
+}
+
+/// Limits of a movable joint, in the joint's units (rad or m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimits {
+    /// Lowest position (−∞ for a continuous joint).
+    pub lower: f64,
+    /// Highest position (+∞ for a continuous joint).
+    pub upper: f64,
+    /// Largest speed [rad/s or m/s], symmetric.
+    pub velocity: f64,
+    /// Largest torque [N·m] or force [N] the actuator gives.
+    pub effort: f64,
+}
+
+/// One joint of the chain.
+#[derive(Debug, Clone)]
+pub struct Joint {
+    /// The URDF joint name.
+    pub name: String,
+    /// How it moves.
+    pub kind: JointKind,
+    /// Pose of the joint frame in the parent link frame (URDF `<origin>`).
+    pub origin: Isometry3<f64>,
+    /// Unit axis in the joint frame (URDF `<axis>`).
+    pub axis: Unit<Vector3<f64>>,
+    /// Limits; `None` only for fixed joints.
+    pub limits: Option<JointLimits>,
+}
+
+/// A primitive collision shape, centred at its origin; cylinders and capsules lie along z.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Geometry {
+    /// A ball of `radius` [m].
+    Sphere {
+        /// Radius [m].
+        radius: f64,
+    },
+    /// A box of half extents [m].
+    Box {
+        /// Half extents along x, y, z [m].
+        half_extents: Vector3<f64>,
+    },
+    /// A cylinder of `radius` and half length along z [m].
+    Cylinder {
+        /// Radius [m].
+        radius: f64,
+        /// Half length along z [m].
+        half_length: f64,
+    },
+    /// A capsule: segment of half length along z, swept by a ball of `radius` [m].
+    Capsule {
+        /// Radius [m].
+        radius: f64,
+        /// Half length along z [m].
+        half_length: f64,
+    },
+}
+
+/// A collision shape placed in its link frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkShape {
+    /// Pose of the shape in the link frame.
+    pub origin: Isometry3<f64>,
+    /// The shape.
+    pub geometry: Geometry,
+}
+
+/// Mass properties of a link, in the link frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inertial {
+    /// Mass [kg].
+    pub mass: f64,
+    /// Centre of mass in the link frame [m].
+    pub com: Point3<f64>,
+    /// Inertia tensor about the centre of mass, in link-frame axes [kg·m²].
+    pub inertia: Matrix3<f64>,
+}
+
+/// One link of the chain.
+#[derive(Debug, Clone)]
+pub struct Link {
+    /// The URDF link name.
+    pub name: String,
+    /// Mass properties (zero mass when the URDF gives none).
+    pub inertial: Inertial,
+    /// Collision shapes.
+    pub shapes: Vec<LinkShape>,
+}
+
+/// A serial chain from a base link to a tip link.
+#[derive(Debug, Clone)]
+pub struct Robot {
+    /// The URDF robot name.
+    pub name: String,
+    /// The file it was loaded from (empty when loaded from a string).
+    pub source: PathBuf,
+    /// Links from base to tip.
+    pub links: Vec<Link>,
+    /// `joints[i]` moves `links[i + 1]` relative to `links[i]`.
+    pub joints: Vec<Joint>,
+    /// Indices into `joints` of the movable joints, in chain order.
+    movable: Vec<usize>,
+}
+
+impl Robot {
+    fn new(name: String, source: PathBuf, links: Vec<Link>, joints: Vec<Joint>) -> Self {
+        let movable = joints
+            .iter()
+            .enumerate()
+            .filter(|(_, j)| j.kind.is_movable())
+            .map(|(i, _)| i)
+            .collect();
+        Robot {
+            name,
+            source,
+            links,
+            joints,
+            movable,
+        }
+    }
+
+    /// Number of degrees of freedom n (movable joints).
+    pub fn dof(&self) -> usize {
+        self.movable.len()
+    }
+
+    /// Indices into `joints` of the movable joints; position k of a joint vector
+    /// belongs to `joints[movable()[k]]`.
+    pub fn movable(&self) -> &[usize] {
+        &self.movable
+    }
+
+    /// The movable joints in joint-vector order.
+    pub fn movable_joints(&self) -> impl Iterator<Item = &Joint> {
+        self.movable.iter().map(|&i| &self.joints[i])
+    }
+
+    /// Limits of the movable joints in joint-vector order.
+    pub fn limits(&self) -> Vec<JointLimits> {
+        self.movable_joints()
+            .map(|j| j.limits.expect("movable joints carry limits"))
+            .collect()
+    }
+
+    /// Index of the link named `name`, if it is in the chain.
+    pub fn link_index(&self, name: &str) -> Option<usize> {
+        self.links.iter().position(|l| l.name == name)
+    }
+
+    /// Index of the tip link (the end effector's frame).
+    pub fn tip(&self) -> usize {
+        self.links.len() - 1
+    }
+
+    /// Checks that `q` has one entry per movable joint, all finite.
+    pub fn check_joint_vector(&self, q: &[f64]) -> Result<(), RobotError> {
+        if q.len() != self.dof() {
+            return Err(RobotError::JointCount {
+                expected: self.dof(),
+                got: q.len(),
+            });
+        }
+        if let Some(k) = q.iter().position(|v| !v.is_finite()) {
+            return Err(RobotError::NonFinite {
+                joint: self.joints[self.movable[k]].name.clone(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Loads the chain from a URDF file. `base` and `tip` default to the URDF's
+    /// root link and the single leaf below the base.
+    pub fn from_urdf_file(
+        path: impl Into<PathBuf>,
+        base: Option<&str>,
+        tip: Option<&str>,
+    ) -> Result<Robot, RobotError> {
+        urdf::load_file(path.into(), base, tip)
+    }
+
+    /// Loads the chain from URDF text; `source` names it in errors.
+    pub fn from_urdf_str(
+        text: &str,
+        source: impl Into<PathBuf>,
+        base: Option<&str>,
+        tip: Option<&str>,
+    ) -> Result<Robot, RobotError> {
+        urdf::load_str(text, source.into(), base, tip)
+    }
+}

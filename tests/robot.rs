@@ -1,0 +1,249 @@
+//! The PA10-7C URDF and the kinematics: forward kinematics against the positions in
+//! shared/README.md §2, Jacobians against finite differences, and URDF errors.
+
+use clearance::robot::{Robot, RobotError};
+use nalgebra::{Point3, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::f64::consts::PI;
+
+fn pa10() -> Robot {
+    Robot::from_urdf_file(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/pa10.urdf"),
+        None,
+        None,
+    )
+    .expect("bundled PA10 loads")
+}
+
+const THETA0: [f64; 7] = [0.0, -PI / 4.0, 0.0, PI / 2.0, 0.0, -PI / 4.0, 0.0];
+
+fn assert_near(p: Point3<f64>, want: [f64; 3], tol: f64, what: &str) {
+    let d = (p - Point3::from(want)).norm();
+    assert!(d < tol, "{what}: got {p:?}, want {want:?} (off by {d:e} m)");
+}
+
+#[test]
+fn pa10_chain_has_seven_joints_with_limits() {
+    let r = pa10();
+    assert_eq!(r.dof(), 7);
+    let names: Vec<_> = r.movable_joints().map(|j| j.name.as_str()).collect();
+    assert_eq!(names, ["S1", "S2", "S3", "E1", "E2", "W1", "W2"]);
+    let l = r.limits();
+    assert!((l[0].upper.to_degrees() - 177.0).abs() < 0.01);
+    assert!((l[1].upper.to_degrees() - 94.0).abs() < 0.01);
+    assert_eq!(l[3].velocity, 2.0);
+    assert_eq!(l[6].effort, 17.0);
+    assert_eq!(r.links.last().unwrap().name, "tool");
+}
+
+#[test]
+fn fk_at_zero_points_straight_up() {
+    let r = pa10();
+    assert_near(
+        r.end_effector(&[0.0; 7]),
+        [0.0, 0.0, 1.317],
+        1e-4,
+        "end effector",
+    );
+}
+
+#[test]
+fn fk_at_paper_initial_configuration() {
+    let r = pa10();
+    let f = r.forward(&THETA0);
+    let elbow = r.link_index("E1_link").unwrap();
+    let wrist = r.link_index("W1_link").unwrap();
+    assert_near(f.link_origin(elbow), [-0.3182, 0.0, 0.6352], 1e-4, "elbow");
+    assert_near(f.link_origin(wrist), [0.0212, 0.0, 0.9746], 1e-4, "wrist");
+    assert_near(
+        r.end_effector(&THETA0),
+        [0.0212, 0.0, 1.0446],
+        1e-4,
+        "end effector",
+    );
+}
+
+#[test]
+fn point_jacobians_match_central_differences() {
+    let r = pa10();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let h = 1e-6;
+    for _ in 0..200 {
+        let q: Vec<f64> = r
+            .limits()
+            .iter()
+            .map(|l| rng.random_range(l.lower..l.upper))
+            .collect();
+        let link = rng.random_range(0..r.links.len());
+        let local = Point3::new(
+            rng.random_range(-0.1..0.1),
+            rng.random_range(-0.1..0.1),
+            rng.random_range(-0.1..0.5),
+        );
+        let f = r.forward(&q);
+        let p = f.links[link] * local;
+        let j = f.point_jacobian(link, &p);
+        for k in 0..r.dof() {
+            let mut qp = q.clone();
+            let mut qm = q.clone();
+            qp[k] += h;
+            qm[k] -= h;
+            let pp = r.forward(&qp).links[link] * local;
+            let pm = r.forward(&qm).links[link] * local;
+            let fd: Vector3<f64> = (pp - pm) / (2.0 * h);
+            let err = (fd - j.column(k)).norm();
+            assert!(err < 1e-6, "link {link} joint {k}: |J - FD| = {err:e}");
+        }
+    }
+}
+
+#[test]
+fn end_effector_jacobian_has_no_zero_columns_and_inner_links_do() {
+    let r = pa10();
+    let f = r.forward(&THETA0);
+    let ee = f.link_origin(r.tip());
+    let je = f.point_jacobian(r.tip(), &ee);
+    // W2 rotates about the hand's own axis, which passes through the tool point.
+    assert!(je.column(6).norm() < 1e-12);
+    assert!(je.column(5).norm() > 0.01);
+    let upper_arm = r.link_index("S3_link").unwrap();
+    let p = f.links[upper_arm] * Point3::new(0.06, 0.0, 0.2);
+    let jc = f.point_jacobian(upper_arm, &p);
+    for k in 3..7 {
+        assert_eq!(
+            jc.column(k).norm(),
+            0.0,
+            "joint {k} does not move the upper arm"
+        );
+    }
+    assert!(jc.column(1).norm() > 0.1);
+}
+
+const TWO_LINK: &str = r#"<robot name="t">
+  <link name="a"/><link name="b"/><link name="c"/>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+  <joint name="j2" type="JTYPE"><parent link="b"/><child link="c"/><origin xyz="0 0 1"/>
+    <axis xyz="0 1 0"/>LIMIT</joint>
+</robot>"#;
+
+fn two_link(jtype: &str, limit: &str) -> String {
+    TWO_LINK.replace("JTYPE", jtype).replace("LIMIT", limit)
+}
+
+fn load(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Robot, RobotError> {
+    Robot::from_urdf_str(text, "test.urdf", base, tip)
+}
+
+#[test]
+fn continuous_and_prismatic_joints_load() {
+    let r = load(
+        &two_link("continuous", r#"<limit velocity="2" effort="3"/>"#),
+        None,
+        None,
+    )
+    .unwrap();
+    assert_eq!(r.dof(), 2);
+    assert!(r.limits()[1].upper.is_infinite());
+    let r = load(
+        &two_link(
+            "prismatic",
+            r#"<limit lower="0" upper="0.5" velocity="2" effort="3"/>"#,
+        ),
+        None,
+        None,
+    )
+    .unwrap();
+    assert_near(
+        r.end_effector(&[0.0, 0.25]),
+        [0.0, 0.25, 1.0],
+        1e-12,
+        "prismatic",
+    );
+}
+
+#[test]
+fn malformed_xml_is_a_parse_error_naming_the_file() {
+    let e = load("<robot name='x'><link name='a'>", None, None).unwrap_err();
+    assert!(matches!(e, RobotError::Parse { .. }), "{e:?}");
+    assert!(e.to_string().starts_with("test.urdf:"), "{e}");
+}
+
+#[test]
+fn missing_joint_limit_names_the_joint() {
+    let e = load(&two_link("revolute", ""), None, None).unwrap_err();
+    let msg = e.to_string();
+    assert!(matches!(e, RobotError::Limit { .. }), "{e:?}");
+    assert!(
+        msg.contains("joint 'j2'") && msg.contains("<limit>"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn unknown_link_lists_the_links() {
+    let e = load(&two_link("fixed", ""), None, Some("hand")).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("no link named 'hand'") && msg.contains("a, b, c"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn mesh_collision_is_refused() {
+    let text = two_link("fixed", "").replace(
+        r#"<link name="c"/>"#,
+        r#"<link name="c"><collision><geometry><mesh filename="hand.stl"/></geometry></collision></link>"#,
+    );
+    let e = load(&text, None, None).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("link 'c'") && msg.contains("mesh") && msg.contains("hand.stl"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn branching_chain_needs_a_tip() {
+    let text = two_link("fixed", "").replace(
+        "</robot>",
+        r#"<link name="d"/><joint name="j3" type="fixed"><parent link="b"/><child link="d"/></joint></robot>"#,
+    );
+    let e = load(&text, None, None).unwrap_err();
+    assert!(e.to_string().contains("several leaves (c, d)"), "{e}");
+    assert_eq!(load(&text, None, Some("d")).unwrap().links.len(), 3);
+}
+
+#[test]
+fn unsupported_joint_type_and_tip_above_base() {
+    let e = load(&two_link("floating", ""), None, None).unwrap_err();
+    assert!(
+        e.to_string().contains("joint 'j2' is of type floating"),
+        "{e}"
+    );
+    let e = load(&two_link("fixed", ""), Some("c"), Some("a")).unwrap_err();
+    assert!(e.to_string().contains("'a' is not below link 'c'"), "{e}");
+}
+
+#[test]
+fn joint_vector_is_checked() {
+    let r = pa10();
+    assert!(r.check_joint_vector(&THETA0).is_ok());
+    assert!(matches!(
+        r.check_joint_vector(&[0.0; 6]),
+        Err(RobotError::JointCount {
+            expected: 7,
+            got: 6
+        })
+    ));
+    let mut q = THETA0;
+    q[2] = f64::NAN;
+    assert!(
+        r.check_joint_vector(&q)
+            .unwrap_err()
+            .to_string()
+            .contains("'S3'")
+    );
+}
