@@ -4,4 +4,7 @@
 // `!(x > 0.0)` is how this crate rejects NaN along with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod qp;
 pub mod robot;
+pub mod scheme;
+pub mod solver;

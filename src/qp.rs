@@ -1,0 +1,246 @@
+//! The per-step QP in the paper's general form (7):
+//! minimize ½xᵀQx + qᵀx subject to A x = b and ξ⁻ ≤ F x ≤ ξ⁺ (±∞ allowed).
+
+use nalgebra::{DMatrix, DVector};
+
+/// A validated convex QP. Build it with [`Qp::new`]; `Q = I` and `q = 0` unless set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Qp {
+    /// Quadratic cost Q (n×n, symmetric positive definite); `None` means identity.
+    pub cost: Option<DMatrix<f64>>,
+    /// Linear cost q (n); `None` means zero.
+    pub linear: Option<DVector<f64>>,
+    /// Equality matrix A (m×n), full row rank; m may be 0.
+    pub a: DMatrix<f64>,
+    /// Equality right-hand side b (m).
+    pub b: DVector<f64>,
+    /// Inequality matrix F (p×n); p may be 0.
+    pub f: DMatrix<f64>,
+    /// Lower bounds ξ⁻ (p), −∞ for none.
+    pub lower: DVector<f64>,
+    /// Upper bounds ξ⁺ (p), +∞ for none.
+    pub upper: DVector<f64>,
+}
+
+/// Why a QP was rejected before any solver saw it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum QpError {
+    /// Two parts of the problem disagree in size.
+    #[error("{what}: expected {expected}, got {got}")]
+    Shape {
+        /// Which part.
+        what: &'static str,
+        /// The size it should have.
+        expected: String,
+        /// The size it has.
+        got: String,
+    },
+    /// A NaN (or an infinity where none is allowed).
+    #[error("{what}: entry {index} is {value}; expected a finite number")]
+    NotFinite {
+        /// Which part.
+        what: &'static str,
+        /// Where in it (row-major for matrices).
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// A bound pair with lower > upper, or a NaN bound.
+    #[error("bounds of row {row}: lower {lower} > upper {upper}")]
+    Bounds {
+        /// The row of F.
+        row: usize,
+        /// Its lower bound.
+        lower: f64,
+        /// Its upper bound.
+        upper: f64,
+    },
+    /// A not linearly independent: the equality constraints are redundant or contradictory.
+    #[error("equality matrix A ({rows}×{cols}) is rank deficient")]
+    RankDeficient {
+        /// Rows of A.
+        rows: usize,
+        /// Columns of A.
+        cols: usize,
+    },
+    /// Q not symmetric positive definite.
+    #[error("cost matrix Q is not symmetric positive definite")]
+    NotPositiveDefinite,
+}
+
+fn finite_all(what: &'static str, v: impl Iterator<Item = f64>) -> Result<(), QpError> {
+    for (index, value) in v.enumerate() {
+        if !value.is_finite() {
+            return Err(QpError::NotFinite { what, index, value });
+        }
+    }
+    Ok(())
+}
+
+fn shape(what: &'static str, expected: String, got: String) -> Result<(), QpError> {
+    if expected == got {
+        Ok(())
+    } else {
+        Err(QpError::Shape {
+            what,
+            expected,
+            got,
+        })
+    }
+}
+
+impl Qp {
+    /// Validates and builds a QP with Q = I, q = 0.
+    pub fn new(
+        a: DMatrix<f64>,
+        b: DVector<f64>,
+        f: DMatrix<f64>,
+        lower: DVector<f64>,
+        upper: DVector<f64>,
+    ) -> Result<Qp, QpError> {
+        Qp {
+            cost: None,
+            linear: None,
+            a,
+            b,
+            f,
+            lower,
+            upper,
+        }
+        .validated()
+    }
+
+    /// Sets Q and q, then validates again.
+    pub fn with_cost(
+        mut self,
+        cost: Option<DMatrix<f64>>,
+        linear: Option<DVector<f64>>,
+    ) -> Result<Qp, QpError> {
+        self.cost = cost;
+        self.linear = linear;
+        self.validated()
+    }
+
+    /// Number of variables n.
+    pub fn n(&self) -> usize {
+        self.a.ncols()
+    }
+
+    /// Number of equality rows m.
+    pub fn m(&self) -> usize {
+        self.a.nrows()
+    }
+
+    /// Number of inequality rows p.
+    pub fn p(&self) -> usize {
+        self.f.nrows()
+    }
+
+    fn validated(self) -> Result<Qp, QpError> {
+        let n = self.a.ncols();
+        let m = self.a.nrows();
+        shape(
+            "b",
+            format!("{m} entries"),
+            format!("{} entries", self.b.len()),
+        )?;
+        shape(
+            "F",
+            format!("{n} columns"),
+            format!("{} columns", self.f.ncols()),
+        )?;
+        let p = self.f.nrows();
+        shape(
+            "lower",
+            format!("{p} entries"),
+            format!("{} entries", self.lower.len()),
+        )?;
+        shape(
+            "upper",
+            format!("{p} entries"),
+            format!("{} entries", self.upper.len()),
+        )?;
+        finite_all("A", self.a.transpose().iter().copied())?;
+        finite_all("b", self.b.iter().copied())?;
+        finite_all("F", self.f.transpose().iter().copied())?;
+        for row in 0..p {
+            let (lower, upper) = (self.lower[row], self.upper[row]);
+            if !(lower <= upper) || lower == f64::INFINITY || upper == f64::NEG_INFINITY {
+                return Err(QpError::Bounds { row, lower, upper });
+            }
+        }
+        if let Some(q) = &self.cost {
+            shape(
+                "Q",
+                format!("{n}×{n}"),
+                format!("{}×{}", q.nrows(), q.ncols()),
+            )?;
+            finite_all("Q", q.transpose().iter().copied())?;
+            let asym = (q - q.transpose()).abs().max();
+            if asym > 1e-12 * q.abs().max().max(1.0) || q.clone().cholesky().is_none() {
+                return Err(QpError::NotPositiveDefinite);
+            }
+        }
+        if let Some(q) = &self.linear {
+            shape("q", format!("{n} entries"), format!("{} entries", q.len()))?;
+            finite_all("q", q.iter().copied())?;
+        }
+        if m > 0 {
+            let rank_ok = m <= n && {
+                let sv = self.a.singular_values();
+                let max = sv.max();
+                max > 0.0 && sv.min() > 1e-10 * max
+            };
+            if !rank_ok {
+                return Err(QpError::RankDeficient { rows: m, cols: n });
+            }
+        }
+        Ok(self)
+    }
+
+    /// Q x (identity when no Q was set).
+    pub fn cost_times(&self, x: &DVector<f64>) -> DVector<f64> {
+        match &self.cost {
+            Some(q) => q * x,
+            None => x.clone(),
+        }
+    }
+
+    /// The objective ½xᵀQx + qᵀx.
+    pub fn objective(&self, x: &DVector<f64>) -> f64 {
+        0.5 * x.dot(&self.cost_times(x)) + self.linear.as_ref().map_or(0.0, |q| q.dot(x))
+    }
+
+    /// Largest constraint violation of `x`: max of |A x − b| and bound excess of F x.
+    pub fn violation(&self, x: &DVector<f64>) -> f64 {
+        let eq = (&self.a * x - &self.b)
+            .iter()
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        let fx = &self.f * x;
+        let ineq = (0..self.p())
+            .map(|i| (self.lower[i] - fx[i]).max(fx[i] - self.upper[i]).max(0.0))
+            .fold(0.0, f64::max);
+        eq.max(ineq)
+    }
+
+    /// The inequality rows divided by their norms, with their bounds: the same
+    /// feasible set, better conditioned for the neural networks (shared/README §1).
+    /// Returns (F̂, ξ̂⁻, ξ̂⁺, norms). Zero rows are kept unscaled.
+    pub fn normalized_rows(&self) -> (DMatrix<f64>, DVector<f64>, DVector<f64>, DVector<f64>) {
+        let mut f = self.f.clone();
+        let mut lower = self.lower.clone();
+        let mut upper = self.upper.clone();
+        let mut norms = DVector::from_element(self.p(), 1.0);
+        for i in 0..self.p() {
+            let nrm = self.f.row(i).norm();
+            if nrm > 0.0 {
+                f.row_mut(i).unscale_mut(nrm);
+                lower[i] /= nrm;
+                upper[i] /= nrm;
+                norms[i] = nrm;
+            }
+        }
+        (f, lower, upper, norms)
+    }
+}

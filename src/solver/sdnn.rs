@@ -1,0 +1,147 @@
+//! The simplified dual neural network, eq. (7)–(8) (Liu & Wang 2006):
+//! ε du/dt = −FMFᵀu + g(FMFᵀu − u + Fs) − Fs, θ̇ = MFᵀu + s. One state per row of
+//! F = [L; I]: n + p states for p obstacle rows. Integrated by explicit Euler.
+
+use super::certificate::certifies_infeasible;
+use super::network::{Network, NetworkSettings};
+use super::{Solution, SolveReport, Solver, Status};
+use crate::qp::Qp;
+use nalgebra::{DMatrix, DVector};
+
+/// The SDNN solver. Its state u persists between calls (warm start) while the
+/// number of inequality rows stays the same.
+pub struct Sdnn {
+    settings: NetworkSettings,
+    u: DVector<f64>,
+}
+
+/// M and s of eq. (8) in the general form: M = Q⁻¹ − Q⁻¹Aᵀ(AQ⁻¹Aᵀ)⁻¹AQ⁻¹,
+/// s = Q⁻¹Aᵀ(AQ⁻¹Aᵀ)⁻¹b − Mq. `None` if AQ⁻¹Aᵀ is singular.
+pub(crate) fn projection(qp: &Qp) -> Option<(DMatrix<f64>, DVector<f64>)> {
+    let n = qp.n();
+    let qinv = match &qp.cost {
+        Some(q) => q.clone().cholesky()?.inverse(),
+        None => DMatrix::identity(n, n),
+    };
+    let (mut m, mut s) = (qinv.clone(), DVector::zeros(n));
+    if qp.m() > 0 {
+        let qa = &qinv * qp.a.transpose(); // Q⁻¹Aᵀ, n×m
+        let aqa = &qp.a * &qa; // AQ⁻¹Aᵀ
+        let chol = aqa.cholesky()?;
+        let k = chol.solve(&qa.transpose()); // (AQ⁻¹Aᵀ)⁻¹AQ⁻¹, m×n
+        m -= &qa * &k;
+        s = k.transpose() * &qp.b;
+    }
+    if let Some(q) = &qp.linear {
+        s -= &m * q;
+    }
+    Some((m, s))
+}
+
+impl Sdnn {
+    /// A solver with these integration settings and a zero state.
+    pub fn new(settings: NetworkSettings) -> Self {
+        Sdnn {
+            settings,
+            u: DVector::zeros(0),
+        }
+    }
+
+    /// The integration settings.
+    pub fn settings_mut(&mut self) -> &mut NetworkSettings {
+        &mut self.settings
+    }
+}
+
+impl Solver for Sdnn {
+    fn name(&self) -> &'static str {
+        "sdnn"
+    }
+
+    fn reset(&mut self) {
+        self.u = DVector::zeros(0);
+    }
+
+    fn solve(&mut self, qp: &Qp) -> Solution {
+        let Some((m, s)) = projection(qp) else {
+            return Solution::failed(qp, DVector::zeros(qp.n()), Status::NotConverged, 0);
+        };
+        let p = qp.p();
+        if p == 0 {
+            let residual = qp.violation(&s);
+            return Solution {
+                report: SolveReport {
+                    status: Status::Solved,
+                    iterations: 0,
+                    residual,
+                    objective: qp.objective(&s),
+                },
+                x: s,
+            };
+        }
+        let (mut f, mut lo, mut hi, mut norms) = qp.normalized_rows();
+        // Second scaling in the metric of M: unit diagonal of FMFᵀ (same feasible set).
+        for i in 0..p {
+            let mi = (f.row(i) * &m * f.row(i).transpose())[0];
+            if mi > 1e-12 {
+                let k = mi.sqrt();
+                f.row_mut(i).unscale_mut(k);
+                lo[i] /= k;
+                hi[i] /= k;
+                norms[i] *= k;
+            }
+        }
+        let b = &m * f.transpose(); // MFᵀ, n×p
+        let g = &f * &b; // FMFᵀ
+        let d = &f * &s; // Fs
+        if !self.settings.warm_start || self.u.len() != p {
+            self.u = DVector::zeros(p);
+        }
+        let net = Network {
+            g: &g,
+            d: &d,
+            lo: &lo,
+            hi: &hi,
+        };
+        let certify = |y: &DVector<f64>| {
+            let mu = y.component_div(&norms);
+            let lambda = equality_multiplier(qp, &mu);
+            certifies_infeasible(qp, &lambda, &mu)
+        };
+        let run = net.run(&mut self.u, &self.settings, certify);
+        let x = &b * &self.u + &s;
+        if !self.u.iter().all(|v| v.is_finite()) {
+            self.u = DVector::zeros(p);
+        }
+        if run.drift.is_some() {
+            // Diverging state: start the next solve afresh.
+            self.u = DVector::zeros(p);
+            return Solution::failed(qp, x, Status::Infeasible, run.iterations);
+        }
+        if !run.converged {
+            return Solution::failed(qp, x, Status::NotConverged, run.iterations);
+        }
+        let residual = qp.violation(&x).max(run.residual);
+        Solution {
+            report: SolveReport {
+                status: Status::Solved,
+                iterations: run.iterations,
+                residual,
+                objective: qp.objective(&x),
+            },
+            x,
+        }
+    }
+}
+
+/// λ minimizing ‖Aᵀλ + Fᵀμ‖: the equality part of a Farkas combination.
+pub(crate) fn equality_multiplier(qp: &Qp, mu: &DVector<f64>) -> DVector<f64> {
+    if qp.m() == 0 {
+        return DVector::zeros(0);
+    }
+    let rhs = -(&qp.a * (qp.f.transpose() * mu));
+    match (&qp.a * qp.a.transpose()).cholesky() {
+        Some(c) => c.solve(&rhs),
+        None => DVector::zeros(qp.m()),
+    }
+}

@@ -1,0 +1,299 @@
+//! The three solvers on random QPs of the paper's sizes: agreement with Clarabel,
+//! constraint satisfaction, infeasibility reports, and warm start.
+
+use clearance::qp::{Qp, QpError};
+use clearance::robot::Robot;
+use clearance::solver::{NetworkSettings, SolverKind, Status};
+use nalgebra::{DMatrix, DVector, Point3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn pa10() -> Robot {
+    Robot::from_urdf_file(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/pa10.urdf"),
+        None,
+        None,
+    )
+    .unwrap()
+}
+
+/// A feasible QP: Je from a random PA10 configuration, `obstacles` rows nᵀJc of random
+/// link points, bounds placed so a random anchor x_a within the rate limits is feasible.
+fn random_qp(robot: &Robot, rng: &mut ChaCha8Rng, obstacles: usize) -> Qp {
+    let limits = robot.limits();
+    let q: Vec<f64> = limits
+        .iter()
+        .map(|l| rng.random_range(l.lower..l.upper))
+        .collect();
+    let f = robot.forward(&q);
+    let tip = robot.tip();
+    let je = f.point_jacobian(tip, &f.link_origin(tip));
+    let n = robot.dof();
+    let anchor = DVector::from_fn(n, |j, _| {
+        0.6 * limits[j].velocity * rng.random_range(-1.0..1.0)
+    });
+    let b = &je * &anchor;
+    let mut fm = DMatrix::zeros(obstacles + n, n);
+    let mut lower = DVector::zeros(obstacles + n);
+    let mut upper = DVector::zeros(obstacles + n);
+    for i in 0..obstacles {
+        let link = rng.random_range(2..robot.links.len());
+        let p = f.links[link] * Point3::new(0.05, 0.0, rng.random_range(0.0..0.4));
+        let jc = f.point_jacobian(link, &p);
+        let dir = nalgebra::Vector3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        )
+        .normalize()
+            * rng.random_range(0.01..0.1);
+        let row = dir.transpose() * jc;
+        fm.row_mut(i).copy_from(&row);
+        let at_anchor = row.dot(&anchor.transpose());
+        lower[i] = at_anchor - rng.random_range(0.0..0.02) * row.norm();
+        upper[i] = f64::INFINITY;
+    }
+    for j in 0..n {
+        fm[(obstacles + j, j)] = 1.0;
+        lower[obstacles + j] = -limits[j].velocity;
+        upper[obstacles + j] = limits[j].velocity;
+    }
+    Qp::new(
+        DMatrix::from_fn(3, n, |i, j| je[(i, j)]),
+        DVector::from_column_slice(b.as_slice()),
+        fm,
+        lower,
+        upper,
+    )
+    .unwrap()
+}
+
+fn settings() -> NetworkSettings {
+    NetworkSettings {
+        max_iterations: 200_000,
+        ..NetworkSettings::default()
+    }
+}
+
+#[test]
+fn networks_agree_with_clarabel_on_1000_random_qps() {
+    let robot = pa10();
+    let mut rng = ChaCha8Rng::seed_from_u64(2007);
+    let mut clarabel = SolverKind::Clarabel.build(settings());
+    let mut nets = [
+        SolverKind::Sdnn.build(settings()),
+        SolverKind::Dnn.build(settings()),
+    ];
+    let mut worst = [0.0_f64; 2];
+    let mut active_rows = 0;
+    for k in 0..1000 {
+        let qp = random_qp(&robot, &mut rng, k % 9);
+        let reference = clarabel.solve(&qp);
+        assert_eq!(
+            reference.report.status,
+            Status::Solved,
+            "clarabel on QP {k}"
+        );
+        let fx = &qp.f * &reference.x;
+        active_rows += (0..qp.p())
+            .filter(|&i| (fx[i] - qp.lower[i]).abs() < 1e-7)
+            .count();
+        for (s, solver) in nets.iter_mut().enumerate() {
+            let got = solver.solve(&qp);
+            assert_eq!(
+                got.report.status,
+                Status::Solved,
+                "{} on QP {k}: {:?}",
+                solver.name(),
+                got.report
+            );
+            let dx = (&got.x - &reference.x).amax();
+            worst[s] = worst[s].max(dx);
+            assert!(
+                dx < 1e-6,
+                "{} on QP {k}: |x - x_clarabel| = {dx:e}",
+                solver.name()
+            );
+            let v = qp.violation(&got.x);
+            assert!(v < 1e-8, "{} on QP {k}: violation {v:e}", solver.name());
+        }
+    }
+    // The set must exercise active constraints, or agreement would prove little.
+    assert!(
+        active_rows > 500,
+        "only {active_rows} active rows in 1000 QPs"
+    );
+    eprintln!(
+        "worst |x - x_clarabel|: sdnn {:e}, dnn {:e}",
+        worst[0], worst[1]
+    );
+}
+
+fn infeasible_qps(robot: &Robot) -> Vec<(&'static str, Qp)> {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let base = random_qp(robot, &mut rng, 2);
+    let n = base.n();
+    let mut out = Vec::new();
+    // two obstacle rows that contradict each other
+    let mut qp = base.clone();
+    let r = qp.f.row(0).clone_owned();
+    qp.f.row_mut(1).copy_from(&(-&r));
+    qp.lower[0] = 0.05;
+    qp.lower[1] = 0.05;
+    out.push((
+        "contradicting rows",
+        Qp::new(qp.a, qp.b, qp.f, qp.lower, qp.upper).unwrap(),
+    ));
+    // an obstacle row beyond what the rate limits allow
+    let mut qp = base.clone();
+    let reach: f64 = (0..n).map(|j| qp.f[(0, j)].abs() * qp.upper[2 + j]).sum();
+    qp.lower[0] = 2.0 * reach;
+    out.push((
+        "unreachable row",
+        Qp::new(qp.a, qp.b, qp.f, qp.lower, qp.upper).unwrap(),
+    ));
+    // a task velocity beyond the rate limits
+    let qp = base.clone();
+    let b = &qp.b * 1000.0;
+    out.push((
+        "task too fast",
+        Qp::new(qp.a, b, qp.f, qp.lower, qp.upper).unwrap(),
+    ));
+    out
+}
+
+#[test]
+fn constructed_infeasible_qps_are_reported_infeasible_by_all_three() {
+    let robot = pa10();
+    for (what, qp) in infeasible_qps(&robot) {
+        for kind in SolverKind::ALL {
+            let mut s = kind.build(settings());
+            let got = s.solve(&qp);
+            assert_eq!(
+                got.report.status,
+                Status::Infeasible,
+                "{kind} on '{what}': {:?}",
+                got.report
+            );
+            assert!(
+                got.x.iter().all(|v| v.is_finite()),
+                "{kind} on '{what}' returned NaN"
+            );
+            assert!(got.report.objective.is_finite());
+        }
+    }
+}
+
+#[test]
+fn warm_start_gives_the_cold_start_answer() {
+    let robot = pa10();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for kind in [SolverKind::Sdnn, SolverKind::Dnn] {
+        let mut warm = kind.build(settings());
+        for k in 0..200 {
+            let qp = random_qp(&robot, &mut rng, 2 + k % 3);
+            let w = warm.solve(&qp);
+            let mut cold = kind.build(settings());
+            let c = cold.solve(&qp);
+            assert_eq!(
+                w.report.status,
+                Status::Solved,
+                "{kind} warm QP {k}: {:?}",
+                w.report
+            );
+            assert_eq!(c.report.status, Status::Solved);
+            let dx = (&w.x - &c.x).amax();
+            assert!(dx < 1e-7, "{kind} QP {k}: warm and cold differ by {dx:e}");
+        }
+    }
+}
+
+#[test]
+fn warm_start_needs_fewer_iterations_on_a_repeated_problem() {
+    let robot = pa10();
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let qp = random_qp(&robot, &mut rng, 4);
+    let mut s = SolverKind::Sdnn.build(settings());
+    let first = s.solve(&qp).report.iterations;
+    let second = s.solve(&qp).report.iterations;
+    assert!(second < first.max(2), "cold {first}, warm {second}");
+    s.reset();
+    assert_eq!(s.solve(&qp).report.iterations, first);
+}
+
+#[test]
+fn qp_validation_names_the_problem() {
+    let i2 = DMatrix::identity(2, 2);
+    let ok = |l: [f64; 2], u: [f64; 2]| {
+        Qp::new(
+            DMatrix::from_row_slice(1, 2, &[1.0, 1.0]),
+            DVector::from_element(1, 1.0),
+            i2.clone(),
+            DVector::from_row_slice(&l),
+            DVector::from_row_slice(&u),
+        )
+    };
+    assert!(ok([-1.0, -1.0], [1.0, 1.0]).is_ok());
+    assert!(matches!(
+        ok([2.0, -1.0], [1.0, 1.0]),
+        Err(QpError::Bounds { row: 0, .. })
+    ));
+    assert!(matches!(
+        ok([f64::NAN, -1.0], [1.0, 1.0]),
+        Err(QpError::Bounds { .. })
+    ));
+    let e = Qp::new(
+        DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 2.0, 2.0]),
+        DVector::from_element(2, 1.0),
+        i2.clone(),
+        DVector::from_element(2, -1.0),
+        DVector::from_element(2, 1.0),
+    );
+    assert!(matches!(
+        e,
+        Err(QpError::RankDeficient { rows: 2, cols: 2 })
+    ));
+    let e = Qp::new(
+        DMatrix::from_row_slice(1, 2, &[1.0, f64::NAN]),
+        DVector::from_element(1, 1.0),
+        i2.clone(),
+        DVector::from_element(2, -1.0),
+        DVector::from_element(2, 1.0),
+    );
+    assert_eq!(
+        e.unwrap_err().to_string(),
+        "A: entry 1 is NaN; expected a finite number"
+    );
+    let e = ok([-1.0, -1.0], [1.0, 1.0]).unwrap().with_cost(
+        Some(DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -1.0])),
+        None,
+    );
+    assert_eq!(e, Err(QpError::NotPositiveDefinite));
+}
+
+#[test]
+fn general_cost_matches_clarabel() {
+    // min ½xᵀQx + qᵀx with Q ≠ I, q ≠ 0, one equality and active box rows.
+    let q = DMatrix::from_row_slice(3, 3, &[4.0, 1.0, 0.0, 1.0, 3.0, 0.5, 0.0, 0.5, 2.0]);
+    let qp = Qp::new(
+        DMatrix::from_row_slice(1, 3, &[1.0, 1.0, 1.0]),
+        DVector::from_element(1, 1.0),
+        DMatrix::identity(3, 3),
+        DVector::from_element(3, 0.0),
+        DVector::from_element(3, 0.45),
+    )
+    .unwrap()
+    .with_cost(Some(q), Some(DVector::from_row_slice(&[-1.0, 2.0, 0.0])))
+    .unwrap();
+    let reference = SolverKind::Clarabel.build(settings()).solve(&qp);
+    for kind in [SolverKind::Sdnn, SolverKind::Dnn] {
+        let got = kind.build(settings()).solve(&qp);
+        assert_eq!(got.report.status, Status::Solved);
+        assert!(
+            (&got.x - &reference.x).amax() < 1e-6,
+            "{kind}: {} vs {}",
+            got.x,
+            reference.x
+        );
+    }
+}
