@@ -5,6 +5,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod qp;
+pub mod qp_json;
 pub mod robot;
 pub mod scheme;
 pub mod solver;

@@ -297,3 +297,26 @@ fn general_cost_matches_clarabel() {
         );
     }
 }
+
+#[test]
+fn regression_power_iteration_started_in_the_null_space_of_g() {
+    // min ½‖x‖², x₁ + x₂ = 1, x₁ ≥ 0.7: G = FMFᵀ has (1, 1) in its null space, which
+    // made the step-size estimate 0 and the SDNN diverge to 1e36.
+    let qp = Qp::new(
+        DMatrix::from_row_slice(1, 2, &[1.0, 1.0]),
+        DVector::from_element(1, 1.0),
+        DMatrix::identity(2, 2),
+        DVector::from_row_slice(&[0.7, -5.0]),
+        DVector::from_row_slice(&[9.0, 9.0]),
+    )
+    .unwrap();
+    for kind in SolverKind::ALL {
+        let got = kind.build(settings()).solve(&qp);
+        assert_eq!(got.report.status, Status::Solved, "{kind}");
+        assert!(
+            (got.x[0] - 0.7).abs() < 1e-8 && (got.x[1] - 0.3).abs() < 1e-8,
+            "{kind}: {}",
+            got.x
+        );
+    }
+}

@@ -1,5 +1,6 @@
 //! Argument parsing and the exit-code contract: 0 ok, 1 an expectation failed, 2 bad input.
 
+mod qp_cmd;
 mod robot_cmd;
 
 use clap::{Parser, Subcommand};
@@ -17,6 +18,8 @@ struct Cli {
 enum Command {
     /// Load a URDF chain and print its joints, limits and link positions.
     Robot(robot_cmd::Args),
+    /// Solve QPs given as JSON Lines (one problem per line) and print one result per line.
+    Qp(qp_cmd::Args),
 }
 
 /// Exit status for bad input (files, flags, values).
@@ -33,6 +36,7 @@ pub(crate) fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Robot(a) => robot_cmd::run(a),
+        Command::Qp(a) => qp_cmd::run(a),
     };
     match result {
         Ok(code) => code,

@@ -50,22 +50,30 @@ pub(crate) struct Run {
 }
 
 impl Network<'_> {
-    /// Largest eigenvalue of the symmetric positive semidefinite G, by power
-    /// iteration (slightly over-estimated for safety).
+    /// Largest eigenvalue of the symmetric positive semidefinite G: power iteration
+    /// from an uneven start (so no eigenvector is missed by symmetry), over-estimated
+    /// by 10 % and capped by the Gershgorin bound, which is never below it.
     fn lambda_max(&self) -> f64 {
         let p = self.d.len();
-        let mut x = DVector::from_element(p, 1.0 / (p as f64).sqrt());
+        let gershgorin = (0..p)
+            .map(|i| self.g.row(i).iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        if gershgorin <= 0.0 {
+            return 1.0;
+        }
+        let mut x = DVector::from_fn(p, |i, _| 1.0 + 0.37 * (i as f64 + 1.0).sin());
+        x /= x.norm();
         let mut y = DVector::zeros(p);
         let mut lambda = 0.0;
-        for _ in 0..12 {
+        for _ in 0..20 {
             y.gemv(1.0, self.g, &x, 0.0);
             lambda = y.norm();
             if lambda <= 0.0 {
-                return 1.0;
+                break;
             }
             x.copy_from(&(&y / lambda));
         }
-        1.05 * lambda
+        (1.1 * lambda).min(gershgorin).max(1e-3 * gershgorin)
     }
 
     /// Integrates from `u` (updated in place). `check` is called with the drift every
