@@ -2,6 +2,7 @@
 
 mod qp_cmd;
 mod robot_cmd;
+mod run_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -20,6 +21,10 @@ enum Command {
     Robot(robot_cmd::Args),
     /// Solve QPs given as JSON Lines (one problem per line) and print one result per line.
     Qp(qp_cmd::Args),
+    /// Run a world file in physics; write summary.json and trace.csv.
+    Run(run_cmd::RunArgs),
+    /// Validate a world file without running it.
+    Check(run_cmd::CheckArgs),
 }
 
 /// Exit status for bad input (files, flags, values).
@@ -37,6 +42,8 @@ pub(crate) fn main() -> ExitCode {
     let result = match cli.command {
         Command::Robot(a) => robot_cmd::run(a),
         Command::Qp(a) => qp_cmd::run(a),
+        Command::Run(a) => run_cmd::run(a),
+        Command::Check(a) => run_cmd::check(a),
     };
     match result {
         Ok(code) => code,

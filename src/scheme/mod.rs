@@ -100,13 +100,16 @@ pub struct StepInput<'a> {
     pub points: &'a [CriticalPoint],
     /// Joint-rate bounds l ≤ θ̇ ≤ u.
     pub bounds: &'a JointRateBounds,
+    /// Include the task rows Je θ̇ = ṙe (false: avoidance only, the safe fallback).
+    pub track: bool,
 }
 
 /// Builds the QP of `scheme`: minimize ½‖θ̇‖² s.t. Je θ̇ = ṙe (plus escape rows for
 /// eq. 2), ξ⁻ ≤ [L; I] θ̇ ≤ ξ⁺. Fails when the stacked equality rows are dependent.
 pub fn build_qp(scheme: Scheme, input: &StepInput, params: &SchemeParams) -> Result<Qp, QpError> {
     let n = input.je.ncols();
-    let mut eq_rows: Vec<(Vec<f64>, f64)> = (0..3)
+    let task_rows = if input.track { 0..3 } else { 0..0 };
+    let mut eq_rows: Vec<(Vec<f64>, f64)> = task_rows
         .map(|k| (input.je.row(k).iter().copied().collect(), input.re_dot[k]))
         .collect();
     let mut ineq_rows: Vec<(Vec<f64>, f64, f64)> = Vec::new();

@@ -1,0 +1,93 @@
+//! `clearance run WORLD` and `clearance check WORLD`.
+
+use clearance::world::World;
+use miette::{IntoDiagnostic, Result, WrapErr};
+use std::io::BufWriter;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub(crate) struct RunArgs {
+    /// The world file (TOML).
+    world: PathBuf,
+    /// Where to write summary.json and trace.csv (default: out/<world name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Override a world value, e.g. --set controller.scheme=none (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+}
+
+#[derive(clap::Args)]
+pub(crate) struct CheckArgs {
+    /// The world file (TOML).
+    world: PathBuf,
+    /// Override a world value (as for `run`).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+}
+
+pub(crate) fn check(a: CheckArgs) -> Result<ExitCode> {
+    let w = World::load_with(&a.world, &a.sets)?;
+    println!(
+        "{}: ok ({}: {} joints, {} obstacles, {} s at dt {} s, scheme {}, solver {})",
+        a.world.display(),
+        w.name,
+        w.robot.dof(),
+        w.obstacles.len(),
+        w.sim.duration,
+        w.sim.dt,
+        w.controller.scheme,
+        w.controller.solver
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
+    let w = World::load_with(&a.world, &a.sets)?;
+    let out = a.out.unwrap_or_else(|| PathBuf::from("out").join(&w.name));
+    std::fs::create_dir_all(&out)
+        .into_diagnostic()
+        .wrap_err_with(|| format!("cannot create {}", out.display()))?;
+    let trace_path = out.join("trace.csv");
+    let file = std::fs::File::create(&trace_path)
+        .into_diagnostic()
+        .wrap_err_with(|| format!("cannot write {}", trace_path.display()))?;
+    let mut trace = BufWriter::new(file);
+    let s = clearance::run::run(&w, Some(&mut trace)).into_diagnostic()?;
+    drop(trace);
+    let json = serde_json::to_string_pretty(&s).into_diagnostic()?;
+    std::fs::write(out.join("summary.json"), json + "\n").into_diagnostic()?;
+    println!("world {} — scheme {}, solver {}", s.world, s.scheme, s.solver);
+    println!("  steps {} ({:.3} s simulated, {:.2} s wall, {:.1}× real time)", s.steps, s.duration, s.wall_time, s.realtime_factor);
+    match &s.first_contact {
+        None => println!("  collision free; min clearance {:.4} m", s.min_clearance.overall),
+        Some(c) => println!(
+            "  CONTACT at t = {:.3} s: link {} – obstacle {} (depth {:.4} m); {} steps in contact",
+            c.time, c.link, c.obstacle, c.depth, s.contact_steps
+        ),
+    }
+    for (name, v) in &s.min_clearance.per_obstacle {
+        println!("    clearance to {name}: {v:.4} m");
+    }
+    println!("  tracking error max {:.3e} m, rms {:.3e} m", s.max_tracking_error, s.rms_tracking_error);
+    println!(
+        "  ½‖θ̇‖² max {:.3e}, mean {:.3e}; iterations mean {:.1}, max {}",
+        s.max_objective, s.mean_objective, s.mean_iterations, s.max_iterations
+    );
+    println!(
+        "  infeasible steps {}, not converged {}, safe actions: avoid {}, hold {}",
+        s.infeasible_steps, s.not_converged_steps, s.avoid_steps, s.hold_steps
+    );
+    for e in &s.expectations {
+        println!(
+            "  expect {}: {} (expected {}, got {})",
+            e.name,
+            if e.pass { "pass" } else { "FAIL" },
+            e.expected,
+            e.actual
+        );
+    }
+    println!("  wrote {}/summary.json and trace.csv", out.display());
+    Ok(if s.passed() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}

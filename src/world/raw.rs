@@ -1,0 +1,120 @@
+//! The world file as written (TOML via serde). Fields that need checks after parsing
+//! keep their span so the error can point at them. Tagged tables (`type = ...`) are
+//! parsed as plain structs and checked by hand: serde's internally tagged enums lose
+//! the span.
+
+use serde::Deserialize;
+use toml::Spanned;
+
+pub(super) type S<T> = Spanned<T>;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawWorld {
+    pub name: S<String>,
+    #[serde(default)]
+    pub description: String,
+    pub robot: S<RawRobot>,
+    pub task: S<RawTask>,
+    #[serde(default)]
+    pub controller: Option<S<RawController>>,
+    #[serde(default)]
+    pub sim: Option<S<RawSim>>,
+    #[serde(default)]
+    pub obstacle: Vec<S<RawObstacle>>,
+    #[serde(default)]
+    pub expect: Option<RawExpect>,
+    #[serde(default)]
+    pub stress: Option<toml::Value>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawRobot {
+    pub urdf: S<String>,
+    #[serde(default)]
+    pub base_link: Option<S<String>>,
+    #[serde(default)]
+    pub tip_link: Option<S<String>>,
+    pub initial_joints: S<Vec<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawTask {
+    #[serde(rename = "type")]
+    pub kind: S<String>,
+    pub radius: Option<S<f64>>,
+    pub tilt_x: Option<S<f64>>,
+    pub duration: Option<S<f64>>,
+    pub to: Option<S<[f64; 3]>>,
+    pub points: Option<S<Vec<[f64; 4]>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawController {
+    pub scheme: Option<S<String>>,
+    pub solver: Option<S<String>>,
+    pub c: Option<S<f64>>,
+    pub epsilon: Option<S<f64>>,
+    pub safety_margin: Option<S<f64>>,
+    pub feedback_gain: Option<S<f64>>,
+    pub obstacle_velocity: Option<bool>,
+    pub escape_speed: Option<S<f64>>,
+    pub links: Option<S<Vec<String>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSim {
+    pub dt: Option<S<f64>>,
+    pub gravity: Option<S<[f64; 3]>>,
+    pub duration: Option<S<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawShape {
+    #[serde(rename = "type")]
+    pub kind: S<String>,
+    pub radius: Option<S<f64>>,
+    pub half_extents: Option<S<[f64; 3]>>,
+    pub half_height: Option<S<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawMotion {
+    #[serde(rename = "type")]
+    pub kind: S<String>,
+    pub velocity: Option<S<[f64; 3]>>,
+    pub center: Option<S<[f64; 3]>>,
+    pub radius: Option<S<f64>>,
+    pub period: Option<S<f64>>,
+    pub axis: Option<S<[f64; 3]>>,
+    pub amplitude: Option<S<[f64; 3]>>,
+    pub points: Option<S<Vec<[f64; 4]>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawObstacle {
+    pub name: S<String>,
+    pub shape: S<RawShape>,
+    pub position: S<[f64; 3]>,
+    #[serde(default)]
+    pub body: Option<S<String>>,
+    #[serde(default)]
+    pub motion: Option<S<RawMotion>>,
+    pub mass: Option<S<f64>>,
+    pub velocity: Option<S<[f64; 3]>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawExpect {
+    pub collision_free: Option<bool>,
+    pub max_tracking_error: Option<f64>,
+    pub min_clearance: Option<f64>,
+}
