@@ -52,15 +52,17 @@ pub fn measure(robot: &Robot, sim: &Simulation) -> Vec<PairDistance> {
             let (op, os) = sim.obstacle(j);
             let mut best: Option<PairDistance> = None;
             for s in shapes {
-                if let Some(p) = geometry::proximity(&(pose * s.local), &s.shape, &op, os, FAR) {
-                    if best.as_ref().is_none_or(|b| p.distance < b.proximity.distance) {
-                        best = Some(PairDistance {
-                            link: li,
-                            obstacle: j,
-                            proximity: p,
-                            radius: s.radius,
-                        });
-                    }
+                if let Some(p) = geometry::proximity(&(pose * s.local), &s.shape, &op, os, FAR)
+                    && best
+                        .as_ref()
+                        .is_none_or(|b| p.distance < b.proximity.distance)
+                {
+                    best = Some(PairDistance {
+                        link: li,
+                        obstacle: j,
+                        proximity: p,
+                        radius: s.radius,
+                    });
                 }
             }
             out.extend(best);
@@ -157,8 +159,8 @@ impl Controller {
             bounds: &bounds,
             track: true,
         };
-        let main = build_qp(self.spec.scheme, &input, &self.spec.params)
-            .map(|qp| self.solver.solve(&qp));
+        let main =
+            build_qp(self.spec.scheme, &input, &self.spec.params).map(|qp| self.solver.solve(&qp));
         let report = match &main {
             Ok(s) => s.report,
             Err(_) => SolveReport {
@@ -180,7 +182,10 @@ impl Controller {
                 }
             }
         };
-        let rates: Vec<f64> = rates.iter().map(|v| if v.is_finite() { *v } else { 0.0 }).collect();
+        let rates: Vec<f64> = rates
+            .iter()
+            .map(|v| if v.is_finite() { *v } else { 0.0 })
+            .collect();
         let objective = 0.5 * rates.iter().map(|v| v * v).sum::<f64>();
         Command {
             rates,

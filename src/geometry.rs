@@ -94,8 +94,14 @@ pub fn proximity(
     s2: &SharedShape,
     max_distance: f64,
 ) -> Option<Proximity> {
-    let c = query::contact(&to_pose(pose1), s1.as_ref(), &to_pose(pose2), s2.as_ref(), max_distance)
-        .ok()??;
+    let c = query::contact(
+        &to_pose(pose1),
+        s1.as_ref(),
+        &to_pose(pose2),
+        s2.as_ref(),
+        max_distance,
+    )
+    .ok()??;
     let n1 = from_vec(c.normal1);
     Some(Proximity {
         distance: c.dist,

@@ -4,15 +4,15 @@
 // `!(x > 0.0)` is how this crate rejects NaN along with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod control;
+pub mod geometry;
+pub mod motion;
 pub mod qp;
 pub mod qp_json;
 pub mod robot;
+pub mod run;
 pub mod scheme;
+pub mod sim;
 pub mod solver;
-pub mod geometry;
-pub mod motion;
 pub mod task;
 pub mod world;
-pub mod sim;
-pub mod control;
-pub mod run;

@@ -58,7 +58,10 @@ impl Motion {
             }
             Motion::Sine { amplitude, period } => {
                 let w = 2.0 * PI / period;
-                (p0 + amplitude * (w * t).sin(), amplitude * (w * (w * t).cos()))
+                (
+                    p0 + amplitude * (w * t).sin(),
+                    amplitude * (w * (w * t).cos()),
+                )
             }
             Motion::Waypoints { points } => {
                 let mut from = (0.0, *p0);

@@ -115,7 +115,16 @@ fn header(w: &World) -> String {
     }
     h.push("tracking_error".into());
     h.extend(w.obstacles.iter().map(|o| format!("clearance_{}", o.name)));
-    h.extend(["objective", "iterations", "status", "safe_action", "critical_points"].map(String::from));
+    h.extend(
+        [
+            "objective",
+            "iterations",
+            "status",
+            "safe_action",
+            "critical_points",
+        ]
+        .map(String::from),
+    );
     h.join(",")
 }
 
@@ -241,7 +250,9 @@ pub fn run(w: &World, mut trace: Option<&mut dyn Write>) -> std::io::Result<Summ
     s.mean_objective /= n;
     s.mean_iterations /= n;
     for (j, o) in w.obstacles.iter().enumerate() {
-        s.min_clearance.per_obstacle.insert(o.name.clone(), per_obstacle[j]);
+        s.min_clearance
+            .per_obstacle
+            .insert(o.name.clone(), per_obstacle[j]);
     }
     s.min_clearance.overall = per_obstacle.iter().copied().fold(FAR, f64::min);
     s.wall_time = start.elapsed().as_secs_f64();

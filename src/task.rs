@@ -44,9 +44,9 @@ impl Task {
     /// How long the task lasts [s].
     pub fn duration(&self) -> f64 {
         match self {
-            Task::Circle { duration, .. } | Task::Line { duration, .. } | Task::Hold { duration } => {
-                *duration
-            }
+            Task::Circle { duration, .. }
+            | Task::Line { duration, .. }
+            | Task::Hold { duration } => *duration,
             Task::Waypoints { points } => points.last().map_or(0.0, |p| p.0),
         }
     }

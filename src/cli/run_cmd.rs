@@ -58,10 +58,19 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
     drop(trace);
     let json = serde_json::to_string_pretty(&s).into_diagnostic()?;
     std::fs::write(out.join("summary.json"), json + "\n").into_diagnostic()?;
-    println!("world {} — scheme {}, solver {}", s.world, s.scheme, s.solver);
-    println!("  steps {} ({:.3} s simulated, {:.2} s wall, {:.1}× real time)", s.steps, s.duration, s.wall_time, s.realtime_factor);
+    println!(
+        "world {} — scheme {}, solver {}",
+        s.world, s.scheme, s.solver
+    );
+    println!(
+        "  steps {} ({:.3} s simulated, {:.2} s wall, {:.1}× real time)",
+        s.steps, s.duration, s.wall_time, s.realtime_factor
+    );
     match &s.first_contact {
-        None => println!("  collision free; min clearance {:.4} m", s.min_clearance.overall),
+        None => println!(
+            "  collision free; min clearance {:.4} m",
+            s.min_clearance.overall
+        ),
         Some(c) => println!(
             "  CONTACT at t = {:.3} s: link {} – obstacle {} (depth {:.4} m); {} steps in contact",
             c.time, c.link, c.obstacle, c.depth, s.contact_steps
@@ -70,7 +79,10 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
     for (name, v) in &s.min_clearance.per_obstacle {
         println!("    clearance to {name}: {v:.4} m");
     }
-    println!("  tracking error max {:.3e} m, rms {:.3e} m", s.max_tracking_error, s.rms_tracking_error);
+    println!(
+        "  tracking error max {:.3e} m, rms {:.3e} m",
+        s.max_tracking_error, s.rms_tracking_error
+    );
     println!(
         "  ½‖θ̇‖² max {:.3e}, mean {:.3e}; iterations mean {:.1}, max {}",
         s.max_objective, s.mean_objective, s.mean_iterations, s.max_iterations
@@ -89,5 +101,9 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
         );
     }
     println!("  wrote {}/summary.json and trace.csv", out.display());
-    Ok(if s.passed() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if s.passed() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }

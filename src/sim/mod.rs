@@ -6,8 +6,8 @@ use crate::geometry::{self, from_pose, from_vec, to_pose, to_vec};
 use crate::robot::JointKind;
 use crate::world::{Body, Obstacle, World};
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
-use rapier3d_f64::prelude::*;
 use rapier3d_f64::parry::shape::SharedShape;
+use rapier3d_f64::prelude::*;
 
 /// Motor damping factor: stiff velocity tracking (shared/RAPIER_NOTES.md).
 const MOTOR_FACTOR: f64 = 1e6;
@@ -164,13 +164,21 @@ impl Simulation {
     fn init_multibody(&mut self, q0: &[f64]) {
         let (h0, _) = self.motors[0];
         let bodies = &self.world.bodies;
-        let (mb, _) = self.world.multibody_joints.get_mut(h0).expect("arm multibody");
+        let (mb, _) = self
+            .world
+            .multibody_joints
+            .get_mut(h0)
+            .expect("arm multibody");
         mb.set_self_contacts_enabled(false);
         mb.forward_kinematics(bodies, true);
         mb.damping_mut().fill(0.0);
         let mut disp = vec![0.0; mb.ndofs()];
         for (k, (h, _)) in self.motors.iter().enumerate() {
-            let id = self.world.multibody_joints.rigid_body_link(RigidBodyHandle(h.0)).map(|l| l.id);
+            let id = self
+                .world
+                .multibody_joints
+                .rigid_body_link(RigidBodyHandle(h.0))
+                .map(|l| l.id);
             let mb = self.world.multibody_joints.get(h0).unwrap().0;
             if let Some(link) = id.and_then(|id| mb.link(id)) {
                 disp[link.assembly_id()] = q0[k];

@@ -2,7 +2,7 @@
 
 use miette::{NamedSource, SourceSpan};
 use std::ops::Range;
-use std::path::PathBuf;
+use std::path::Path;
 
 /// What is wrong in a world file, and where.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
@@ -21,7 +21,7 @@ pub struct WorldError {
 }
 
 impl WorldError {
-    pub(super) fn at(file: &PathBuf, text: &str, span: Option<Range<usize>>, message: String) -> Self {
+    pub(super) fn at(file: &Path, text: &str, span: Option<Range<usize>>, message: String) -> Self {
         let location = match &span {
             Some(r) => {
                 let before = &text[..r.start.min(text.len())];

@@ -1,6 +1,9 @@
 //! World files: one TOML file is one scenario (robot, task, controller, obstacles,
 //! expectations). Every error names the file, the line and column, and what was expected.
 
+// World errors carry the file text for snippets; they are rare and on the input path.
+#![allow(clippy::result_large_err, clippy::collapsible_if)]
+
 mod error;
 mod raw;
 
@@ -13,8 +16,8 @@ use crate::scheme::{Scheme, SchemeParams};
 use crate::solver::SolverKind;
 use crate::task::Task;
 use nalgebra::{Point3, Unit, Vector3};
-use raw::{RawMotion, RawObstacle, RawShape, RawTask, RawWorld, S};
 use rapier3d_f64::parry::shape::{Ball, Capsule, Cuboid, SharedShape};
+use raw::{RawMotion, RawObstacle, RawShape, RawTask, RawWorld, S};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -172,7 +175,10 @@ impl Ctx<'_> {
         if x.is_finite() && x > 0.0 {
             Ok(x)
         } else {
-            Err(self.err(v.span(), format!("{what} must be a finite number > 0, got {x}")))
+            Err(self.err(
+                v.span(),
+                format!("{what} must be a finite number > 0, got {x}"),
+            ))
         }
     }
 
@@ -181,7 +187,10 @@ impl Ctx<'_> {
         if x.is_finite() && x >= 0.0 {
             Ok(x)
         } else {
-            Err(self.err(v.span(), format!("{what} must be a finite number ≥ 0, got {x}")))
+            Err(self.err(
+                v.span(),
+                format!("{what} must be a finite number ≥ 0, got {x}"),
+            ))
         }
     }
 
@@ -190,7 +199,10 @@ impl Ctx<'_> {
         if a.iter().all(|x| x.is_finite()) {
             Ok(Vector3::from(a))
         } else {
-            Err(self.err(v.span(), format!("{what} must be three finite numbers, got {a:?}")))
+            Err(self.err(
+                v.span(),
+                format!("{what} must be three finite numbers, got {a:?}"),
+            ))
         }
     }
 
@@ -205,7 +217,11 @@ impl Ctx<'_> {
             .ok_or_else(|| self.err(table, format!("{kind} needs `{key}`")))
     }
 
-    fn timed_points(&self, v: &S<Vec<[f64; 4]>>, what: &str) -> Result<Vec<(f64, Point3<f64>)>, WorldError> {
+    fn timed_points(
+        &self,
+        v: &S<Vec<[f64; 4]>>,
+        what: &str,
+    ) -> Result<Vec<(f64, Point3<f64>)>, WorldError> {
         let mut last = 0.0;
         let mut out = Vec::new();
         for p in v.get_ref() {
@@ -234,10 +250,9 @@ fn override_value(value: &str) -> toml::Value {
 }
 
 /// Applies `key.path=value` overrides to the TOML text; the result is re-serialized.
-fn apply_overrides(file: &PathBuf, text: &str, sets: &[String]) -> Result<String, WorldError> {
-    let mut table: toml::Table = toml::from_str(text).map_err(|e| {
-        WorldError::at(file, text, e.span(), e.message().to_string())
-    })?;
+fn apply_overrides(file: &Path, text: &str, sets: &[String]) -> Result<String, WorldError> {
+    let mut table: toml::Table = toml::from_str(text)
+        .map_err(|e| WorldError::at(file, text, e.span(), e.message().to_string()))?;
     for set in sets {
         let Some((key, value)) = set.split_once('=') else {
             return Err(WorldError::at(
@@ -265,7 +280,10 @@ fn apply_overrides(file: &PathBuf, text: &str, sets: &[String]) -> Result<String
                 }
             };
         }
-        at.insert(parts[parts.len() - 1].to_string(), override_value(value.trim()));
+        at.insert(
+            parts[parts.len() - 1].to_string(),
+            override_value(value.trim()),
+        );
     }
     Ok(toml::to_string(&table).expect("a parsed table serializes"))
 }
@@ -293,7 +311,10 @@ impl World {
             (text, file.clone())
         } else {
             owned = apply_overrides(&file, text, sets)?;
-            (owned.as_str(), PathBuf::from(format!("{} (with --set)", file.display())))
+            (
+                owned.as_str(),
+                PathBuf::from(format!("{} (with --set)", file.display())),
+            )
         };
         let raw: RawWorld = toml::from_str(text)
             .map_err(|e| WorldError::at(&label, text, e.span(), e.message().trim().to_string()))?;
@@ -330,7 +351,11 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
                 "initial_joints has {} values but the URDF chain has {} movable joints ({})",
                 q0.len(),
                 robot.dof(),
-                robot.movable_joints().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
+                robot
+                    .movable_joints()
+                    .map(|j| j.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ),
         ));
     }
@@ -338,7 +363,10 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
         if !v.is_finite() || *v < l.lower || *v > l.upper {
             return Err(ctx.err(
                 r.initial_joints.span(),
-                format!("initial value {v} of joint '{}' is outside its limits [{}, {}]", j.name, l.lower, l.upper),
+                format!(
+                    "initial value {v} of joint '{}' is outside its limits [{}, {}]",
+                    j.name, l.lower, l.upper
+                ),
             ));
         }
     }
@@ -349,8 +377,14 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
     for o in &raw.obstacle {
         obstacles.push(build_obstacle(ctx, o)?);
         let name = o.get_ref().name.get_ref();
-        if obstacles[..obstacles.len() - 1].iter().any(|p: &Obstacle| &p.name == name) {
-            return Err(ctx.err(o.get_ref().name.span(), format!("obstacle name '{name}' is used twice")));
+        if obstacles[..obstacles.len() - 1]
+            .iter()
+            .any(|p: &Obstacle| &p.name == name)
+        {
+            return Err(ctx.err(
+                o.get_ref().name.span(),
+                format!("obstacle name '{name}' is used twice"),
+            ));
         }
     }
     // No obstacle may start inside the arm.
@@ -408,7 +442,9 @@ fn build_task(ctx: &Ctx, t: &S<RawTask>) -> Result<Task, WorldError> {
         _ => {
             return Err(ctx.err(
                 t.kind.span(),
-                format!("unknown task type '{kind}'; expected one of: circle, line, waypoints, hold"),
+                format!(
+                    "unknown task type '{kind}'; expected one of: circle, line, waypoints, hold"
+                ),
             ));
         }
     };
@@ -422,14 +458,23 @@ fn build_task(ctx: &Ctx, t: &S<RawTask>) -> Result<Task, WorldError> {
     for (key, sp) in present {
         if let Some(sp) = sp {
             if !allowed.contains(&key) {
-                return Err(ctx.err(sp, format!("`{key}` does not apply to a {kind} task (it takes: {})", allowed.join(", "))));
+                return Err(ctx.err(
+                    sp,
+                    format!(
+                        "`{key}` does not apply to a {kind} task (it takes: {})",
+                        allowed.join(", ")
+                    ),
+                ));
             }
         }
     }
     let what = format!("a {kind} task");
     Ok(match kind {
         "circle" => Task::Circle {
-            radius: ctx.positive(ctx.required(&t.radius, span.clone(), "radius", &what)?, "radius")?,
+            radius: ctx.positive(
+                ctx.required(&t.radius, span.clone(), "radius", &what)?,
+                "radius",
+            )?,
             tilt_x: {
                 let v = ctx.required(&t.tilt_x, span.clone(), "tilt_x", &what)?;
                 if !v.get_ref().is_finite() {
@@ -437,22 +482,35 @@ fn build_task(ctx: &Ctx, t: &S<RawTask>) -> Result<Task, WorldError> {
                 }
                 *v.get_ref()
             },
-            duration: ctx.positive(ctx.required(&t.duration, span, "duration", &what)?, "duration")?,
+            duration: ctx.positive(
+                ctx.required(&t.duration, span, "duration", &what)?,
+                "duration",
+            )?,
         },
         "line" => Task::Line {
             to: Point3::from(ctx.finite3(ctx.required(&t.to, span.clone(), "to", &what)?, "to")?),
-            duration: ctx.positive(ctx.required(&t.duration, span, "duration", &what)?, "duration")?,
+            duration: ctx.positive(
+                ctx.required(&t.duration, span, "duration", &what)?,
+                "duration",
+            )?,
         },
         "waypoints" => Task::Waypoints {
             points: ctx.timed_points(ctx.required(&t.points, span, "points", &what)?, "points")?,
         },
         _ => Task::Hold {
-            duration: ctx.positive(ctx.required(&t.duration, span, "duration", &what)?, "duration")?,
+            duration: ctx.positive(
+                ctx.required(&t.duration, span, "duration", &what)?,
+                "duration",
+            )?,
         },
     })
 }
 
-fn build_controller(ctx: &Ctx, raw: &RawWorld, robot: &Robot) -> Result<ControllerSpec, WorldError> {
+fn build_controller(
+    ctx: &Ctx,
+    raw: &RawWorld,
+    robot: &Robot,
+) -> Result<ControllerSpec, WorldError> {
     let mut params = SchemeParams::default();
     let mut spec = ControllerSpec {
         scheme: Scheme::Inequality,
@@ -469,10 +527,16 @@ fn build_controller(ctx: &Ctx, raw: &RawWorld, robot: &Robot) -> Result<Controll
     };
     let c = c.get_ref();
     if let Some(s) = &c.scheme {
-        spec.scheme = s.get_ref().parse().map_err(|e: String| ctx.err(s.span(), e))?;
+        spec.scheme = s
+            .get_ref()
+            .parse()
+            .map_err(|e: String| ctx.err(s.span(), e))?;
     }
     if let Some(s) = &c.solver {
-        spec.solver = s.get_ref().parse().map_err(|e: String| ctx.err(s.span(), e))?;
+        spec.solver = s
+            .get_ref()
+            .parse()
+            .map_err(|e: String| ctx.err(s.span(), e))?;
     }
     if let Some(v) = &c.c {
         params.c = ctx.non_negative(v, "c")?;
@@ -501,7 +565,12 @@ fn build_controller(ctx: &Ctx, raw: &RawWorld, robot: &Robot) -> Result<Controll
                     links.span(),
                     format!(
                         "no link named '{name}' in the chain (links: {})",
-                        robot.links.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", ")
+                        robot
+                            .links
+                            .iter()
+                            .map(|l| l.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
                     ),
                 )
             })?;
@@ -522,7 +591,10 @@ fn build_sim(ctx: &Ctx, raw: &RawWorld, task: &Task) -> Result<SimSpec, WorldErr
         if let Some(v) = &s.dt {
             sim.dt = ctx.positive(v, "dt")?;
             if sim.dt > 0.1 {
-                return Err(ctx.err(v.span(), format!("dt = {} s is too large; expected at most 0.1 s", sim.dt)));
+                return Err(ctx.err(
+                    v.span(),
+                    format!("dt = {} s is too large; expected at most 0.1 s", sim.dt),
+                ));
             }
         }
         if let Some(v) = &s.gravity {
@@ -547,7 +619,9 @@ fn build_shape(ctx: &Ctx, s: &S<RawShape>) -> Result<ObstacleShape, WorldError> 
         _ => {
             return Err(ctx.err(
                 s.kind.span(),
-                format!("unknown shape type '{kind}'; expected one of: ball, cuboid, capsule, point"),
+                format!(
+                    "unknown shape type '{kind}'; expected one of: ball, cuboid, capsule, point"
+                ),
             ));
         }
     };
@@ -598,7 +672,9 @@ fn build_motion(ctx: &Ctx, m: &S<RawMotion>, p0: &Point3<f64>) -> Result<Motion,
         _ => {
             return Err(ctx.err(
                 m.kind.span(),
-                format!("unknown motion type '{kind}'; expected one of: linear, circle, sine, waypoints"),
+                format!(
+                    "unknown motion type '{kind}'; expected one of: linear, circle, sine, waypoints"
+                ),
             ));
         }
     };
@@ -613,19 +689,37 @@ fn build_motion(ctx: &Ctx, m: &S<RawMotion>, p0: &Point3<f64>) -> Result<Motion,
     ] {
         if let Some(sp) = sp {
             if !allowed.contains(&key) {
-                return Err(ctx.err(sp, format!("`{key}` does not apply to a {kind} motion (it takes: {})", allowed.join(", "))));
+                return Err(ctx.err(
+                    sp,
+                    format!(
+                        "`{key}` does not apply to a {kind} motion (it takes: {})",
+                        allowed.join(", ")
+                    ),
+                ));
             }
         }
     }
     let what = format!("a {kind} motion");
     Ok(match kind {
         "linear" => Motion::Linear {
-            velocity: ctx.finite3(ctx.required(&m.velocity, span, "velocity", &what)?, "velocity")?,
+            velocity: ctx.finite3(
+                ctx.required(&m.velocity, span, "velocity", &what)?,
+                "velocity",
+            )?,
         },
         "circle" => {
-            let center = Point3::from(ctx.finite3(ctx.required(&m.center, span.clone(), "center", &what)?, "center")?);
-            let radius = ctx.positive(ctx.required(&m.radius, span.clone(), "radius", &what)?, "radius")?;
-            let period = ctx.positive(ctx.required(&m.period, span.clone(), "period", &what)?, "period")?;
+            let center = Point3::from(ctx.finite3(
+                ctx.required(&m.center, span.clone(), "center", &what)?,
+                "center",
+            )?);
+            let radius = ctx.positive(
+                ctx.required(&m.radius, span.clone(), "radius", &what)?,
+                "radius",
+            )?;
+            let period = ctx.positive(
+                ctx.required(&m.period, span.clone(), "period", &what)?,
+                "period",
+            )?;
             let axis_s = ctx.required(&m.axis, span, "axis", &what)?;
             let axis = ctx.finite3(axis_s, "axis")?;
             let Some(axis) = Unit::try_new(axis, 1e-12) else {
@@ -634,13 +728,26 @@ fn build_motion(ctx: &Ctx, m: &S<RawMotion>, p0: &Point3<f64>) -> Result<Motion,
             let d = p0 - center;
             let inplane = d - axis.into_inner() * axis.dot(&d);
             let start = Unit::try_new(inplane, 1e-9).unwrap_or_else(|| {
-                let any = if axis.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+                let any = if axis.x.abs() < 0.9 {
+                    Vector3::x()
+                } else {
+                    Vector3::y()
+                };
                 Unit::new_normalize(axis.cross(&any))
             });
-            Motion::Circle { center, radius, period, axis, start }
+            Motion::Circle {
+                center,
+                radius,
+                period,
+                axis,
+                start,
+            }
         }
         "sine" => Motion::Sine {
-            amplitude: ctx.finite3(ctx.required(&m.amplitude, span.clone(), "amplitude", &what)?, "amplitude")?,
+            amplitude: ctx.finite3(
+                ctx.required(&m.amplitude, span.clone(), "amplitude", &what)?,
+                "amplitude",
+            )?,
             period: ctx.positive(ctx.required(&m.period, span, "period", &what)?, "period")?,
         },
         _ => Motion::Waypoints {
@@ -677,7 +784,10 @@ fn build_obstacle(ctx: &Ctx, o: &S<RawObstacle>) -> Result<Obstacle, WorldError>
         }
         "dynamic" => {
             misplaced("motion", o.motion.as_ref().map(|v| v.span()))?;
-            let mass = ctx.positive(ctx.required(&o.mass, span, "mass", "a dynamic obstacle")?, "mass")?;
+            let mass = ctx.positive(
+                ctx.required(&o.mass, span, "mass", "a dynamic obstacle")?,
+                "mass",
+            )?;
             let velocity = match &o.velocity {
                 Some(v) => ctx.finite3(v, "velocity")?,
                 None => Vector3::zeros(),

@@ -1,0 +1,128 @@
+//! `clearance check` / `run` on bad world files: exit status 2 and a message with the
+//! file, line and column, and what was expected.
+
+use std::process::Command;
+
+fn check(text: &str) -> (i32, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/pa10.urdf");
+    let text = text.replace("URDF", urdf);
+    let path = dir.path().join("bad.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_clearance"))
+        .args(["check", path.to_str().unwrap()])
+        .env("NO_COLOR", "1")
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+const GOOD: &str = r#"name = "t"
+[robot]
+urdf = "URDF"
+initial_joints = [0.0, -0.785, 0.0, 1.571, 0.0, -0.785, 0.0]
+[task]
+type = "hold"
+duration = 1.0
+[[obstacle]]
+name = "b"
+shape = { type = "ball", radius = 0.05 }
+position = [0.5, 0.5, 0.5]
+"#;
+
+#[test]
+fn a_good_world_checks_ok() {
+    let (code, err) = check(GOOD);
+    assert_eq!(code, 0, "{err}");
+}
+
+fn assert_bad(text: &str, line: usize, needle: &str) {
+    let (code, err) = check(text);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains(&format!("bad.toml:{line}:")),
+        "expected line {line}: {err}"
+    );
+    assert!(err.contains(needle), "expected '{needle}' in: {err}");
+}
+
+#[test]
+fn negative_radius_points_at_the_radius() {
+    assert_bad(
+        &GOOD.replace("radius = 0.05", "radius = -0.05"),
+        10,
+        "radius must be a finite number > 0",
+    );
+}
+
+#[test]
+fn unknown_key_is_located() {
+    assert_bad(
+        &GOOD.replace("duration = 1.0", "duration = 1.0\nspeed = 3"),
+        8,
+        "unknown field `speed`",
+    );
+}
+
+#[test]
+fn wrong_type_is_located() {
+    assert_bad(
+        &GOOD.replace("duration = 1.0", "duration = \"long\""),
+        7,
+        "invalid type",
+    );
+}
+
+#[test]
+fn joint_count_mismatch_names_the_joints() {
+    assert_bad(
+        &GOOD.replace("0.0, -0.785, 0.0]", "0.0]"),
+        4,
+        "7 movable joints (S1, S2, S3, E1, E2, W1, W2)",
+    );
+}
+
+#[test]
+fn zero_dt_is_refused() {
+    assert_bad(
+        &format!("{GOOD}[sim]\ndt = 0.0\n"),
+        13,
+        "dt must be a finite number > 0",
+    );
+}
+
+#[test]
+fn obstacle_inside_the_arm_is_refused() {
+    assert_bad(
+        &GOOD.replace("[0.5, 0.5, 0.5]", "[0.0, 0.0, 0.33]"),
+        11,
+        "starts inside link",
+    );
+}
+
+#[test]
+fn unknown_shape_and_misplaced_field() {
+    assert_bad(
+        &GOOD.replace("type = \"ball\"", "type = \"cone\""),
+        10,
+        "unknown shape type 'cone'",
+    );
+    assert_bad(
+        &GOOD.replace("type = \"hold\"", "type = \"circle\""),
+        5,
+        "a circle task needs `radius`",
+    );
+}
+
+#[test]
+fn missing_file_is_exit_2() {
+    let out = Command::new(env!("CARGO_BIN_EXE_clearance"))
+        .args(["run", "no/such/world.toml"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no/such/world.toml"));
+}
