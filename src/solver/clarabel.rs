@@ -1,6 +1,6 @@
 //! Clarabel (interior point, pure Rust) as the exact reference solver.
 
-use super::{Solution, SolveReport, Solver, Status};
+use super::{Solution, Solver, Status};
 use crate::qp::Qp;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -111,15 +111,6 @@ impl Solver for ClarabelSolver {
         if status != Status::Solved || !x.iter().all(|v| v.is_finite()) {
             return Solution::failed(qp, x, status, iterations);
         }
-        let residual = qp.violation(&x).max(sol.r_dual.abs());
-        Solution {
-            report: SolveReport {
-                status,
-                iterations,
-                residual,
-                objective: qp.objective(&x),
-            },
-            x,
-        }
+        Solution::solved(qp, x, iterations, sol.r_dual.abs())
     }
 }

@@ -3,8 +3,8 @@
 //! E = [A; F] and P clipping to [b; ξ⁻], [b; ξ⁺]. One state per row: m + p.
 
 use super::certificate::certifies_infeasible;
-use super::network::{Network, NetworkSettings};
-use super::{Solution, SolveReport, Solver, Status};
+use super::network::{Network, NetworkSettings, conclude};
+use super::{Solution, Solver, Status};
 use crate::qp::Qp;
 use nalgebra::{DMatrix, DVector};
 
@@ -85,25 +85,6 @@ impl Solver for Dnn {
         };
         let run = net.run(&mut self.u, &self.settings, certify);
         let x = &b * &self.u + &s;
-        if !self.u.iter().all(|v| v.is_finite()) {
-            self.u = DVector::zeros(m + p);
-        }
-        if run.drift.is_some() {
-            self.u = DVector::zeros(m + p);
-            return Solution::failed(qp, x, Status::Infeasible, run.iterations);
-        }
-        if !run.converged {
-            return Solution::failed(qp, x, Status::NotConverged, run.iterations);
-        }
-        let residual = qp.violation(&x).max(run.residual);
-        Solution {
-            report: SolveReport {
-                status: Status::Solved,
-                iterations: run.iterations,
-                residual,
-                objective: qp.objective(&x),
-            },
-            x,
-        }
+        conclude(qp, &mut self.u, x, run)
     }
 }

@@ -65,6 +65,20 @@ pub struct Solution {
 }
 
 impl Solution {
+    /// A solved answer; `residual` is the solver's own optimality residual, combined
+    /// here with the constraint violation of `x`.
+    pub(crate) fn solved(qp: &Qp, x: DVector<f64>, iterations: usize, residual: f64) -> Self {
+        Solution {
+            report: SolveReport {
+                status: Status::Solved,
+                iterations,
+                residual: qp.violation(&x).max(residual),
+                objective: qp.objective(&x),
+            },
+            x,
+        }
+    }
+
     /// A finite answer for a solve that failed: `x` if finite, else zero.
     pub(crate) fn failed(qp: &Qp, x: DVector<f64>, status: Status, iterations: usize) -> Self {
         let x = if x.iter().all(|v| v.is_finite()) {

@@ -2,6 +2,8 @@
 //! ε du/dt = g(G u + d − u) − (G u + d), with g clipping to [lo, hi].
 //! Explicit Euler in network time τ = h/ε (shared/README §1: stable up to τ ≈ 1.9).
 
+use super::{Solution, Status};
+use crate::qp::Qp;
 use nalgebra::{DMatrix, DVector};
 
 /// How the networks are integrated digitally.
@@ -154,5 +156,20 @@ impl Network<'_> {
             converged: false,
             drift: None,
         }
+    }
+}
+
+/// Turns a finished network run into a [`Solution`] with x = B u + s, and resets the
+/// state u when it diverged (infeasible) or stopped being finite.
+pub(crate) fn conclude(qp: &Qp, u: &mut DVector<f64>, x: DVector<f64>, run: Run) -> Solution {
+    if run.drift.is_some() || !u.iter().all(|v| v.is_finite()) {
+        *u = DVector::zeros(u.len());
+    }
+    if run.drift.is_some() {
+        Solution::failed(qp, x, Status::Infeasible, run.iterations)
+    } else if !run.converged {
+        Solution::failed(qp, x, Status::NotConverged, run.iterations)
+    } else {
+        Solution::solved(qp, x, run.iterations, run.residual)
     }
 }

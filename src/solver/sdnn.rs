@@ -3,8 +3,8 @@
 //! F = [L; I]: n + p states for p obstacle rows. Integrated by explicit Euler.
 
 use super::certificate::certifies_infeasible;
-use super::network::{Network, NetworkSettings};
-use super::{Solution, SolveReport, Solver, Status};
+use super::network::{Network, NetworkSettings, conclude};
+use super::{Solution, Solver, Status};
 use crate::qp::Qp;
 use nalgebra::{DMatrix, DVector};
 
@@ -68,16 +68,7 @@ impl Solver for Sdnn {
         };
         let p = qp.p();
         if p == 0 {
-            let residual = qp.violation(&s);
-            return Solution {
-                report: SolveReport {
-                    status: Status::Solved,
-                    iterations: 0,
-                    residual,
-                    objective: qp.objective(&s),
-                },
-                x: s,
-            };
+            return Solution::solved(qp, s, 0, 0.0);
         }
         let (mut f, mut lo, mut hi, mut norms) = qp.normalized_rows();
         // Second scaling in the metric of M: unit diagonal of FMFᵀ (same feasible set).
@@ -110,27 +101,7 @@ impl Solver for Sdnn {
         };
         let run = net.run(&mut self.u, &self.settings, certify);
         let x = &b * &self.u + &s;
-        if !self.u.iter().all(|v| v.is_finite()) {
-            self.u = DVector::zeros(p);
-        }
-        if run.drift.is_some() {
-            // Diverging state: start the next solve afresh.
-            self.u = DVector::zeros(p);
-            return Solution::failed(qp, x, Status::Infeasible, run.iterations);
-        }
-        if !run.converged {
-            return Solution::failed(qp, x, Status::NotConverged, run.iterations);
-        }
-        let residual = qp.violation(&x).max(run.residual);
-        Solution {
-            report: SolveReport {
-                status: Status::Solved,
-                iterations: run.iterations,
-                residual,
-                objective: qp.objective(&x),
-            },
-            x,
-        }
+        conclude(qp, &mut self.u, x, run)
     }
 }
 
