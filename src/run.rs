@@ -172,7 +172,7 @@ pub fn run(w: &World, mut trace: Option<&mut dyn Write>) -> std::io::Result<Summ
     }
     let mut pairs = measure(robot, &sim);
     let mut sum_sq = 0.0;
-    for k in 0..steps {
+    for _ in 0..steps {
         let t = sim.time();
         let q = sim.joint_positions();
         let re = Point3::from(sim.link_pose(tip).translation.vector);
@@ -243,7 +243,6 @@ pub fn run(w: &World, mut trace: Option<&mut dyn Write>) -> std::io::Result<Summ
             row.push(cmd.critical_points.len().to_string());
             writeln!(tr, "{}", row.join(","))?;
         }
-        let _ = k;
     }
     let n = steps.max(1) as f64;
     s.rms_tracking_error = (sum_sq / n).sqrt();
