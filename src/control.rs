@@ -39,20 +39,37 @@ pub struct PairDistance {
     pub radius: f64,
 }
 
-/// Signed distances of every link shape to every obstacle (closest shape per pair).
-pub fn measure(robot: &Robot, sim: &Simulation) -> Vec<PairDistance> {
+/// Signed distances between links and obstacles (closest shape per pair), exact for
+/// every pair closer than `margin` and for each obstacle's closest link, so per-obstacle
+/// clearance is exact. Other pairs are skipped when a bounding-sphere lower bound
+/// already rules them out.
+pub fn measure(robot: &Robot, sim: &Simulation, margin: f64) -> Vec<PairDistance> {
+    let poses: Vec<_> = (0..robot.links.len()).map(|li| sim.link_pose(li)).collect();
     let mut out = Vec::new();
-    for li in 0..robot.links.len() {
-        let shapes = sim.link_shapes(li);
-        if shapes.is_empty() {
-            continue;
+    let mut order: Vec<(f64, usize)> = Vec::with_capacity(robot.links.len());
+    for j in 0..sim.obstacle_count() {
+        let (op, os) = sim.obstacle(j);
+        let (oc, orad) = sim.obstacle_bound(j);
+        order.clear();
+        for (li, pose) in poses.iter().enumerate() {
+            let lb = sim
+                .link_shapes(li)
+                .iter()
+                .map(|s| (pose * s.bound.0 - oc).norm() - s.bound.1 - orad)
+                .fold(f64::INFINITY, f64::min);
+            if lb.is_finite() {
+                order.push((lb, li));
+            }
         }
-        let pose = sim.link_pose(li);
-        for j in 0..sim.obstacle_count() {
-            let (op, os) = sim.obstacle(j);
+        order.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut closest = FAR;
+        for &(lb, li) in &order {
+            if lb >= margin && lb >= closest {
+                break;
+            }
             let mut best: Option<PairDistance> = None;
-            for s in shapes {
-                if let Some(p) = geometry::proximity(&(pose * s.local), &s.shape, &op, os, FAR)
+            for s in sim.link_shapes(li) {
+                if let Some(p) = geometry::proximity(&(poses[li] * s.local), &s.shape, &op, os, FAR)
                     && best
                         .as_ref()
                         .is_none_or(|b| p.distance < b.proximity.distance)
@@ -65,7 +82,10 @@ pub fn measure(robot: &Robot, sim: &Simulation) -> Vec<PairDistance> {
                     });
                 }
             }
-            out.extend(best);
+            if let Some(b) = best {
+                closest = closest.min(b.proximity.distance);
+                out.push(b);
+            }
         }
     }
     out

@@ -11,6 +11,7 @@ pub mod qp;
 pub mod qp_json;
 pub mod robot;
 pub mod run;
+pub mod samples;
 pub mod scheme;
 pub mod sim;
 pub mod solver;

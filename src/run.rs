@@ -1,7 +1,7 @@
 //! A whole scenario: the control loop in physics, judged on the simulated bodies.
 //! Produces a [`Summary`] and, optionally, a per-step CSV trace.
 
-use crate::control::{Controller, FAR, SafeAction, measure};
+use crate::control::{Command, Controller, FAR, PairDistance, SafeAction, measure};
 use crate::sim::Simulation;
 use crate::solver::Status;
 use crate::world::World;
@@ -128,83 +128,142 @@ fn header(w: &World) -> String {
     h.join(",")
 }
 
-/// Runs the world; writes one CSV row per step to `trace` when given.
-pub fn run(w: &World, mut trace: Option<&mut dyn Write>) -> std::io::Result<Summary> {
-    let start = Instant::now();
-    let robot = &w.robot;
-    let mut sim = Simulation::new(w);
-    let mut ctrl = Controller::new(&w.controller, w.sim.dt);
-    let tip = robot.tip();
-    let r0 = Point3::from(sim.link_pose(tip).translation.vector);
-    let steps = (w.sim.duration / w.sim.dt).round() as usize;
-    let nobs = w.obstacles.len();
-    let mut per_obstacle = vec![FAR; nobs];
-    let mut s = Summary {
-        world: w.name.clone(),
-        scheme: w.controller.scheme.to_string(),
-        solver: w.controller.solver.to_string(),
-        steps,
-        duration: steps as f64 * w.sim.dt,
-        collision_free: true,
-        first_contact: None,
-        contact_steps: 0,
-        max_penetration: 0.0,
-        max_tracking_error: 0.0,
-        rms_tracking_error: 0.0,
-        min_clearance: Clearance {
-            overall: FAR,
-            per_obstacle: BTreeMap::new(),
-        },
-        infeasible_steps: 0,
-        not_converged_steps: 0,
-        avoid_steps: 0,
-        hold_steps: 0,
-        max_objective: 0.0,
-        mean_objective: 0.0,
-        mean_iterations: 0.0,
-        max_iterations: 0,
-        wall_time: 0.0,
-        realtime_factor: 0.0,
-        expectations: Vec::new(),
-    };
-    if let Some(t) = trace.as_mut() {
-        writeln!(t, "{}", header(w))?;
+/// What one step showed, measured on the simulated bodies after the step.
+#[derive(Debug, Clone)]
+pub struct StepRecord {
+    /// Simulated time after the step [s].
+    pub time: f64,
+    /// The controller's command for the step.
+    pub command: Command,
+    /// Desired end-effector position at `time`.
+    pub desired: Point3<f64>,
+    /// Simulated end-effector position at `time`.
+    pub actual: Point3<f64>,
+    /// |desired − actual| [m].
+    pub tracking_error: f64,
+    /// Clearance per obstacle at `time` [m] (capped at [`FAR`]).
+    pub clearance: Vec<f64>,
+}
+
+/// A world being run step by step: the simulation, the controller, and the running
+/// statistics that become the [`Summary`].
+pub struct Runner<'w> {
+    world: &'w World,
+    sim: Simulation,
+    ctrl: Controller,
+    r0: Point3<f64>,
+    pairs: Vec<PairDistance>,
+    per_obstacle: Vec<f64>,
+    sum_sq: f64,
+    done: usize,
+    start: Instant,
+    s: Summary,
+}
+
+impl<'w> Runner<'w> {
+    /// Builds the simulation and controller; no step taken yet.
+    pub fn new(w: &'w World) -> Self {
+        let start = Instant::now();
+        let sim = Simulation::new(w);
+        let ctrl = Controller::new(&w.controller, w.sim.dt);
+        let r0 = Point3::from(sim.link_pose(w.robot.tip()).translation.vector);
+        let steps = (w.sim.duration / w.sim.dt).round() as usize;
+        let pairs = measure(&w.robot, &sim, w.controller.params.safety_margin);
+        Runner {
+            world: w,
+            sim,
+            ctrl,
+            r0,
+            pairs,
+            per_obstacle: vec![FAR; w.obstacles.len()],
+            sum_sq: 0.0,
+            done: 0,
+            start,
+            s: Summary {
+                world: w.name.clone(),
+                scheme: w.controller.scheme.to_string(),
+                solver: w.controller.solver.to_string(),
+                steps,
+                duration: steps as f64 * w.sim.dt,
+                collision_free: true,
+                first_contact: None,
+                contact_steps: 0,
+                max_penetration: 0.0,
+                max_tracking_error: 0.0,
+                rms_tracking_error: 0.0,
+                min_clearance: Clearance {
+                    overall: FAR,
+                    per_obstacle: BTreeMap::new(),
+                },
+                infeasible_steps: 0,
+                not_converged_steps: 0,
+                avoid_steps: 0,
+                hold_steps: 0,
+                max_objective: 0.0,
+                mean_objective: 0.0,
+                mean_iterations: 0.0,
+                max_iterations: 0,
+                wall_time: 0.0,
+                realtime_factor: 0.0,
+                expectations: Vec::new(),
+            },
+        }
     }
-    let mut pairs = measure(robot, &sim);
-    let mut sum_sq = 0.0;
-    for _ in 0..steps {
-        let t = sim.time();
-        let q = sim.joint_positions();
-        let re = Point3::from(sim.link_pose(tip).translation.vector);
-        let desired = w.task.desired(&r0, t);
-        let cmd = ctrl.step(robot, &sim, &q, &re, desired, &pairs);
-        sim.set_joint_rate_targets(&cmd.rates);
-        sim.step();
-        match cmd.report.status {
+
+    /// True once the world's duration has been simulated.
+    pub fn finished(&self) -> bool {
+        self.done >= self.s.steps
+    }
+
+    /// The simulation (for reading joint states).
+    pub fn sim(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// The control part of a step: critical points from the last measurement, the
+    /// QP, the solve. Does not move anything.
+    pub fn control(&mut self) -> Command {
+        let robot = &self.world.robot;
+        let t = self.sim.time();
+        let q = self.sim.joint_positions();
+        let re = Point3::from(self.sim.link_pose(robot.tip()).translation.vector);
+        let desired = self.world.task.desired(&self.r0, t);
+        self.ctrl
+            .step(robot, &self.sim, &q, &re, desired, &self.pairs)
+    }
+
+    /// The physics part: sends `command` to the motors, steps, and judges the result
+    /// on the simulated bodies (tracking, clearance, contact).
+    pub fn advance(&mut self, command: Command) -> StepRecord {
+        let (w, robot) = (self.world, &self.world.robot);
+        let s = &mut self.s;
+        self.sim.set_joint_rate_targets(&command.rates);
+        self.sim.step();
+        self.done += 1;
+        match command.report.status {
             Status::Solved => {}
             Status::Infeasible => s.infeasible_steps += 1,
             Status::NotConverged => s.not_converged_steps += 1,
         }
-        match cmd.safe_action {
+        match command.safe_action {
             SafeAction::None => {}
             SafeAction::Avoid => s.avoid_steps += 1,
             SafeAction::Hold => s.hold_steps += 1,
         }
-        s.max_objective = s.max_objective.max(cmd.objective);
-        s.mean_objective += cmd.objective;
-        s.mean_iterations += cmd.report.iterations as f64;
-        s.max_iterations = s.max_iterations.max(cmd.report.iterations);
-        // judge on the simulated bodies after the step
-        let t1 = sim.time();
-        let re1 = Point3::from(sim.link_pose(tip).translation.vector);
-        let (rd1, _) = w.task.desired(&r0, t1);
-        let err = (rd1 - re1).norm();
+        s.max_objective = s.max_objective.max(command.objective);
+        s.mean_objective += command.objective;
+        s.mean_iterations += command.report.iterations as f64;
+        s.max_iterations = s.max_iterations.max(command.report.iterations);
+        let time = self.sim.time();
+        let actual = Point3::from(self.sim.link_pose(robot.tip()).translation.vector);
+        let (desired, _) = w.task.desired(&self.r0, time);
+        let err = (desired - actual).norm();
         s.max_tracking_error = s.max_tracking_error.max(err);
-        sum_sq += err * err;
-        pairs = measure(robot, &sim);
-        let mut clear = vec![FAR; nobs];
+        self.sum_sq += err * err;
+        self.pairs = measure(robot, &self.sim, w.controller.params.safety_margin);
+        let mut clear = vec![FAR; w.obstacles.len()];
         let mut touching = false;
-        for pd in &pairs {
+        for pd in &self.pairs {
             let d = pd.proximity.distance;
             clear[pd.obstacle] = clear[pd.obstacle].min(d);
             if d <= 0.0 {
@@ -212,7 +271,7 @@ pub fn run(w: &World, mut trace: Option<&mut dyn Write>) -> std::io::Result<Summ
                 s.max_penetration = s.max_penetration.max(-d);
                 if s.first_contact.is_none() {
                     s.first_contact = Some(Contact {
-                        time: t1,
+                        time,
                         link: robot.links[pd.link].name.clone(),
                         obstacle: w.obstacles[pd.obstacle].name.clone(),
                         depth: -d,
@@ -224,41 +283,49 @@ pub fn run(w: &World, mut trace: Option<&mut dyn Write>) -> std::io::Result<Summ
             s.contact_steps += 1;
             s.collision_free = false;
         }
-        for j in 0..nobs {
-            per_obstacle[j] = per_obstacle[j].min(clear[j]);
+        for (m, c) in self.per_obstacle.iter_mut().zip(&clear) {
+            *m = m.min(*c);
         }
-        if let Some(tr) = trace.as_mut() {
-            let qd = sim.joint_rates();
-            let mut row = vec![format!("{t1:.6}")];
-            row.extend(sim.joint_positions().iter().map(|v| format!("{v:.9}")));
-            row.extend(qd.iter().map(|v| format!("{v:.9}")));
-            row.extend(cmd.rates.iter().map(|v| format!("{v:.9}")));
-            row.extend(rd1.iter().chain(re1.iter()).map(|v| format!("{v:.9}")));
-            row.push(format!("{err:.9e}"));
-            row.extend(clear.iter().map(|v| format!("{v:.9}")));
-            row.push(format!("{:.9e}", cmd.objective));
-            row.push(cmd.report.iterations.to_string());
-            row.push(cmd.report.status.to_string());
-            row.push(format!("{:?}", cmd.safe_action).to_lowercase());
-            row.push(cmd.critical_points.len().to_string());
-            writeln!(tr, "{}", row.join(","))?;
+        StepRecord {
+            time,
+            command,
+            desired,
+            actual,
+            tracking_error: err,
+            clearance: clear,
         }
     }
-    let n = steps.max(1) as f64;
-    s.rms_tracking_error = (sum_sq / n).sqrt();
-    s.mean_objective /= n;
-    s.mean_iterations /= n;
-    for (j, o) in w.obstacles.iter().enumerate() {
-        s.min_clearance
-            .per_obstacle
-            .insert(o.name.clone(), per_obstacle[j]);
+
+    /// One whole step: [`Runner::control`] then [`Runner::advance`].
+    pub fn step(&mut self) -> StepRecord {
+        let c = self.control();
+        self.advance(c)
     }
-    s.min_clearance.overall = per_obstacle.iter().copied().fold(FAR, f64::min);
-    s.wall_time = start.elapsed().as_secs_f64();
-    s.realtime_factor = s.duration / s.wall_time.max(1e-9);
-    let e = &w.expect;
+
+    /// The summary of the steps taken, with the world's expectations checked.
+    pub fn finish(self) -> Summary {
+        let mut s = self.s;
+        let n = self.done.max(1) as f64;
+        s.steps = self.done;
+        s.duration = self.done as f64 * self.world.sim.dt;
+        s.rms_tracking_error = (self.sum_sq / n).sqrt();
+        s.mean_objective /= n;
+        s.mean_iterations /= n;
+        for (o, m) in self.world.obstacles.iter().zip(&self.per_obstacle) {
+            s.min_clearance.per_obstacle.insert(o.name.clone(), *m);
+        }
+        s.min_clearance.overall = self.per_obstacle.iter().copied().fold(FAR, f64::min);
+        s.wall_time = self.start.elapsed().as_secs_f64();
+        s.realtime_factor = s.duration / s.wall_time.max(1e-9);
+        s.expectations = expectations(&self.world.expect, &s);
+        s
+    }
+}
+
+fn expectations(e: &crate::world::Expect, s: &Summary) -> Vec<Expectation> {
+    let mut out = Vec::new();
     if let Some(cf) = e.collision_free {
-        s.expectations.push(Expectation {
+        out.push(Expectation {
             name: "collision_free".into(),
             expected: f64::from(u8::from(cf)),
             actual: f64::from(u8::from(s.collision_free)),
@@ -266,7 +333,7 @@ pub fn run(w: &World, mut trace: Option<&mut dyn Write>) -> std::io::Result<Summ
         });
     }
     if let Some(m) = e.max_tracking_error {
-        s.expectations.push(Expectation {
+        out.push(Expectation {
             name: "max_tracking_error".into(),
             expected: m,
             actual: s.max_tracking_error,
@@ -274,12 +341,59 @@ pub fn run(w: &World, mut trace: Option<&mut dyn Write>) -> std::io::Result<Summ
         });
     }
     if let Some(m) = e.min_clearance {
-        s.expectations.push(Expectation {
+        out.push(Expectation {
             name: "min_clearance".into(),
             expected: m,
             actual: s.min_clearance.overall,
             pass: s.min_clearance.overall >= m,
         });
     }
-    Ok(s)
+    out
+}
+
+/// Runs the world; writes one CSV row per step to `trace` when given.
+pub fn run(w: &World, mut trace: Option<&mut dyn Write>) -> std::io::Result<Summary> {
+    let mut runner = Runner::new(w);
+    if let Some(t) = trace.as_mut() {
+        writeln!(t, "{}", header(w))?;
+    }
+    let mut line = String::new();
+    while !runner.finished() {
+        let r = runner.step();
+        if let Some(tr) = trace.as_mut() {
+            trace_row(&mut line, &r, runner.sim());
+            writeln!(tr, "{line}")?;
+        }
+    }
+    Ok(runner.finish())
+}
+
+/// Formats one trace row (columns as in [`header`]) into `line`.
+fn trace_row(line: &mut String, r: &StepRecord, sim: &Simulation) {
+    use std::fmt::Write as _;
+    line.clear();
+    let _ = write!(line, "{:.6}", r.time);
+    for v in sim.joint_positions() {
+        let _ = write!(line, ",{v:.9}");
+    }
+    for v in sim.joint_rates().iter().chain(&r.command.rates) {
+        let _ = write!(line, ",{v:.9}");
+    }
+    for v in r.desired.iter().chain(r.actual.iter()) {
+        let _ = write!(line, ",{v:.9}");
+    }
+    let _ = write!(line, ",{:.9e}", r.tracking_error);
+    for v in &r.clearance {
+        let _ = write!(line, ",{v:.9}");
+    }
+    let c = &r.command;
+    let _ = write!(
+        line,
+        ",{:.9e},{},{},{},{}",
+        c.objective,
+        c.report.iterations,
+        c.report.status,
+        format!("{:?}", c.safe_action).to_lowercase(),
+        c.critical_points.len()
+    );
 }

@@ -3,9 +3,10 @@
 
 use clearance::qp::{Qp, QpError};
 use clearance::robot::Robot;
+use clearance::samples::random_qp;
 use clearance::solver::{NetworkSettings, SolverKind, Status};
-use nalgebra::{DMatrix, DVector, Point3};
-use rand::{Rng, SeedableRng};
+use nalgebra::{DMatrix, DVector};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 fn pa10() -> Robot {
@@ -13,57 +14,6 @@ fn pa10() -> Robot {
         concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/pa10.urdf"),
         None,
         None,
-    )
-    .unwrap()
-}
-
-/// A feasible QP: Je from a random PA10 configuration, `obstacles` rows nᵀJc of random
-/// link points, bounds placed so a random anchor x_a within the rate limits is feasible.
-fn random_qp(robot: &Robot, rng: &mut ChaCha8Rng, obstacles: usize) -> Qp {
-    let limits = robot.limits();
-    let q: Vec<f64> = limits
-        .iter()
-        .map(|l| rng.random_range(l.lower..l.upper))
-        .collect();
-    let f = robot.forward(&q);
-    let tip = robot.tip();
-    let je = f.point_jacobian(tip, &f.link_origin(tip));
-    let n = robot.dof();
-    let anchor = DVector::from_fn(n, |j, _| {
-        0.6 * limits[j].velocity * rng.random_range(-1.0..1.0)
-    });
-    let b = &je * &anchor;
-    let mut fm = DMatrix::zeros(obstacles + n, n);
-    let mut lower = DVector::zeros(obstacles + n);
-    let mut upper = DVector::zeros(obstacles + n);
-    for i in 0..obstacles {
-        let link = rng.random_range(2..robot.links.len());
-        let p = f.links[link] * Point3::new(0.05, 0.0, rng.random_range(0.0..0.4));
-        let jc = f.point_jacobian(link, &p);
-        let dir = nalgebra::Vector3::new(
-            rng.random_range(-1.0..1.0),
-            rng.random_range(-1.0..1.0),
-            rng.random_range(-1.0..1.0),
-        )
-        .normalize()
-            * rng.random_range(0.01..0.1);
-        let row = dir.transpose() * jc;
-        fm.row_mut(i).copy_from(&row);
-        let at_anchor = row.dot(&anchor.transpose());
-        lower[i] = at_anchor - rng.random_range(0.0..0.02) * row.norm();
-        upper[i] = f64::INFINITY;
-    }
-    for j in 0..n {
-        fm[(obstacles + j, j)] = 1.0;
-        lower[obstacles + j] = -limits[j].velocity;
-        upper[obstacles + j] = limits[j].velocity;
-    }
-    Qp::new(
-        DMatrix::from_fn(3, n, |i, j| je[(i, j)]),
-        DVector::from_column_slice(b.as_slice()),
-        fm,
-        lower,
-        upper,
     )
     .unwrap()
 }
@@ -206,6 +156,36 @@ fn warm_start_gives_the_cold_start_answer() {
             assert!(dx < 1e-7, "{kind} QP {k}: warm and cold differ by {dx:e}");
         }
     }
+}
+
+#[test]
+fn polish_step_changes_iterations_not_answers() {
+    let robot = pa10();
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    let plain = NetworkSettings {
+        polish: false,
+        ..settings()
+    };
+    let (mut with, mut without) = (0, 0);
+    for kind in [SolverKind::Sdnn, SolverKind::Dnn] {
+        let mut polished = kind.build(settings());
+        let mut euler = kind.build(plain);
+        for k in 0..300 {
+            let qp = random_qp(&robot, &mut rng, k % 9);
+            let a = polished.solve(&qp);
+            let b = euler.solve(&qp);
+            assert_eq!(a.report.status, Status::Solved, "{kind} QP {k}");
+            assert_eq!(b.report.status, Status::Solved, "{kind} QP {k}");
+            let dx = (&a.x - &b.x).amax();
+            assert!(dx < 1e-7, "{kind} QP {k}: polish moved x by {dx:e}");
+            with += a.report.iterations;
+            without += b.report.iterations;
+        }
+    }
+    assert!(
+        with * 2 < without,
+        "polish saved too little: {with} vs {without} iterations"
+    );
 }
 
 #[test]

@@ -23,11 +23,21 @@ pub struct PlacedShape {
     pub local: Isometry3<f64>,
     /// Radius about its axis (for |OC| of eq. 5).
     pub radius: f64,
+    /// Bounding sphere in the link frame (centre, radius): a cheap lower bound on
+    /// distances before the exact query.
+    pub bound: (Point3<f64>, f64),
+}
+
+/// A shape's local bounding sphere as (centre, radius).
+fn bounding_sphere(shape: &SharedShape) -> (Point3<f64>, f64) {
+    let b = shape.compute_local_bounding_sphere();
+    (Point3::from(from_vec(b.center)), b.radius)
 }
 
 struct ObstacleBody {
     handle: RigidBodyHandle,
     shape: SharedShape,
+    bound: (Point3<f64>, f64),
     spec: Obstacle,
 }
 
@@ -103,7 +113,9 @@ impl Simulation {
                     .active_collision_types(ActiveCollisionTypes::all())
                     .build();
                 world.insert_collider(col, Some(h));
+                let (c, r) = bounding_sphere(&shape);
                 placed.push(PlacedShape {
+                    bound: (local * c, r),
                     shape,
                     local,
                     radius: geometry::link_radius(&s.geometry),
@@ -214,6 +226,7 @@ impl Simulation {
         self.world.insert_collider(col.build(), Some(h));
         self.obstacles.push(ObstacleBody {
             handle: h,
+            bound: bounding_sphere(&shape),
             shape,
             spec: o.clone(),
         });
@@ -266,6 +279,13 @@ impl Simulation {
     pub fn obstacle(&self, j: usize) -> (Isometry3<f64>, &SharedShape) {
         let o = &self.obstacles[j];
         (from_pose(self.world.bodies[o.handle].position()), &o.shape)
+    }
+
+    /// World centre and radius of a sphere enclosing obstacle `j`.
+    pub fn obstacle_bound(&self, j: usize) -> (Point3<f64>, f64) {
+        let o = &self.obstacles[j];
+        let pose = from_pose(self.world.bodies[o.handle].position());
+        (pose * o.bound.0, o.bound.1)
     }
 
     /// Velocity of obstacle `j`'s material point at world point `p` [m/s].

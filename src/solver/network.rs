@@ -20,6 +20,10 @@ pub struct NetworkSettings {
     pub warm_start: bool,
     /// Nesterov momentum on the Euler steps (same equilibria, far fewer steps).
     pub accelerate: bool,
+    /// Once the clipping pattern of the iterate settles, jump to the exact equilibrium
+    /// of that pattern and keep it only if it meets the stopping rule (a semismooth
+    /// Newton step on the same equation: same equilibria, same certificate).
+    pub polish: bool,
 }
 
 impl Default for NetworkSettings {
@@ -30,6 +34,7 @@ impl Default for NetworkSettings {
             max_iterations: 20_000,
             warm_start: true,
             accelerate: true,
+            polish: true,
         }
     }
 }
@@ -40,6 +45,14 @@ pub(crate) struct Network<'a> {
     pub d: &'a DVector<f64>,
     pub lo: &'a DVector<f64>,
     pub hi: &'a DVector<f64>,
+}
+
+/// Which bound clips a row at the current iterate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Clip {
+    Free,
+    Lower,
+    Upper,
 }
 
 /// Result of integrating until equilibrium or the cap.
@@ -57,13 +70,11 @@ impl Network<'_> {
     /// by 10 % and capped by the Gershgorin bound, which is never below it.
     fn lambda_max(&self) -> f64 {
         let p = self.d.len();
-        let gershgorin = (0..p)
-            .map(|i| self.g.row(i).iter().map(|v| v.abs()).sum::<f64>())
-            .fold(0.0, f64::max);
+        let gershgorin = self.gershgorin();
         if gershgorin <= 0.0 {
             return 1.0;
         }
-        let mut x = DVector::from_fn(p, |i, _| 1.0 + 0.37 * (i as f64 + 1.0).sin());
+        let mut x = DVector::from_fn(p, |i, _| 1.0 + (0.618_034 * (i as f64 + 1.0)).fract());
         x /= x.norm();
         let mut y = DVector::zeros(p);
         let mut lambda = 0.0;
@@ -73,9 +84,61 @@ impl Network<'_> {
             if lambda <= 0.0 {
                 break;
             }
-            x.copy_from(&(&y / lambda));
+            x.copy_from(&y);
+            x.unscale_mut(lambda);
         }
         (1.1 * lambda).min(gershgorin).max(1e-3 * gershgorin)
+    }
+
+    /// The Gershgorin bound on λmax(G): cheap, and never below it.
+    fn gershgorin(&self) -> f64 {
+        (0..self.d.len())
+            .map(|i| self.g.row(i).iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    }
+
+    /// The clip of row `i` at argument `w` of g; an equality row (lo = hi) always clips.
+    fn clip(&self, i: usize, w: f64) -> Clip {
+        if w < self.lo[i] || self.lo[i] == self.hi[i] {
+            Clip::Lower
+        } else if w > self.hi[i] {
+            Clip::Upper
+        } else {
+            Clip::Free
+        }
+    }
+
+    /// The equilibrium if the clipping pattern were exact: clipped rows sit on their
+    /// bound, (G y + d)ᵢ = boundᵢ, free rows have yᵢ = 0. Returns it with its residual,
+    /// or `None` when the clipped rows' block of G is singular.
+    fn polish(&self, pattern: &[Clip], alpha: f64) -> Option<(DVector<f64>, f64)> {
+        let active: Vec<usize> = (0..pattern.len())
+            .filter(|&i| pattern[i] != Clip::Free)
+            .collect();
+        let na = active.len();
+        let mut y = DVector::zeros(pattern.len());
+        if na > 0 {
+            let block = DMatrix::from_fn(na, na, |r, c| self.g[(active[r], active[c])]);
+            let rhs = DVector::from_fn(na, |r, _| {
+                let i = active[r];
+                let bound = if pattern[i] == Clip::Upper {
+                    self.hi[i]
+                } else {
+                    self.lo[i]
+                };
+                bound - self.d[i]
+            });
+            let ya = block.cholesky()?.solve(&rhs);
+            for (r, &i) in active.iter().enumerate() {
+                y[i] = ya[r];
+            }
+        }
+        let mut v = self.d.clone();
+        v.gemv(1.0, self.g, &y, 1.0);
+        let residual = (0..y.len())
+            .map(|i| ((v[i] - y[i] / alpha).clamp(self.lo[i], self.hi[i]) - v[i]).abs())
+            .fold(0.0, f64::max);
+        residual.is_finite().then_some((y, residual))
     }
 
     /// Integrates from `u` (updated in place). `check` is called with the drift every
@@ -86,6 +149,8 @@ impl Network<'_> {
     /// With α = 1 and no momentum this is eq. (8) integrated with h/ε = 1. With
     /// `accelerate`, y carries Nesterov momentum (restarted whenever it points uphill);
     /// the fixed points, and so the equilibria (the QP's KKT points), are unchanged.
+    /// With `polish`, a settled clipping pattern is tried once as exact (see
+    /// [`Network::polish`]); its point is kept only if it meets the tolerance.
     pub fn run(
         &self,
         u: &mut DVector<f64>,
@@ -99,7 +164,30 @@ impl Network<'_> {
         let window = 256;
         let mut snapshot = u.clone();
         let mut residual = f64::INFINITY;
+        if settings.polish {
+            // The start's clipping pattern (warm: the previous equilibrium's; cold: all
+            // free) is the best guess of this one. The smaller Gershgorin step only
+            // makes the acceptance test stricter.
+            let alpha = settings.tau / self.gershgorin().max(1e-12);
+            v.copy_from(self.d);
+            v.gemv(1.0, self.g, u, 1.0);
+            let pattern: Vec<Clip> = (0..p).map(|i| self.clip(i, v[i] - u[i] / alpha)).collect();
+            if let Some((polished, r)) = self.polish(&pattern, alpha)
+                && r <= settings.tolerance
+            {
+                u.copy_from(&polished);
+                return Run {
+                    iterations: 1,
+                    residual: r,
+                    converged: true,
+                    drift: None,
+                };
+            }
+        }
         let alpha = settings.tau / self.lambda_max().max(1e-12);
+        let mut pattern = vec![Clip::Free; p];
+        let mut previous = vec![Clip::Free; p];
+        let mut tried: Option<Vec<Clip>> = None;
         let mut t = 1.0_f64;
         let mut k = 0;
         while k < settings.max_iterations {
@@ -107,7 +195,9 @@ impl Network<'_> {
             v.gemv(1.0, self.g, &y, 1.0);
             residual = 0.0;
             for i in 0..p {
-                let e = (v[i] - y[i] / alpha).clamp(self.lo[i], self.hi[i]) - v[i];
+                let w = v[i] - y[i] / alpha;
+                pattern[i] = self.clip(i, w);
+                let e = w.clamp(self.lo[i], self.hi[i]) - v[i];
                 residual = residual.max(e.abs());
                 next[i] = y[i] + alpha * e;
             }
@@ -121,6 +211,22 @@ impl Network<'_> {
                     drift: None,
                 };
             }
+            let settled = pattern == previous;
+            if settings.polish && settled && tried.as_ref() != Some(&pattern) {
+                if let Some((polished, r)) = self.polish(&pattern, alpha)
+                    && r <= settings.tolerance
+                {
+                    u.copy_from(&polished);
+                    return Run {
+                        iterations: k,
+                        residual: r,
+                        converged: true,
+                        drift: None,
+                    };
+                }
+                tried = Some(pattern.clone());
+            }
+            std::mem::swap(&mut pattern, &mut previous);
             if settings.accelerate {
                 // restart when the step and the momentum disagree
                 let uphill: f64 = (0..p).map(|i| (y[i] - next[i]) * (next[i] - u[i])).sum();

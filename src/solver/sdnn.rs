@@ -20,16 +20,20 @@ pub struct Sdnn {
 pub(crate) fn projection(qp: &Qp) -> Option<(DMatrix<f64>, DVector<f64>)> {
     let n = qp.n();
     let qinv = match &qp.cost {
-        Some(q) => q.clone().cholesky()?.inverse(),
-        None => DMatrix::identity(n, n),
+        Some(q) => Some(q.clone().cholesky()?.inverse()),
+        None => None,
     };
-    let (mut m, mut s) = (qinv.clone(), DVector::zeros(n));
+    let mut m = qinv.clone().unwrap_or_else(|| DMatrix::identity(n, n));
+    let mut s = DVector::zeros(n);
     if qp.m() > 0 {
-        let qa = &qinv * qp.a.transpose(); // Q⁻¹Aᵀ, n×m
+        let qa = match &qinv {
+            Some(qinv) => qinv * qp.a.transpose(), // Q⁻¹Aᵀ, n×m
+            None => qp.a.transpose(),
+        };
         let aqa = &qp.a * &qa; // AQ⁻¹Aᵀ
         let chol = aqa.cholesky()?;
         let k = chol.solve(&qa.transpose()); // (AQ⁻¹Aᵀ)⁻¹AQ⁻¹, m×n
-        m -= &qa * &k;
+        m.gemm(-1.0, &qa, &k, 1.0);
         s = k.transpose() * &qp.b;
     }
     if let Some(q) = &qp.linear {
@@ -70,21 +74,33 @@ impl Solver for Sdnn {
         if p == 0 {
             return Solution::solved(qp, s, 0, 0.0);
         }
-        let (mut f, mut lo, mut hi, mut norms) = qp.normalized_rows();
-        // Second scaling in the metric of M: unit diagonal of FMFᵀ (same feasible set).
+        let (f, mut lo, mut hi, mut norms) = qp.normalized_rows();
+        // Rows as columns: the products below are p·p dot products of length n, too
+        // small for a blocked matrix product to pay off.
+        let mut ft = f.transpose();
+        let mut b = DMatrix::zeros(qp.n(), p); // MFᵀ, n×p
         for i in 0..p {
-            let mi = (f.row(i) * &m * f.row(i).transpose())[0];
+            b.column_mut(i).gemv(1.0, &m, &ft.column(i), 0.0);
+            // Second scaling in the metric of M: unit diagonal of FMFᵀ (same feasible set).
+            let mi = ft.column(i).dot(&b.column(i));
             if mi > 1e-12 {
                 let k = mi.sqrt();
-                f.row_mut(i).unscale_mut(k);
+                ft.column_mut(i).unscale_mut(k);
+                b.column_mut(i).unscale_mut(k);
                 lo[i] /= k;
                 hi[i] /= k;
                 norms[i] *= k;
             }
         }
-        let b = &m * f.transpose(); // MFᵀ, n×p
-        let g = &f * &b; // FMFᵀ
-        let d = &f * &s; // Fs
+        let mut g = DMatrix::zeros(p, p); // FMFᵀ, symmetric
+        for j in 0..p {
+            for i in 0..=j {
+                let v = ft.column(i).dot(&b.column(j));
+                g[(i, j)] = v;
+                g[(j, i)] = v;
+            }
+        }
+        let d = ft.tr_mul(&s); // Fs
         if !self.settings.warm_start || self.u.len() != p {
             self.u = DVector::zeros(p);
         }
