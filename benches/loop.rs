@@ -3,6 +3,7 @@
 //! circle task among 2, 10 and 50 moving balls. Time only: the accuracy of these runs
 //! is what the tests check.
 
+use clearance::control::measure;
 use clearance::run::Runner;
 use clearance::world::World;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
@@ -82,6 +83,7 @@ dt = 0.005
 /// Times `part` of each step over `iters` consecutive steps of the world, restarting
 /// it when its duration runs out.
 fn time_steps(w: &World, iters: u64, control_only: bool) -> Duration {
+    let margin = w.controller.params.safety_margin;
     let mut runner = Runner::new(w);
     let mut total = Duration::ZERO;
     for _ in 0..iters {
@@ -89,6 +91,11 @@ fn time_steps(w: &World, iters: u64, control_only: bool) -> Duration {
             runner = Runner::new(w);
         }
         let t0 = Instant::now();
+        if control_only {
+            // The runner measured these pairs at the end of the last step; a control
+            // step on its own does it first.
+            black_box(measure(&w.robot, runner.sim(), margin));
+        }
         let cmd = runner.control();
         if control_only {
             total += t0.elapsed();

@@ -95,6 +95,15 @@ fn zero_dt_is_refused() {
 }
 
 #[test]
+fn zero_substeps_are_refused() {
+    assert_bad(
+        &format!("{GOOD}[sim]\nsubsteps = 0\n"),
+        GOOD.lines().count() + 2,
+        "substeps = 0; expected an integer from 1",
+    );
+}
+
+#[test]
 fn obstacle_inside_the_arm_is_refused() {
     assert_bad(
         &GOOD.replace("[0.5, 0.5, 0.5]", "[0.0, 0.0, 0.33]"),

@@ -1,6 +1,8 @@
 //! Physics in the loop: the bundled worlds, the paper's experiment with and without
 //! avoidance, the adapter's kinematics, and a world whose QP is infeasible by construction.
 
+use clearance::control::{FAR, measure};
+use clearance::geometry::proximity;
 use clearance::robot::Robot;
 use clearance::run::run;
 use clearance::sim::Simulation;
@@ -61,7 +63,11 @@ fn paper_world_tracks_avoids_and_keeps_o2_from_closing_in() {
         "tracking {}",
         s.max_tracking_error
     );
-    assert_eq!(s.steps, 10_000);
+    assert!(
+        (s.duration - 10.0).abs() < 1e-9,
+        "simulated {} s",
+        s.duration
+    );
     let col = header.iter().position(|h| h == "clearance_O2").unwrap();
     let d: Vec<f64> = rows.iter().map(|r| r[col].parse().unwrap()).collect();
     let margin = w.controller.params.safety_margin;
@@ -116,6 +122,58 @@ fn simulated_link_poses_match_the_kinematic_model() {
         (rates[0] - 0.1).abs() < 1e-3 && (rates[5] - 0.3).abs() < 1e-3,
         "{rates:?}"
     );
+}
+
+#[test]
+fn culled_measurement_equals_the_brute_force_one() {
+    // 40 balls around the arm: pairs within the margin and each obstacle's clearance
+    // must be exactly what querying every link-shape/obstacle pair gives.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/paper_circle.toml");
+    let base = std::fs::read_to_string(path).unwrap();
+    let mut text = base.clone();
+    for k in 0..40 {
+        let a = k as f64 * 0.61;
+        let r = 0.35 + 0.02 * (k % 9) as f64;
+        text.push_str(&format!(
+            "[[obstacle]]\nname = \"b{k}\"\nshape = {{ type = \"ball\", radius = 0.03 }}\nposition = [{:.4}, {:.4}, {:.4}]\nbody = \"fixed\"\n",
+            r * a.cos(),
+            r * a.sin(),
+            0.3 + 0.02 * k as f64
+        ));
+    }
+    let w = World::from_str_with(&text, std::path::Path::new(path), &[]).unwrap();
+    let mut sim = Simulation::new(&w);
+    let margin = w.controller.params.safety_margin;
+    for step in 0..60 {
+        let pairs = measure(&w.robot, &sim, margin);
+        for j in 0..sim.obstacle_count() {
+            let (op, os) = sim.obstacle(j);
+            let mut min = FAR;
+            for li in 0..w.robot.links.len() {
+                let pose = sim.link_pose(li);
+                let mut best = FAR;
+                for s in sim.link_shapes(li) {
+                    if let Some(p) = proximity(&(pose * s.local), &s.shape, &op, os, FAR) {
+                        best = best.min(p.distance);
+                    }
+                }
+                min = min.min(best);
+                let got = pairs.iter().find(|p| p.link == li && p.obstacle == j);
+                if best < margin {
+                    let got = got.unwrap_or_else(|| panic!("step {step}: pair {li}/{j} missing"));
+                    assert_eq!(got.proximity.distance, best);
+                }
+            }
+            let got = pairs
+                .iter()
+                .filter(|p| p.obstacle == j)
+                .map(|p| p.proximity.distance)
+                .fold(FAR, f64::min);
+            assert_eq!(got, min, "step {step}: clearance of obstacle {j}");
+        }
+        sim.set_joint_rate_targets(&[0.4, -0.3, 0.5, 0.4, -0.5, 0.6, 0.3]);
+        sim.step();
+    }
 }
 
 #[test]

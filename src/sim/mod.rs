@@ -69,6 +69,7 @@ impl Simulation {
         world.gravity = to_vec(&w.sim.gravity);
         world.integration_parameters.dt = w.sim.dt;
         world.integration_parameters.num_internal_pgs_iterations = 10;
+        world.integration_parameters.num_solver_iterations = w.sim.substeps;
         let mut links = Vec::new();
         let mut link_shapes = Vec::new();
         let frames = robot.forward(&vec![0.0; robot.dof()]);

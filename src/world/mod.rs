@@ -114,8 +114,11 @@ pub struct ControllerSpec {
 /// Simulation settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimSpec {
-    /// Time step [s].
+    /// Time step [s]: the control period and Rapier's step.
     pub dt: f64,
+    /// Rapier substeps per step (its `num_solver_iterations`). One substep integrates
+    /// the motor's rate over the whole step, as the kinematic controller assumes.
+    pub substeps: usize,
     /// Gravity [m/s²].
     pub gravity: Vector3<f64>,
     /// Simulated time [s].
@@ -583,6 +586,7 @@ fn build_controller(
 fn build_sim(ctx: &Ctx, raw: &RawWorld, task: &Task) -> Result<SimSpec, WorldError> {
     let mut sim = SimSpec {
         dt: 1e-3,
+        substeps: 1,
         gravity: Vector3::new(0.0, 0.0, -9.81),
         duration: task.duration(),
     };
@@ -596,6 +600,16 @@ fn build_sim(ctx: &Ctx, raw: &RawWorld, task: &Task) -> Result<SimSpec, WorldErr
                     format!("dt = {} s is too large; expected at most 0.1 s", sim.dt),
                 ));
             }
+        }
+        if let Some(v) = &s.substeps {
+            let k = *v.get_ref();
+            if !(1..=64).contains(&k) {
+                return Err(ctx.err(
+                    v.span(),
+                    format!("substeps = {k}; expected an integer from 1 to 64"),
+                ));
+            }
+            sim.substeps = k as usize;
         }
         if let Some(v) = &s.gravity {
             sim.gravity = ctx.finite3(v, "gravity")?;

@@ -69,6 +69,7 @@ pub(super) struct RawController {
 #[serde(deny_unknown_fields)]
 pub(super) struct RawSim {
     pub dt: Option<S<f64>>,
+    pub substeps: Option<S<i64>>,
     pub gravity: Option<S<[f64; 3]>>,
     pub duration: Option<S<f64>>,
 }
