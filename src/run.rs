@@ -20,8 +20,11 @@ pub struct Contact {
     pub link: String,
     /// Obstacle name.
     pub obstacle: String,
-    /// Penetration depth [m] (≥ 0).
+    /// Penetration depth [m] (≥ 0; 0 when the solver held the shapes apart).
     pub depth: f64,
+    /// Contact force Rapier applied in that step [N] (0 when only the signed distance
+    /// showed the touch).
+    pub force: f64,
 }
 
 /// Smallest clearance overall and per obstacle [m].
@@ -263,20 +266,45 @@ impl<'w> Runner<'w> {
         self.pairs = measure(robot, &self.sim, w.controller.params.safety_margin);
         let mut clear = vec![FAR; w.obstacles.len()];
         let mut touching = false;
+        let forces = self.sim.contact_forces();
         for pd in &self.pairs {
-            let d = pd.proximity.distance;
-            clear[pd.obstacle] = clear[pd.obstacle].min(d);
-            if d <= 0.0 {
-                touching = true;
-                s.max_penetration = s.max_penetration.max(-d);
-                if s.first_contact.is_none() {
-                    s.first_contact = Some(Contact {
-                        time,
-                        link: robot.links[pd.link].name.clone(),
-                        obstacle: w.obstacles[pd.obstacle].name.clone(),
-                        depth: -d,
-                    });
-                }
+            clear[pd.obstacle] = clear[pd.obstacle].min(pd.proximity.distance);
+        }
+        // A touch: signed distance ≤ 0, or a contact that carried force.
+        let mut touches: Vec<Contact> = self
+            .pairs
+            .iter()
+            .filter(|pd| pd.proximity.distance <= 0.0)
+            .map(|pd| Contact {
+                time,
+                link: robot.links[pd.link].name.clone(),
+                obstacle: w.obstacles[pd.obstacle].name.clone(),
+                depth: -pd.proximity.distance,
+                force: 0.0,
+            })
+            .collect();
+        for f in &forces {
+            let link = &robot.links[f.link].name;
+            let obstacle = &w.obstacles[f.obstacle].name;
+            match touches
+                .iter_mut()
+                .find(|c| &c.link == link && &c.obstacle == obstacle)
+            {
+                Some(c) => c.force = f.force,
+                None => touches.push(Contact {
+                    time,
+                    link: link.clone(),
+                    obstacle: obstacle.clone(),
+                    depth: 0.0,
+                    force: f.force,
+                }),
+            }
+        }
+        for c in touches {
+            touching = true;
+            s.max_penetration = s.max_penetration.max(c.depth);
+            if s.first_contact.is_none() {
+                s.first_contact = Some(c);
             }
         }
         if touching {

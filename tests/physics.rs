@@ -100,6 +100,19 @@ fn paper_world_without_avoidance_collides() {
 }
 
 #[test]
+fn moving_obstacle_worlds_need_avoidance() {
+    // Each bundled moving-obstacle world is collision free with its scheme (checked
+    // above) and is touched without one: the obstacle really crosses the arm's way.
+    for name in ["crossing", "orbit", "thrown"] {
+        let s = run(&world(name, &["controller.scheme=none"]), None).unwrap();
+        let c = s
+            .first_contact
+            .unwrap_or_else(|| panic!("{name}: no contact without avoidance"));
+        assert!(c.depth > 0.0 || c.force > 0.0, "{name}: {c:?}");
+    }
+}
+
+#[test]
 fn simulated_link_poses_match_the_kinematic_model() {
     let w = world("paper_circle", &[]);
     let mut sim = Simulation::new(&w);
@@ -196,4 +209,20 @@ fn infeasible_world_reports_infeasible_steps_and_no_nan() {
             }
         }
     }
+}
+
+#[test]
+fn set_indexes_arrays_of_tables() {
+    let w = world("crossing", &["obstacle.0.position=[-0.235, -0.5, 0.9]"]);
+    assert_eq!(w.obstacles[0].position.z, 0.9);
+    let e = World::load_with(
+        format!("{}/worlds/crossing.toml", env!("CARGO_MANIFEST_DIR")),
+        &["obstacle.3.body=fixed".to_string()],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("'3' is not an index of 'obstacle' (it has 1 entries"),
+        "{e}"
+    );
 }

@@ -72,8 +72,8 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
             s.min_clearance.overall
         ),
         Some(c) => println!(
-            "  CONTACT at t = {:.3} s: link {} – obstacle {} (depth {:.4} m); {} steps in contact",
-            c.time, c.link, c.obstacle, c.depth, s.contact_steps
+            "  CONTACT at t = {:.3} s: link {} – obstacle {} (depth {:.4} m, force {:.2} N); {} steps in contact",
+            c.time, c.link, c.obstacle, c.depth, c.force, s.contact_steps
         ),
     }
     for (name, v) in &s.min_clearance.per_obstacle {

@@ -8,6 +8,7 @@ use crate::world::{Body, Obstacle, World};
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use rapier3d_f64::parry::shape::SharedShape;
 use rapier3d_f64::prelude::*;
+use std::collections::HashMap;
 
 /// Motor damping factor: stiff velocity tracking (shared/RAPIER_NOTES.md).
 const MOTOR_FACTOR: f64 = 1e6;
@@ -50,7 +51,26 @@ pub struct Simulation {
     motors: Vec<(MultibodyJointHandle, JointAxis)>,
     link_shapes: Vec<Vec<PlacedShape>>,
     obstacles: Vec<ObstacleBody>,
+    owners: HashMap<ColliderHandle, Owner>,
     time: f64,
+}
+
+/// What a collider belongs to.
+#[derive(Debug, Clone, Copy)]
+enum Owner {
+    Link(usize),
+    Obstacle(usize),
+}
+
+/// A link–obstacle contact through which Rapier's solver pushed in the last step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactForce {
+    /// Chain link index.
+    pub link: usize,
+    /// Obstacle index.
+    pub obstacle: usize,
+    /// Mean contact force over the step [N].
+    pub force: f64,
 }
 
 /// Rotation taking +x onto `axis`: Rapier's free revolute/prismatic axis is local x.
@@ -72,6 +92,7 @@ impl Simulation {
         world.integration_parameters.num_solver_iterations = w.sim.substeps;
         let mut links = Vec::new();
         let mut link_shapes = Vec::new();
+        let mut owners = HashMap::new();
         let frames = robot.forward(&vec![0.0; robot.dof()]);
         for (i, link) in robot.links.iter().enumerate() {
             let builder = if i == 0 {
@@ -113,7 +134,8 @@ impl Simulation {
                     .friction(0.5)
                     .active_collision_types(ActiveCollisionTypes::all())
                     .build();
-                world.insert_collider(col, Some(h));
+                let ch = world.insert_collider(col, Some(h));
+                owners.insert(ch, Owner::Link(i));
                 let (c, r) = bounding_sphere(&shape);
                 placed.push(PlacedShape {
                     bound: (local * c, r),
@@ -165,6 +187,7 @@ impl Simulation {
             motors,
             link_shapes,
             obstacles: Vec::new(),
+            owners,
             time: 0.0,
         };
         sim.init_multibody(&w.initial_joints);
@@ -224,7 +247,9 @@ impl Simulation {
         } else {
             col = col.density(0.0);
         }
-        self.world.insert_collider(col.build(), Some(h));
+        let ch = self.world.insert_collider(col.build(), Some(h));
+        self.owners
+            .insert(ch, Owner::Obstacle(self.obstacles.len()));
         self.obstacles.push(ObstacleBody {
             handle: h,
             bound: bounding_sphere(&shape),
@@ -299,6 +324,33 @@ impl Simulation {
                 from_vec(self.world.bodies[o.handle].velocity_at_point(to_vec(&p.coords)))
             }
         }
+    }
+
+    /// Link–obstacle pairs whose contact carried force in the last step: a touch even
+    /// when the solver kept the signed distance just above zero.
+    pub fn contact_forces(&self) -> Vec<ContactForce> {
+        let dt = self.world.integration_parameters.dt;
+        let mut out = Vec::new();
+        for pair in self.world.narrow_phase.contact_pairs() {
+            let owners = (
+                self.owners.get(&pair.collider1),
+                self.owners.get(&pair.collider2),
+            );
+            let (link, obstacle) = match owners {
+                (Some(Owner::Link(l)), Some(Owner::Obstacle(o)))
+                | (Some(Owner::Obstacle(o)), Some(Owner::Link(l))) => (*l, *o),
+                _ => continue,
+            };
+            let impulse = pair.total_impulse_magnitude();
+            if pair.has_any_active_contact() && impulse > 0.0 {
+                out.push(ContactForce {
+                    link,
+                    obstacle,
+                    force: impulse / dt,
+                });
+            }
+        }
+        out
     }
 
     /// Sets the joint-velocity motor targets (rad/s or m/s); non-finite values become 0.

@@ -252,10 +252,12 @@ fn override_value(value: &str) -> toml::Value {
         .unwrap_or_else(|| toml::Value::String(value.to_string()))
 }
 
-/// Applies `key.path=value` overrides to the TOML text; the result is re-serialized.
+/// Applies `key.path=value` overrides to the TOML text (a number indexes an array of
+/// tables: `obstacle.0.radius`); the result is re-serialized.
 fn apply_overrides(file: &Path, text: &str, sets: &[String]) -> Result<String, WorldError> {
-    let mut table: toml::Table = toml::from_str(text)
+    let table: toml::Table = toml::from_str(text)
         .map_err(|e| WorldError::at(file, text, e.span(), e.message().to_string()))?;
+    let mut root = toml::Value::Table(table);
     for set in sets {
         let Some((key, value)) = set.split_once('=') else {
             return Err(WorldError::at(
@@ -266,28 +268,45 @@ fn apply_overrides(file: &Path, text: &str, sets: &[String]) -> Result<String, W
             ));
         };
         let parts: Vec<&str> = key.trim().split('.').collect();
-        let mut at = &mut table;
-        for part in &parts[..parts.len() - 1] {
-            let entry = at
-                .entry(part.to_string())
-                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-            at = match entry {
-                toml::Value::Table(t) => t,
-                _ => {
-                    return Err(WorldError::at(
-                        file,
-                        text,
-                        None,
-                        format!("--set '{set}': '{part}' is not a table"),
-                    ));
+        let fail = |msg: String| WorldError::at(file, text, None, format!("--set '{set}': {msg}"));
+        let mut at = &mut root;
+        for (k, part) in parts.iter().enumerate() {
+            let last = k + 1 == parts.len();
+            at = match at {
+                toml::Value::Table(t) => {
+                    if last {
+                        t.insert(part.to_string(), override_value(value.trim()));
+                        break;
+                    }
+                    t.entry(part.to_string())
+                        .or_insert_with(|| toml::Value::Table(toml::Table::new()))
                 }
+                toml::Value::Array(items) => {
+                    let len = items.len();
+                    let i = part
+                        .parse::<usize>()
+                        .ok()
+                        .filter(|&i| i < len)
+                        .ok_or_else(|| {
+                            fail(format!(
+                                "'{part}' is not an index of '{}' (it has {len} entries: 0 to {})",
+                                parts[k - 1],
+                                len.saturating_sub(1)
+                            ))
+                        })?;
+                    if last {
+                        items[i] = override_value(value.trim());
+                        break;
+                    }
+                    &mut items[i]
+                }
+                _ => return Err(fail(format!("'{}' is not a table", parts[k - 1]))),
             };
         }
-        at.insert(
-            parts[parts.len() - 1].to_string(),
-            override_value(value.trim()),
-        );
     }
+    let toml::Value::Table(table) = root else {
+        unreachable!("the root stays a table")
+    };
     Ok(toml::to_string(&table).expect("a parsed table serializes"))
 }
 
