@@ -15,5 +15,6 @@ pub mod samples;
 pub mod scheme;
 pub mod sim;
 pub mod solver;
+pub mod stress;
 pub mod task;
 pub mod world;

@@ -12,7 +12,7 @@ use std::io::Write;
 use std::time::Instant;
 
 /// The first arm–obstacle contact.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
 pub struct Contact {
     /// Simulated time [s].
     pub time: f64,

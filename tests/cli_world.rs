@@ -104,6 +104,24 @@ fn zero_substeps_are_refused() {
 }
 
 #[test]
+fn bad_stress_ranges_are_located() {
+    let stress = "[stress]\nobstacles = [0, 2]\nradius = [0.02, 0.05]\nspeed = [0.1, 0.2]\nmotions = [\"crossing\"]\nspawn = [0.4, 0.9]\n";
+    assert_bad(
+        &format!("{GOOD}{stress}"),
+        GOOD.lines().count() + 2,
+        "stress.obstacles = [0, 2]",
+    );
+    let stress = stress
+        .replace("[0, 2]", "[1, 2]")
+        .replace("\"crossing\"", "\"teleport\"");
+    assert_bad(
+        &format!("{GOOD}{stress}"),
+        GOOD.lines().count() + 5,
+        "unknown motions entry 'teleport'",
+    );
+}
+
+#[test]
 fn obstacle_inside_the_arm_is_refused() {
     assert_bad(
         &GOOD.replace("[0.5, 0.5, 0.5]", "[0.0, 0.0, 0.33]"),

@@ -3,6 +3,7 @@
 mod qp_cmd;
 mod robot_cmd;
 mod run_cmd;
+mod stress_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -25,6 +26,10 @@ enum Command {
     Run(run_cmd::RunArgs),
     /// Validate a world file without running it.
     Check(run_cmd::CheckArgs),
+    /// Run many seeded scenarios of a world's [stress] table in parallel.
+    Stress(stress_cmd::StressArgs),
+    /// Merge stress output directories (shards) into one summary.
+    StressReport(stress_cmd::ReportArgs),
 }
 
 /// Exit status for bad input (files, flags, values).
@@ -44,6 +49,8 @@ pub(crate) fn main() -> ExitCode {
         Command::Qp(a) => qp_cmd::run(a),
         Command::Run(a) => run_cmd::run(a),
         Command::Check(a) => run_cmd::check(a),
+        Command::Stress(a) => stress_cmd::stress(a),
+        Command::StressReport(a) => stress_cmd::report(a),
     };
     match result {
         Ok(code) => code,

@@ -21,7 +21,7 @@ pub struct WorldError {
 }
 
 impl WorldError {
-    pub(super) fn at(file: &Path, text: &str, span: Option<Range<usize>>, message: String) -> Self {
+    pub(crate) fn at(file: &Path, text: &str, span: Option<Range<usize>>, message: String) -> Self {
         let location = match &span {
             Some(r) => {
                 let before = &text[..r.start.min(text.len())];

@@ -6,8 +6,10 @@
 
 mod error;
 mod raw;
+mod stress;
 
 pub use error::WorldError;
+pub use stress::{StressMotion, StressShape, StressSpec};
 
 use crate::geometry;
 use crate::motion::Motion;
@@ -160,7 +162,9 @@ pub struct World {
     /// Expectations.
     pub expect: Expect,
     /// The `[stress]` table, if any, for stress runs.
-    pub stress: Option<toml::Value>,
+    pub stress: Option<StressSpec>,
+    /// The world's TOML text after `--set` overrides (stress scenarios extend it).
+    pub source: String,
 }
 
 struct Ctx<'a> {
@@ -448,7 +452,12 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
         sim,
         obstacles,
         expect,
-        stress: raw.stress,
+        stress: raw
+            .stress
+            .as_ref()
+            .map(|st| stress::build_stress(ctx, st))
+            .transpose()?,
+        source: ctx.text.to_string(),
     })
 }
 

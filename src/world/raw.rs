@@ -25,7 +25,22 @@ pub(super) struct RawWorld {
     #[serde(default)]
     pub expect: Option<RawExpect>,
     #[serde(default)]
-    pub stress: Option<toml::Value>,
+    pub stress: Option<S<RawStress>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawStress {
+    pub seed: Option<S<i64>>,
+    pub obstacles: S<[i64; 2]>,
+    pub radius: S<[f64; 2]>,
+    pub speed: S<[f64; 2]>,
+    pub motions: S<Vec<S<String>>>,
+    #[serde(default)]
+    pub shapes: Option<S<Vec<S<String>>>>,
+    pub spawn: S<[f64; 2]>,
+    #[serde(default)]
+    pub mass: Option<S<[f64; 2]>>,
 }
 
 #[derive(Debug, Deserialize)]

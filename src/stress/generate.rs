@@ -1,0 +1,295 @@
+//! One seed → one scenario: the base world plus obstacles drawn from its `[stress]`
+//! table, as world-file text (so it can be written out and re-run alone).
+
+// World errors carry their source snippet; they are built once per failure.
+#![allow(clippy::result_large_err)]
+
+use crate::world::{StressMotion, StressShape, StressSpec, World, WorldError};
+use nalgebra::{Point3, Vector3};
+use rand::seq::IndexedRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::TAU;
+
+/// What was drawn for one scenario: the figures the capability envelope is binned by.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScenarioParams {
+    /// Number of obstacles.
+    pub obstacles: usize,
+    /// Fastest obstacle speed [m/s].
+    pub max_speed: f64,
+    /// Largest obstacle size [m].
+    pub max_radius: f64,
+    /// Motion kind of each obstacle.
+    pub motions: Vec<String>,
+}
+
+/// A generated scenario: the world, its text, and what was drawn.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// The validated world.
+    pub world: World,
+    /// Its world-file text (no `[stress]` table; the URDF path made absolute).
+    pub text: String,
+    /// What was drawn.
+    pub params: ScenarioParams,
+}
+
+/// Tries per obstacle before giving up (a draw that starts inside the arm is redrawn).
+const TRIES: usize = 200;
+
+fn draw(rng: &mut ChaCha8Rng, r: (f64, f64)) -> f64 {
+    if r.1 > r.0 {
+        rng.random_range(r.0..=r.1)
+    } else {
+        r.0
+    }
+}
+
+fn unit(rng: &mut ChaCha8Rng) -> Vector3<f64> {
+    loop {
+        let v = Vector3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        );
+        let n = v.norm();
+        if n > 0.1 && n <= 1.0 {
+            return v / n;
+        }
+    }
+}
+
+fn arr(v: &Vector3<f64>) -> toml::Value {
+    toml::Value::Array(v.iter().map(|x| toml::Value::Float(*x)).collect())
+}
+
+fn table(pairs: Vec<(&str, toml::Value)>) -> toml::Value {
+    toml::Value::Table(pairs.into_iter().map(|(k, v)| (k.to_string(), v)).collect())
+}
+
+/// A random point on the arm's links at its initial pose (on a segment between
+/// consecutive link origins).
+fn arm_point(base: &World, rng: &mut ChaCha8Rng) -> Point3<f64> {
+    let f = base.robot.forward(&base.initial_joints);
+    let origins: Vec<Point3<f64>> = f
+        .links
+        .iter()
+        .map(|l| Point3::from(l.translation.vector))
+        .collect();
+    let segs: Vec<(Point3<f64>, Point3<f64>)> = origins
+        .windows(2)
+        .filter(|w| (w[1] - w[0]).norm() > 1e-6)
+        .map(|w| (w[0], w[1]))
+        .collect();
+    let (a, b) = segs[rng.random_range(0..segs.len())];
+    a + (b - a) * rng.random_range(0.0..1.0)
+}
+
+/// One obstacle table and its speed.
+fn obstacle(
+    base: &World,
+    spec: &StressSpec,
+    rng: &mut ChaCha8Rng,
+    k: usize,
+) -> (toml::Value, f64, f64, StressMotion) {
+    let shoulder = Point3::new(0.0, 0.0, 0.0)
+        + base.robot.forward(&base.initial_joints).links[2]
+            .translation
+            .vector;
+    let size = draw(rng, spec.radius);
+    let shape = match spec
+        .shapes
+        .choose(rng)
+        .copied()
+        .unwrap_or(StressShape::Ball)
+    {
+        StressShape::Ball => table(vec![("type", "ball".into()), ("radius", size.into())]),
+        StressShape::Capsule => table(vec![
+            ("type", "capsule".into()),
+            ("radius", size.into()),
+            ("half_height", (size * rng.random_range(1.0..2.0)).into()),
+        ]),
+        StressShape::Cuboid => table(vec![
+            ("type", "cuboid".into()),
+            ("half_extents", arr(&Vector3::repeat(size))),
+        ]),
+    };
+    let speed = draw(rng, spec.speed);
+    let kind = *spec.motions.choose(rng).expect("validated non-empty");
+    let duration = base.sim.duration;
+    let spawn = |rng: &mut ChaCha8Rng| {
+        let mut d = unit(rng);
+        d.z = d.z.abs();
+        shoulder + d * draw(rng, spec.spawn)
+    };
+    let mut o: Vec<(&str, toml::Value)> = vec![("name", format!("s{k}").into()), ("shape", shape)];
+    match kind {
+        StressMotion::Crossing => {
+            let target = arm_point(base, rng);
+            let dir = unit(rng);
+            let t_cross = duration * rng.random_range(0.3..0.7);
+            let start = target - dir * speed * t_cross;
+            o.push(("position", arr(&start.coords)));
+            o.push(("body", "kinematic".into()));
+            o.push((
+                "motion",
+                table(vec![
+                    ("type", "linear".into()),
+                    ("velocity", arr(&(dir * speed))),
+                ]),
+            ));
+        }
+        StressMotion::Orbit => {
+            let radius = draw(rng, spec.spawn);
+            let height = shoulder.z + rng.random_range(-0.2..0.6);
+            let phi = rng.random_range(0.0..TAU);
+            let center = Vector3::new(0.0, 0.0, height);
+            let start = center + Vector3::new(phi.cos(), phi.sin(), 0.0) * radius;
+            let sense = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+            o.push(("position", arr(&start)));
+            o.push(("body", "kinematic".into()));
+            o.push((
+                "motion",
+                table(vec![
+                    ("type", "circle".into()),
+                    ("center", arr(&center)),
+                    ("radius", radius.into()),
+                    ("period", (TAU * radius / speed).into()),
+                    ("axis", arr(&Vector3::new(0.0, 0.0, sense))),
+                ]),
+            ));
+        }
+        StressMotion::Oscillation => {
+            let start = spawn(rng);
+            let amplitude = rng.random_range(0.05..0.2);
+            o.push(("position", arr(&start.coords)));
+            o.push(("body", "kinematic".into()));
+            o.push((
+                "motion",
+                table(vec![
+                    ("type", "sine".into()),
+                    ("amplitude", arr(&(unit(rng) * amplitude))),
+                    ("period", (TAU * amplitude / speed).into()),
+                ]),
+            ));
+        }
+        StressMotion::Thrown => {
+            let start = spawn(rng);
+            let target = arm_point(base, rng);
+            let flight = ((target - start).norm() / speed).max(0.05);
+            let v = (target - start) / flight - base.sim.gravity * (0.5 * flight);
+            o.push(("position", arr(&start.coords)));
+            o.push(("body", "dynamic".into()));
+            o.push(("mass", draw(rng, spec.mass).into()));
+            o.push(("velocity", arr(&v)));
+        }
+    }
+    (table(o), speed, size, kind)
+}
+
+/// Clearance kept from the base column (base to shoulder), which no joint can move out
+/// of an obstacle's way [m].
+pub const COLUMN_CLEARANCE: f64 = 0.15;
+
+/// True when obstacle `j`'s prescribed path (kinematic) or ballistic flight (dynamic,
+/// ignoring contacts) stays [`COLUMN_CLEARANCE`] + its size away from the base column.
+fn clears_column(w: &World, j: usize, size: f64) -> bool {
+    use crate::world::Body;
+    let f = w.robot.forward(&w.initial_joints);
+    let top = f.links[2].translation.vector;
+    let o = &w.obstacles[j];
+    (0..=100).all(|k| {
+        let t = w.sim.duration * k as f64 / 100.0;
+        let p = match &o.body {
+            Body::Fixed => o.position,
+            Body::Kinematic(m) => m.at(&o.position, t).0,
+            Body::Dynamic { velocity, .. } => {
+                o.position + velocity * t + w.sim.gravity * (0.5 * t * t)
+            }
+        };
+        let h = p.z.clamp(0.0, top.z);
+        let closest = Vector3::new(top.x * h / top.z.max(1e-9), top.y * h / top.z.max(1e-9), h);
+        (p.coords - closest).norm() > COLUMN_CLEARANCE + 2.0 * size
+    })
+}
+
+/// True when the newest obstacle starts farther from the arm than the safety margin
+/// (the scheme cannot act on a point that is already too close when the run starts).
+fn starts_outside_margin(w: &World) -> bool {
+    let sim = crate::sim::Simulation::new(w);
+    let margin = w.controller.params.safety_margin;
+    let j = w.obstacles.len() - 1;
+    crate::control::measure(&w.robot, &sim, margin)
+        .iter()
+        .filter(|p| p.obstacle == j)
+        .all(|p| p.proximity.distance > margin)
+}
+
+/// The scenario of `seed`. Errors only if the base world cannot be extended (an
+/// obstacle that starts inside the arm after [`TRIES`] draws).
+pub fn scenario(base: &World, spec: &StressSpec, seed: u64) -> Result<Scenario, WorldError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let fail = |msg: String| WorldError::at(&base.file, &base.source, None, msg);
+    let mut root: toml::Table =
+        toml::from_str(&base.source).map_err(|e| fail(e.message().to_string()))?;
+    root.remove("stress");
+    if let Some(toml::Value::Table(robot)) = root.get_mut("robot")
+        && let Some(toml::Value::String(u)) = robot.get("urdf")
+    {
+        let dir = base.file.parent().unwrap_or(std::path::Path::new("."));
+        let abs = std::fs::canonicalize(dir.join(u)).unwrap_or_else(|_| dir.join(u));
+        robot.insert("urdf".into(), abs.display().to_string().into());
+    }
+    if let Some(toml::Value::String(n)) = root.get("name") {
+        let n = format!("{n}_seed{seed}");
+        root.insert("name".into(), n.into());
+    }
+    let count = rng.random_range(spec.obstacles.0..=spec.obstacles.1);
+    let mut list = match root.remove("obstacle") {
+        Some(toml::Value::Array(a)) => a,
+        _ => Vec::new(),
+    };
+    let mut params = ScenarioParams {
+        obstacles: count,
+        max_speed: 0.0,
+        max_radius: 0.0,
+        motions: Vec::new(),
+    };
+    for k in 0..count {
+        let mut placed = false;
+        for _ in 0..TRIES {
+            let (o, speed, size, kind) = obstacle(base, spec, &mut rng, k);
+            let mut trial = root.clone();
+            let mut l = list.clone();
+            l.push(o.clone());
+            trial.insert("obstacle".into(), toml::Value::Array(l));
+            let text = toml::to_string(&trial).expect("a table serializes");
+            let Ok(w) = World::from_str_with(&text, &base.file, &[]) else {
+                continue;
+            };
+            if clears_column(&w, w.obstacles.len() - 1, size) && starts_outside_margin(&w) {
+                list.push(o);
+                params.max_speed = params.max_speed.max(speed);
+                params.max_radius = params.max_radius.max(size);
+                params.motions.push(format!("{kind:?}").to_lowercase());
+                placed = true;
+                break;
+            }
+        }
+        if !placed {
+            return Err(fail(format!(
+                "seed {seed}: obstacle {k} started inside the arm in {TRIES} draws; widen stress.spawn"
+            )));
+        }
+    }
+    root.insert("obstacle".into(), toml::Value::Array(list));
+    let text = toml::to_string(&root).expect("a table serializes");
+    let world = World::from_str_with(&text, &base.file, &[])?;
+    Ok(Scenario {
+        world,
+        text,
+        params,
+    })
+}

@@ -1,0 +1,206 @@
+//! Stress runs: many seeded scenarios from one base world, in parallel, each result
+//! appended to `runs.jsonl` as soon as it finishes, then summarized.
+
+mod generate;
+mod summary;
+
+pub use generate::{Scenario, ScenarioParams, scenario};
+pub use summary::{Bin, Percentiles, StressSummary, summarize, wilson};
+
+use crate::run::{Contact, run};
+use crate::world::World;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeSet;
+use std::fs::{File, OpenOptions};
+use std::io::{BufRead, BufReader, Read, Seek, SeekFrom, Write};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::Path;
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// One finished (or failed) run, as one line of `runs.jsonl`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// The scenario's seed.
+    pub seed: u64,
+    /// False when generating or running the scenario errored or panicked.
+    pub ok: bool,
+    /// The error or panic message of a failed run.
+    pub error: Option<String>,
+    /// What was drawn (None if generation failed).
+    pub params: Option<ScenarioParams>,
+    /// No arm–obstacle contact.
+    pub collision_free: bool,
+    /// The first contact.
+    pub first_contact: Option<Contact>,
+    /// Smallest clearance [m] (None for a failed run).
+    pub min_clearance: Option<f64>,
+    /// Largest tracking error [m] (None for a failed run).
+    pub max_tracking_error: Option<f64>,
+    /// Steps whose QP was infeasible.
+    pub infeasible_steps: usize,
+    /// Steps whose solver did not converge.
+    pub not_converged_steps: usize,
+    /// Wall time of the run [s].
+    pub wall_time: f64,
+}
+
+impl RunRecord {
+    fn failed(seed: u64, error: String, params: Option<ScenarioParams>, wall: f64) -> Self {
+        RunRecord {
+            seed,
+            ok: false,
+            error: Some(error),
+            params,
+            collision_free: false,
+            first_contact: None,
+            min_clearance: None,
+            max_tracking_error: None,
+            infeasible_steps: 0,
+            not_converged_steps: 0,
+            wall_time: wall,
+        }
+    }
+}
+
+/// Generates and runs the scenario of `seed` (no trace).
+pub fn run_seed(base: &World, seed: u64) -> RunRecord {
+    let start = Instant::now();
+    let Some(spec) = &base.stress else {
+        return RunRecord::failed(seed, "the world has no [stress] table".into(), None, 0.0);
+    };
+    match scenario(base, spec, seed) {
+        Err(e) => RunRecord::failed(seed, e.to_string(), None, start.elapsed().as_secs_f64()),
+        Ok(sc) => match run(&sc.world, None) {
+            Err(e) => RunRecord::failed(
+                seed,
+                e.to_string(),
+                Some(sc.params),
+                start.elapsed().as_secs_f64(),
+            ),
+            Ok(s) => RunRecord {
+                seed,
+                ok: true,
+                error: None,
+                params: Some(sc.params),
+                collision_free: s.collision_free,
+                first_contact: s.first_contact,
+                min_clearance: Some(s.min_clearance.overall),
+                max_tracking_error: Some(s.max_tracking_error),
+                infeasible_steps: s.infeasible_steps,
+                not_converged_steps: s.not_converged_steps,
+                wall_time: start.elapsed().as_secs_f64(),
+            },
+        },
+    }
+}
+
+/// Which seeds a sweep covers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SeedPlan {
+    /// First seed.
+    pub first: u64,
+    /// Number of seeds before sharding.
+    pub runs: u64,
+    /// Only seeds ≡ `shard.0` mod `shard.1`.
+    pub shard: (u64, u64),
+}
+
+impl SeedPlan {
+    /// The seeds of this shard, in order.
+    pub fn seeds(&self) -> Vec<u64> {
+        (self.first..self.first + self.runs)
+            .filter(|s| s % self.shard.1 == self.shard.0)
+            .collect()
+    }
+}
+
+/// Seeds already recorded in `runs.jsonl` (a torn last line is ignored).
+pub fn done_seeds(path: &Path) -> std::io::Result<BTreeSet<u64>> {
+    Ok(read_records(path)?.into_iter().map(|r| r.seed).collect())
+}
+
+/// The records of a `runs.jsonl` (missing file: none; unparsable lines skipped).
+pub fn read_records(path: &Path) -> std::io::Result<Vec<RunRecord>> {
+    let file = match File::open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(e),
+    };
+    let mut out = Vec::new();
+    for line in BufReader::new(file).lines() {
+        if let Ok(r) = serde_json::from_str::<RunRecord>(&line?) {
+            out.push(r);
+        }
+    }
+    Ok(out)
+}
+
+/// Progress callback: (done, total, collisions so far).
+pub type Progress<'a> = &'a (dyn Fn(usize, usize, usize) + Sync);
+
+/// Runs `seeds` on `jobs` threads with `run_one`, appending each record to `out`
+/// (`runs.jsonl`) the moment it finishes. A panic in `run_one` becomes a failed
+/// record; the other seeds go on. Returns the new records.
+pub fn sweep(
+    seeds: &[u64],
+    jobs: usize,
+    out: &Path,
+    run_one: &(dyn Fn(u64) -> RunRecord + Sync),
+    progress: Progress,
+) -> std::io::Result<Vec<RunRecord>> {
+    let mut file = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .read(true)
+        .open(out)?;
+    // An interrupted sweep may have left a torn line: start on a fresh one.
+    let len = file.metadata()?.len();
+    if len > 0 {
+        let mut last = [0u8; 1];
+        file.seek(SeekFrom::Start(len - 1))?;
+        file.read_exact(&mut last)?;
+        if last[0] != b'\n' {
+            file.write_all(b"\n")?;
+        }
+    }
+    let sink = Mutex::new((file, Vec::new(), 0usize));
+    let total = seeds.len();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()
+        .map_err(std::io::Error::other)?;
+    let result: std::io::Result<()> = pool.install(|| {
+        seeds.par_iter().try_for_each(|&seed| {
+            let start = Instant::now();
+            let record = catch_unwind(AssertUnwindSafe(|| run_one(seed))).unwrap_or_else(|p| {
+                let msg = p
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| p.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "panic".into());
+                RunRecord::failed(
+                    seed,
+                    format!("panicked: {msg}"),
+                    None,
+                    start.elapsed().as_secs_f64(),
+                )
+            });
+            let line = serde_json::to_string(&record).map_err(std::io::Error::other)?;
+            let mut guard = sink.lock().unwrap_or_else(|e| e.into_inner());
+            let (file, records, collisions) = &mut *guard;
+            writeln!(file, "{line}")?;
+            file.flush()?;
+            if record.ok && !record.collision_free {
+                *collisions += 1;
+            }
+            records.push(record);
+            progress(records.len(), total, *collisions);
+            Ok(())
+        })
+    });
+    result?;
+    let (_, records, _) = sink.into_inner().unwrap_or_else(|e| e.into_inner());
+    Ok(records)
+}
