@@ -64,6 +64,12 @@ fn write_summary(dir: &Path, records: &[RunRecord]) -> Result<stress::StressSumm
 }
 
 pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
+    let shard = a
+        .shard
+        .as_deref()
+        .map(parse_shard)
+        .transpose()?
+        .unwrap_or((0, 1));
     let base = World::load_with(&a.world, &a.sets)?;
     let Some(spec) = base.stress.clone() else {
         return Err(miette!(
@@ -90,12 +96,6 @@ pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
         );
         return Ok(ExitCode::SUCCESS);
     }
-    let shard = a
-        .shard
-        .as_deref()
-        .map(parse_shard)
-        .transpose()?
-        .unwrap_or((0, 1));
     let plan = SeedPlan {
         first: spec.seed,
         runs: a.runs,
@@ -108,6 +108,27 @@ pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
             runs_path.display()
         ));
     }
+    // What the sweep is: a resumed sweep must be the same one.
+    let identity = serde_json::json!({
+        "world": std::fs::canonicalize(&a.world).unwrap_or_else(|_| a.world.clone()),
+        "sets": a.sets,
+    });
+    let identity_path = out.join("sweep.json");
+    if a.resume && identity_path.exists() {
+        let before: serde_json::Value = std::fs::read_to_string(&identity_path)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .unwrap_or(serde_json::Value::Null);
+        if before != identity {
+            return Err(miette!(
+                "{} was written by another sweep ({before}); expected {identity}. Resume with the same world and --set values, or choose another --out",
+                identity_path.display()
+            ));
+        }
+    }
+    std::fs::write(&identity_path, identity.to_string() + "\n")
+        .into_diagnostic()
+        .wrap_err_with(|| format!("cannot write {}", identity_path.display()))?;
     let done = stress::done_seeds(&runs_path).into_diagnostic()?;
     let seeds: Vec<u64> = plan
         .seeds()
