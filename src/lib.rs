@@ -4,9 +4,11 @@
 // `!(x > 0.0)` is how this crate rejects NaN along with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod compare;
 pub mod control;
 pub mod geometry;
 pub mod motion;
+pub mod plot;
 pub mod qp;
 pub mod qp_json;
 pub mod robot;

@@ -60,6 +60,10 @@ pub struct Summary {
     pub solver: String,
     /// Steps simulated.
     pub steps: usize,
+    /// Time step [s].
+    pub dt: f64,
+    /// Safety margin of the controller [m].
+    pub safety_margin: f64,
     /// Simulated time [s].
     pub duration: f64,
     /// No contact at any step.
@@ -187,6 +191,8 @@ impl<'w> Runner<'w> {
                 scheme: w.controller.scheme.to_string(),
                 solver: w.controller.solver.to_string(),
                 steps,
+                dt: w.sim.dt,
+                safety_margin: w.controller.params.safety_margin,
                 duration: steps as f64 * w.sim.dt,
                 collision_free: true,
                 first_contact: None,
@@ -394,6 +400,23 @@ pub fn run(w: &World, mut trace: Option<&mut dyn Write>) -> std::io::Result<Summ
         }
     }
     Ok(runner.finish())
+}
+
+/// Runs the world and writes `dir/trace.csv` and `dir/summary.json` (creating `dir`).
+pub fn run_to_dir(w: &World, dir: &std::path::Path) -> std::io::Result<Summary> {
+    let named = |e: std::io::Error, what: &std::path::Path| {
+        std::io::Error::new(e.kind(), format!("{}: {e}", what.display()))
+    };
+    std::fs::create_dir_all(dir).map_err(|e| named(e, dir))?;
+    let trace_path = dir.join("trace.csv");
+    let file = std::fs::File::create(&trace_path).map_err(|e| named(e, &trace_path))?;
+    let mut trace = std::io::BufWriter::new(file);
+    let s = run(w, Some(&mut trace))?;
+    trace.flush().map_err(|e| named(e, &trace_path))?;
+    let json = serde_json::to_string_pretty(&s).map_err(std::io::Error::other)?;
+    let summary_path = dir.join("summary.json");
+    std::fs::write(&summary_path, json + "\n").map_err(|e| named(e, &summary_path))?;
+    Ok(s)
 }
 
 /// Formats one trace row (columns as in [`header`]) into `line`.

@@ -1,5 +1,7 @@
 //! Argument parsing and the exit-code contract: 0 ok, 1 an expectation failed, 2 bad input.
 
+mod compare_cmd;
+mod plot_cmd;
 mod qp_cmd;
 mod robot_cmd;
 mod run_cmd;
@@ -26,6 +28,11 @@ enum Command {
     Run(run_cmd::RunArgs),
     /// Validate a world file without running it.
     Check(run_cmd::CheckArgs),
+    /// Draw the paper's figures (path, tracking error, clearance, joint rates, objective,
+    /// iterations) from a run's output directory.
+    Plot(plot_cmd::PlotArgs),
+    /// Run one world under several schemes; overlay figures and a markdown table.
+    Compare(compare_cmd::CompareArgs),
     /// Run many seeded scenarios of a world's [stress] table in parallel.
     Stress(stress_cmd::StressArgs),
     /// Merge stress output directories (shards) into one summary.
@@ -49,6 +56,8 @@ pub(crate) fn main() -> ExitCode {
         Command::Qp(a) => qp_cmd::run(a),
         Command::Run(a) => run_cmd::run(a),
         Command::Check(a) => run_cmd::check(a),
+        Command::Plot(a) => plot_cmd::run(a),
+        Command::Compare(a) => compare_cmd::run(a),
         Command::Stress(a) => stress_cmd::stress(a),
         Command::StressReport(a) => stress_cmd::report(a),
     };

@@ -2,7 +2,6 @@
 
 use clearance::world::World;
 use miette::{IntoDiagnostic, Result, WrapErr};
-use std::io::BufWriter;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -46,18 +45,9 @@ pub(crate) fn check(a: CheckArgs) -> Result<ExitCode> {
 pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
     let w = World::load_with(&a.world, &a.sets)?;
     let out = a.out.unwrap_or_else(|| PathBuf::from("out").join(&w.name));
-    std::fs::create_dir_all(&out)
+    let s = clearance::run::run_to_dir(&w, &out)
         .into_diagnostic()
-        .wrap_err_with(|| format!("cannot create {}", out.display()))?;
-    let trace_path = out.join("trace.csv");
-    let file = std::fs::File::create(&trace_path)
-        .into_diagnostic()
-        .wrap_err_with(|| format!("cannot write {}", trace_path.display()))?;
-    let mut trace = BufWriter::new(file);
-    let s = clearance::run::run(&w, Some(&mut trace)).into_diagnostic()?;
-    drop(trace);
-    let json = serde_json::to_string_pretty(&s).into_diagnostic()?;
-    std::fs::write(out.join("summary.json"), json + "\n").into_diagnostic()?;
+        .wrap_err_with(|| format!("while writing {}", out.display()))?;
     println!(
         "world {} — scheme {}, solver {}",
         s.world, s.scheme, s.solver

@@ -1,0 +1,69 @@
+//! `clearance compare WORLD --schemes ...`: one world under several schemes.
+
+use clearance::compare;
+use clearance::plot::Format;
+use clearance::scheme::Scheme;
+use clearance::solver::SolverKind;
+use miette::{Result, miette};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub(crate) struct CompareArgs {
+    /// The world file (TOML).
+    world: PathBuf,
+    /// Comma-separated schemes.
+    #[arg(long, default_value = "inequality,sign,equality,none")]
+    schemes: String,
+    /// Solver for every scheme (default: the world's).
+    #[arg(long)]
+    solver: Option<String>,
+    /// Output directory (default: out/<world file stem>-compare).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Figure format.
+    #[arg(long, value_enum, default_value_t = Format::Svg)]
+    format: Format,
+    /// Override a world value (as for `run`).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+}
+
+pub(crate) fn run(a: CompareArgs) -> Result<ExitCode> {
+    let schemes: Vec<Scheme> = a
+        .schemes
+        .split(',')
+        .map(|s| {
+            s.trim()
+                .parse::<Scheme>()
+                .map_err(|e| miette!("--schemes: {e}"))
+        })
+        .collect::<Result<_>>()?;
+    let solver = a
+        .solver
+        .as_deref()
+        .map(|s| {
+            s.parse::<SolverKind>()
+                .map_err(|e| miette!("--solver: {e}"))
+        })
+        .transpose()?;
+    let stem = a
+        .world
+        .file_stem()
+        .map_or("world".into(), |s| s.to_string_lossy());
+    let out = a
+        .out
+        .unwrap_or_else(|| PathBuf::from("out").join(format!("{stem}-compare")));
+    let c =
+        compare::compare(&a.world, &a.sets, &schemes, solver, &out, a.format).map_err(
+            |e| match e {
+                compare::CompareError::World(w) => miette::Report::new(*w),
+                other => miette!("{other}"),
+            },
+        )?;
+    print!("{}", c.markdown());
+    for f in &c.files {
+        println!("wrote {}", f.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}

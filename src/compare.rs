@@ -1,0 +1,203 @@
+//! One world under several schemes: the runs, overlay figures (Fig. 7 and Fig. 9 with
+//! one line per scheme), and a markdown table of what physics showed.
+
+use crate::plot::{self, Format, PlotError, RunOutputs};
+use crate::run::{Summary, run_to_dir};
+use crate::scheme::Scheme;
+use crate::solver::SolverKind;
+use crate::world::{World, WorldError};
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Why a comparison could not be made.
+#[derive(Debug, Error)]
+pub enum CompareError {
+    /// The world (with a scheme override) is invalid.
+    #[error(transparent)]
+    World(#[from] Box<WorldError>),
+    /// A run's outputs could not be written.
+    #[error("{0}")]
+    Io(#[from] std::io::Error),
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+}
+
+/// One scheme's run.
+#[derive(Debug, Clone)]
+pub struct Row {
+    /// The scheme.
+    pub scheme: Scheme,
+    /// What the run showed.
+    pub summary: Summary,
+    /// Where its outputs are.
+    pub dir: PathBuf,
+}
+
+/// How often eq. (5)'s ½‖θ̇‖² was at or below eq. (6)'s (within 0.1 %: the runs'
+/// states differ, so equal costs are never bit-equal).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CostShare {
+    /// Share over all steps.
+    pub all: f64,
+    /// Share over the steps before either run first fell back to a safe action (after
+    /// that the two arms follow different tasks), and the time of that fallback [s]; NaN
+    /// when it was the first step.
+    pub before_fallback: Option<(f64, f64)>,
+}
+
+/// The comparison.
+#[derive(Debug, Clone)]
+pub struct Comparison {
+    /// World name.
+    pub world: String,
+    /// Solver used for every scheme.
+    pub solver: String,
+    /// One row per scheme, in the order asked.
+    pub rows: Vec<Row>,
+    /// The paper's Fig. 9 claim as physics shows it, when both inequality and sign ran.
+    pub cost: Option<CostShare>,
+    /// Files written (overlays and the table).
+    pub files: Vec<PathBuf>,
+}
+
+impl Comparison {
+    /// The markdown table.
+    pub fn markdown(&self) -> String {
+        let mut s = format!(
+            "World `{}`, solver `{}`; figures from the simulated bodies.\n\n\
+             | scheme | collision free | min clearance [mm] | max tracking error [mm] | RMS tracking error [mm] | mean ½‖θ̇‖² | max ½‖θ̇‖² | infeasible steps | solver iterations mean / max |\n\
+             |---|---|---|---|---|---|---|---|---|\n",
+            self.world, self.solver
+        );
+        for r in &self.rows {
+            let m = &r.summary;
+            s += &format!(
+                "| {} | {} | {:.2} | {:.3} | {:.3} | {:.4} | {:.3} | {} of {} | {:.1} / {} |\n",
+                r.scheme,
+                if m.collision_free { "yes" } else { "**no**" },
+                1e3 * m.min_clearance.overall,
+                1e3 * m.max_tracking_error,
+                1e3 * m.rms_tracking_error,
+                m.mean_objective,
+                m.max_objective,
+                m.infeasible_steps,
+                m.steps,
+                m.mean_iterations,
+                m.max_iterations
+            );
+        }
+        if let Some(c) = self.cost {
+            s += &format!(
+                "\n½‖θ̇‖² of `inequality` (eq. 5) was at or below that of `sign` (eq. 6), within 0.1 %, at {:.1} % of all steps",
+                100.0 * c.all
+            );
+            match c.before_fallback {
+                Some((share, t)) if share.is_nan() => {
+                    s += &format!(
+                        " (a run fell back to a safe action at its first step, t = {t:.3} s).\n"
+                    )
+                }
+                Some((share, t)) => {
+                    s += &format!(
+                        " and at {:.1} % of the steps before the first fallback to a safe action (t = {t:.3} s).\n",
+                        100.0 * share
+                    )
+                }
+                None => s += " (neither run fell back to a safe action).\n",
+            }
+        }
+        s
+    }
+}
+
+/// Runs `world` (with `sets`) once per scheme into `out/<scheme>/`, then writes
+/// `out/fig7_clearance.<ext>`, `out/fig9_objective.<ext>` and `out/comparison.md`.
+pub fn compare(
+    world: &Path,
+    sets: &[String],
+    schemes: &[Scheme],
+    solver: Option<SolverKind>,
+    out: &Path,
+    format: Format,
+) -> Result<Comparison, CompareError> {
+    let mut rows = Vec::new();
+    let mut name = String::new();
+    let mut solver_name = String::new();
+    for &scheme in schemes {
+        let mut s = sets.to_vec();
+        s.push(format!("controller.scheme={scheme}"));
+        if let Some(k) = solver {
+            s.push(format!("controller.solver={k}"));
+        }
+        let w = World::load_with(world, &s).map_err(Box::new)?;
+        name = w.name.clone();
+        solver_name = w.controller.solver.to_string();
+        let dir = out.join(scheme.to_string());
+        let summary = run_to_dir(&w, &dir)?;
+        rows.push(Row {
+            scheme,
+            summary,
+            dir,
+        });
+    }
+    let outputs: Vec<RunOutputs> = rows
+        .iter()
+        .map(|r| RunOutputs::read(&r.dir))
+        .collect::<Result<_, _>>()?;
+    let labelled: Vec<(&str, &RunOutputs)> = rows
+        .iter()
+        .zip(&outputs)
+        .map(|(r, o)| (r.scheme.name(), o))
+        .collect();
+    let ext = format.ext();
+    let mut files = Vec::new();
+    for (file, chart) in [
+        ("fig7_clearance", plot::clearance_chart(&labelled)?),
+        ("fig9_objective", plot::objective_chart(&labelled)?),
+    ] {
+        let p = out.join(format!("{file}.{ext}"));
+        plot::render(&chart, &p, format)?;
+        files.push(p);
+    }
+    let find = |s: Scheme| rows.iter().position(|r| r.scheme == s);
+    let cost = match (find(Scheme::Inequality), find(Scheme::Sign)) {
+        (Some(i), Some(j)) => cost_share(&outputs[i], &outputs[j]),
+        _ => None,
+    };
+    let mut c = Comparison {
+        world: name,
+        solver: solver_name,
+        rows,
+        cost,
+        files,
+    };
+    let md = out.join("comparison.md");
+    std::fs::write(&md, c.markdown())?;
+    c.files.push(md);
+    Ok(c)
+}
+
+/// The share of steps with ½‖θ̇‖² of `ineq` ≤ that of `sign` (see [`CostShare`]).
+fn cost_share(ineq: &RunOutputs, sign: &RunOutputs) -> Option<CostShare> {
+    let (a, b) = (
+        ineq.trace.column("objective")?,
+        sign.trace.column("objective")?,
+    );
+    let (sa, sb) = (
+        ineq.trace.text("safe_action")?,
+        sign.trace.text("safe_action")?,
+    );
+    let t = ineq.trace.column("time")?;
+    let n = a.len().min(b.len());
+    if n == 0 {
+        return None;
+    }
+    let below = |k: usize| a[k] <= b[k] * (1.0 + 1e-3) + 1e-9;
+    let share = |m: usize| (0..m).filter(|&k| below(k)).count() as f64 / m.max(1) as f64;
+    let fallback = (0..n).find(|&k| sa[k] != "none" || sb[k] != "none");
+    Some(CostShare {
+        all: share(n),
+        before_fallback: fallback.map(|k| (if k > 0 { share(k) } else { f64::NAN }, t[k])),
+    })
+}

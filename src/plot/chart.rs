@@ -1,0 +1,217 @@
+//! Line charts drawn with plotters to SVG or PNG: one function for every 2D figure,
+//! so all share fonts, sizes and labelling.
+
+use super::trace::PlotError;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::Once;
+
+/// Output format of a figure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// Vector graphics; text stays text.
+    Svg,
+    /// Bitmap, text drawn with the bundled DejaVu Sans.
+    Png,
+}
+
+impl Format {
+    /// File extension.
+    pub fn ext(self) -> &'static str {
+        match self {
+            Format::Svg => "svg",
+            Format::Png => "png",
+        }
+    }
+}
+
+/// Figure size in pixels.
+pub const SIZE: (u32, u32) = (900, 560);
+
+/// The bundled font (DejaVu Sans; licence in assets/), registered once, so PNG text is
+/// the same on every machine and no system font is looked up.
+pub(crate) fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        let bytes: &'static [u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+        // The bundled file is a valid TTF; a failure would show as missing text.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
+    });
+}
+
+/// One line of a chart.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend text.
+    pub label: String,
+    /// Points (x, y).
+    pub points: Vec<(f64, f64)>,
+    /// Palette index.
+    pub color: usize,
+    /// Drawn pale (e.g. a command next to its measurement), without a legend entry of
+    /// its own.
+    pub thin: bool,
+}
+
+/// A 2D line chart.
+#[derive(Debug, Clone)]
+pub struct Chart {
+    /// Title on top.
+    pub title: String,
+    /// X axis label with unit.
+    pub x_label: String,
+    /// Y axis label with unit.
+    pub y_label: String,
+    /// The lines.
+    pub series: Vec<Series>,
+    /// Horizontal reference lines (label, y), e.g. the safety margin.
+    pub hlines: Vec<(String, f64)>,
+    /// Log-scale y (only positive values are drawn).
+    pub log_y: bool,
+}
+
+/// A colour of the palette (Tableau 10: distinct for up to 10 lines).
+pub fn color(i: usize) -> RGBColor {
+    const P: [(u8, u8, u8); 10] = [
+        (31, 119, 180),
+        (255, 127, 14),
+        (44, 160, 44),
+        (214, 39, 40),
+        (148, 103, 189),
+        (140, 86, 75),
+        (227, 119, 194),
+        (127, 127, 127),
+        (188, 189, 34),
+        (23, 190, 207),
+    ];
+    let (r, g, b) = P[i % P.len()];
+    RGBColor(r, g, b)
+}
+
+fn bounds(chart: &Chart) -> ((f64, f64), (f64, f64)) {
+    let mut x = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut y = (f64::INFINITY, f64::NEG_INFINITY);
+    for s in &chart.series {
+        for &(a, b) in &s.points {
+            if a.is_finite() && b.is_finite() && (!chart.log_y || b > 0.0) {
+                x = (x.0.min(a), x.1.max(a));
+                y = (y.0.min(b), y.1.max(b));
+            }
+        }
+    }
+    for (_, h) in &chart.hlines {
+        y = (y.0.min(*h), y.1.max(*h));
+    }
+    if !x.0.is_finite() {
+        x = (0.0, 1.0);
+    }
+    if !y.0.is_finite() {
+        y = (0.0, 1.0);
+    }
+    if x.1 <= x.0 {
+        x.1 = x.0 + 1.0;
+    }
+    if chart.log_y {
+        let lo = y.0.max(1e-12);
+        return (x, (lo / 2.0, (y.1.max(lo) * 2.0)));
+    }
+    let pad = if y.1 > y.0 {
+        0.05 * (y.1 - y.0)
+    } else {
+        y.0.abs().max(1.0) * 0.1
+    };
+    (x, (y.0 - pad, y.1 + pad))
+}
+
+fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, chart: &Chart) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (x, y) = bounds(chart);
+    let mut b = ChartBuilder::on(root);
+    b.caption(&chart.title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(76);
+    macro_rules! body {
+        ($ctx:expr) => {{
+            let mut ctx = $ctx;
+            ctx.configure_mesh()
+                .x_desc(&chart.x_label)
+                .y_desc(&chart.y_label)
+                .label_style(("sans-serif", 14))
+                .axis_desc_style(("sans-serif", 16))
+                .light_line_style(RGBColor(235, 235, 235))
+                .draw()
+                .map_err(|e| e.to_string())?;
+            for (label, h) in &chart.hlines {
+                let style = ShapeStyle::from(&BLACK).stroke_width(1);
+                ctx.draw_series(DashedLineSeries::new(
+                    vec![(x.0, *h), (x.1, *h)],
+                    6,
+                    4,
+                    style,
+                ))
+                .map_err(|e| e.to_string())?
+                .label(label.clone())
+                .legend(move |(px, py)| {
+                    PathElement::new(vec![(px, py), (px + 18, py)], ShapeStyle::from(&BLACK))
+                });
+            }
+            for s in &chart.series {
+                let c = color(s.color);
+                let pts: Vec<(f64, f64)> = s
+                    .points
+                    .iter()
+                    .copied()
+                    .filter(|(a, b)| a.is_finite() && b.is_finite() && (!chart.log_y || *b > 0.0))
+                    .collect();
+                if s.thin {
+                    ctx.draw_series(LineSeries::new(pts, c.mix(0.45).stroke_width(1)))
+                        .map_err(|e| e.to_string())?;
+                } else {
+                    // width 1: plotters' wide lines grow miter spikes at sharp reversals
+                    ctx.draw_series(LineSeries::new(pts, c.stroke_width(1)))
+                        .map_err(|e| e.to_string())?
+                        .label(s.label.clone())
+                        .legend(move |(px, py)| {
+                            PathElement::new(vec![(px, py), (px + 18, py)], c.stroke_width(2))
+                        });
+                }
+            }
+            ctx.configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(RGBColor(200, 200, 200))
+                .label_font(("sans-serif", 14))
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(|e| e.to_string())?;
+        }};
+    }
+    if chart.log_y {
+        body!(
+            b.build_cartesian_2d(x.0..x.1, (y.0..y.1).log_scale())
+                .map_err(|e| e.to_string())?
+        );
+    } else {
+        body!(
+            b.build_cartesian_2d(x.0..x.1, y.0..y.1)
+                .map_err(|e| e.to_string())?
+        );
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Renders `chart` to `path` in `format`.
+pub fn render(chart: &Chart, path: &Path, format: Format) -> Result<(), PlotError> {
+    register_font();
+    let err = |message: String| PlotError::Draw {
+        path: path.to_path_buf(),
+        message,
+    };
+    match format {
+        Format::Svg => draw(&SVGBackend::new(path, SIZE).into_drawing_area(), chart).map_err(err),
+        Format::Png => {
+            draw(&BitMapBackend::new(path, SIZE).into_drawing_area(), chart).map_err(err)
+        }
+    }
+}
