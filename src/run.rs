@@ -2,6 +2,7 @@
 //! Produces a [`Summary`] and, optionally, a per-step CSV trace.
 
 use crate::control::{Command, Controller, FAR, PairDistance, SafeAction, measure};
+use crate::playback::Playback;
 use crate::sim::Simulation;
 use crate::solver::Status;
 use crate::world::World;
@@ -150,6 +151,8 @@ pub struct StepRecord {
     pub tracking_error: f64,
     /// Clearance per obstacle at `time` [m] (capped at [`FAR`]).
     pub clearance: Vec<f64>,
+    /// Touching (link, obstacle) index pairs at `time`.
+    pub contacts: Vec<(usize, usize)>,
 }
 
 /// A world being run step by step: the simulation, the controller, and the running
@@ -306,6 +309,15 @@ impl<'w> Runner<'w> {
                 }),
             }
         }
+        let mut contacts: Vec<(usize, usize)> = self
+            .pairs
+            .iter()
+            .filter(|pd| pd.proximity.distance <= 0.0)
+            .map(|pd| (pd.link, pd.obstacle))
+            .chain(forces.iter().map(|f| (f.link, f.obstacle)))
+            .collect();
+        contacts.sort_unstable();
+        contacts.dedup();
         for c in touches {
             touching = true;
             s.max_penetration = s.max_penetration.max(c.depth);
@@ -327,6 +339,7 @@ impl<'w> Runner<'w> {
             actual,
             tracking_error: err,
             clearance: clear,
+            contacts,
         }
     }
 
@@ -386,11 +399,21 @@ fn expectations(e: &crate::world::Expect, s: &Summary) -> Vec<Expectation> {
 }
 
 /// Runs the world; writes one CSV row per step to `trace` when given.
-pub fn run(w: &World, mut trace: Option<&mut dyn Write>) -> std::io::Result<Summary> {
+pub fn run(w: &World, trace: Option<&mut dyn Write>) -> std::io::Result<Summary> {
+    Ok(run_recorded(w, trace, false)?.0)
+}
+
+/// Runs the world, writing the trace when given, and recording the playback when asked.
+pub fn run_recorded(
+    w: &World,
+    mut trace: Option<&mut dyn Write>,
+    record: bool,
+) -> std::io::Result<(Summary, Option<Playback>)> {
     let mut runner = Runner::new(w);
     if let Some(t) = trace.as_mut() {
         writeln!(t, "{}", header(w))?;
     }
+    let mut playback = record.then(|| Playback::new(w, runner.sim()));
     let mut line = String::new();
     while !runner.finished() {
         let r = runner.step();
@@ -398,11 +421,15 @@ pub fn run(w: &World, mut trace: Option<&mut dyn Write>) -> std::io::Result<Summ
             trace_row(&mut line, &r, runner.sim());
             writeln!(tr, "{line}")?;
         }
+        if let Some(p) = playback.as_mut() {
+            p.record(runner.sim(), &r);
+        }
     }
-    Ok(runner.finish())
+    Ok((runner.finish(), playback))
 }
 
-/// Runs the world and writes `dir/trace.csv` and `dir/summary.json` (creating `dir`).
+/// Runs the world and writes `dir/trace.csv`, `dir/summary.json` and
+/// `dir/playback.json` (creating `dir`).
 pub fn run_to_dir(w: &World, dir: &std::path::Path) -> std::io::Result<Summary> {
     let named = |e: std::io::Error, what: &std::path::Path| {
         std::io::Error::new(e.kind(), format!("{}: {e}", what.display()))
@@ -411,8 +438,11 @@ pub fn run_to_dir(w: &World, dir: &std::path::Path) -> std::io::Result<Summary> 
     let trace_path = dir.join("trace.csv");
     let file = std::fs::File::create(&trace_path).map_err(|e| named(e, &trace_path))?;
     let mut trace = std::io::BufWriter::new(file);
-    let s = run(w, Some(&mut trace))?;
+    let (s, playback) = run_recorded(w, Some(&mut trace), true)?;
     trace.flush().map_err(|e| named(e, &trace_path))?;
+    let playback_path = dir.join("playback.json");
+    let json = serde_json::to_string(&playback).map_err(std::io::Error::other)?;
+    std::fs::write(&playback_path, json).map_err(|e| named(e, &playback_path))?;
     let json = serde_json::to_string_pretty(&s).map_err(std::io::Error::other)?;
     let summary_path = dir.join("summary.json");
     std::fs::write(&summary_path, json + "\n").map_err(|e| named(e, &summary_path))?;

@@ -6,6 +6,7 @@ mod qp_cmd;
 mod robot_cmd;
 mod run_cmd;
 mod stress_cmd;
+mod view_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -31,6 +32,8 @@ enum Command {
     /// Draw the paper's figures (path, tracking error, clearance, joint rates, objective,
     /// iterations) from a run's output directory.
     Plot(plot_cmd::PlotArgs),
+    /// Write a self-contained HTML page that plays a run back in 3D.
+    View(view_cmd::ViewArgs),
     /// Run one world under several schemes; overlay figures and a markdown table.
     Compare(compare_cmd::CompareArgs),
     /// Run many seeded scenarios of a world's [stress] table in parallel.
@@ -58,6 +61,7 @@ pub(crate) fn main() -> ExitCode {
         Command::Check(a) => run_cmd::check(a),
         Command::Plot(a) => plot_cmd::run(a),
         Command::Compare(a) => compare_cmd::run(a),
+        Command::View(a) => view_cmd::run(a),
         Command::Stress(a) => stress_cmd::stress(a),
         Command::StressReport(a) => stress_cmd::report(a),
     };
