@@ -90,7 +90,10 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
             e.actual
         );
     }
-    println!("  wrote {}/summary.json and trace.csv", out.display());
+    println!(
+        "  wrote {}/summary.json, trace.csv and playback.json",
+        out.display()
+    );
     Ok(if s.passed() {
         ExitCode::SUCCESS
     } else {
