@@ -1,0 +1,54 @@
+//! `clearance plot`, `compare` and `view` from the command line: files written, and
+//! bad input named with exit status 2.
+
+use std::process::{Command, Output};
+
+fn clearance(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_clearance"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("NO_COLOR", "1")
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn run_then_plot_and_view() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let o = clearance(&[
+        "run",
+        "worlds/crossing.toml",
+        "--out",
+        d,
+        "--set",
+        "sim.duration=1.0",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = clearance(&["plot", d, "--format", "png"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(dir.path().join("fig7_clearance.png").exists());
+    let page = dir.path().join("page.html");
+    let o = clearance(&["view", d, "-o", page.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(html.contains("\"world\":\"crossing\"") && html.contains("WebGLRenderer"));
+}
+
+#[test]
+fn missing_outputs_and_bad_flags_are_exit_2() {
+    let o = clearance(&["plot", "/nonexistent-run"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent-run/trace.csv: cannot read"));
+    let o = clearance(&["view", "/nonexistent-run"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("expected the outputs of `clearance run`"));
+    let o = clearance(&[
+        "compare",
+        "worlds/paper_circle.toml",
+        "--schemes",
+        "inequality,fast",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown scheme 'fast'"));
+}
