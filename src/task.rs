@@ -73,19 +73,7 @@ impl Task {
                 let d = to - r0;
                 (r0 + d * s, d * (ds / duration))
             }
-            Task::Waypoints { points } => {
-                let mut from = (0.0, *r0);
-                for &(ti, pi) in points {
-                    if t < ti {
-                        let span = ti - from.0;
-                        let (s, ds) = smoothstep((t - from.0) / span);
-                        let d = pi - from.1;
-                        return (from.1 + d * s, d * (ds / span));
-                    }
-                    from = (ti, pi);
-                }
-                (from.1, Vector3::zeros())
-            }
+            Task::Waypoints { points } => crate::motion::along_waypoints(r0, points, t, smoothstep),
             Task::Hold { .. } => (*r0, Vector3::zeros()),
         }
     }

@@ -87,17 +87,21 @@ fn arm_point(base: &World, rng: &mut ChaCha8Rng) -> Point3<f64> {
     a + (b - a) * rng.random_range(0.0..1.0)
 }
 
-/// One obstacle table and its speed.
-fn obstacle(
-    base: &World,
-    spec: &StressSpec,
-    rng: &mut ChaCha8Rng,
-    k: usize,
-) -> (toml::Value, f64, f64, StressMotion) {
-    let shoulder = Point3::new(0.0, 0.0, 0.0)
-        + base.robot.forward(&base.initial_joints).links[2]
+/// One drawn obstacle: its world-file table and what was drawn for it.
+struct Drawn {
+    table: toml::Value,
+    speed: f64,
+    size: f64,
+    kind: StressMotion,
+}
+
+/// Draws obstacle `k`.
+fn obstacle(base: &World, spec: &StressSpec, rng: &mut ChaCha8Rng, k: usize) -> Drawn {
+    let shoulder = Point3::from(
+        base.robot.forward(&base.initial_joints).links[2]
             .translation
-            .vector;
+            .vector,
+    );
     let size = draw(rng, spec.radius);
     let shape = match spec
         .shapes
@@ -186,7 +190,12 @@ fn obstacle(
             o.push(("velocity", arr(&v)));
         }
     }
-    (table(o), speed, size, kind)
+    Drawn {
+        table: table(o),
+        speed,
+        size,
+        kind,
+    }
 }
 
 /// Clearance kept from the base column (base to shoulder), which no joint can move out
@@ -260,20 +269,20 @@ pub fn scenario(base: &World, spec: &StressSpec, seed: u64) -> Result<Scenario, 
     for k in 0..count {
         let mut placed = false;
         for _ in 0..TRIES {
-            let (o, speed, size, kind) = obstacle(base, spec, &mut rng, k);
+            let d = obstacle(base, spec, &mut rng, k);
             let mut trial = root.clone();
             let mut l = list.clone();
-            l.push(o.clone());
+            l.push(d.table.clone());
             trial.insert("obstacle".into(), toml::Value::Array(l));
             let text = toml::to_string(&trial).expect("a table serializes");
             let Ok(w) = World::from_str_with(&text, &base.file, &[]) else {
                 continue;
             };
-            if clears_column(&w, w.obstacles.len() - 1, size) && starts_outside_margin(&w) {
-                list.push(o);
-                params.max_speed = params.max_speed.max(speed);
-                params.max_radius = params.max_radius.max(size);
-                params.motions.push(format!("{kind:?}").to_lowercase());
+            if clears_column(&w, w.obstacles.len() - 1, d.size) && starts_outside_margin(&w) {
+                list.push(d.table);
+                params.max_speed = params.max_speed.max(d.speed);
+                params.max_radius = params.max_radius.max(d.size);
+                params.motions.push(format!("{:?}", d.kind).to_lowercase());
                 placed = true;
                 break;
             }
