@@ -142,6 +142,11 @@ fn unknown_shape_and_misplaced_field() {
         5,
         "a circle task needs `radius`",
     );
+    assert_bad(
+        &GOOD.replace("radius = 0.05 }", "radius = 0.05, half_height = 0.1 }"),
+        10,
+        "`half_height` does not apply to a ball",
+    );
 }
 
 #[test]

@@ -213,6 +213,32 @@ impl Ctx<'_> {
         }
     }
 
+    /// Refuses a key of a tagged table (`type = kind`) that this kind does not take.
+    fn only_keys(
+        &self,
+        kind: &str,
+        table: &str,
+        allowed: &[&str],
+        present: &[(&str, Option<Range<usize>>)],
+    ) -> Result<(), WorldError> {
+        for (key, sp) in present {
+            if let Some(sp) = sp
+                && !allowed.contains(key)
+            {
+                let takes = if allowed.is_empty() {
+                    "nothing else".to_string()
+                } else {
+                    allowed.join(", ")
+                };
+                return Err(self.err(
+                    sp.clone(),
+                    format!("`{key}` does not apply to a {kind} {table} (it takes: {takes})"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     fn required<'b, T>(
         &self,
         v: &'b Option<S<T>>,
@@ -479,26 +505,18 @@ fn build_task(ctx: &Ctx, t: &S<RawTask>) -> Result<Task, WorldError> {
             ));
         }
     };
-    let present = [
-        ("radius", t.radius.as_ref().map(|v| v.span())),
-        ("tilt_x", t.tilt_x.as_ref().map(|v| v.span())),
-        ("duration", t.duration.as_ref().map(|v| v.span())),
-        ("to", t.to.as_ref().map(|v| v.span())),
-        ("points", t.points.as_ref().map(|v| v.span())),
-    ];
-    for (key, sp) in present {
-        if let Some(sp) = sp {
-            if !allowed.contains(&key) {
-                return Err(ctx.err(
-                    sp,
-                    format!(
-                        "`{key}` does not apply to a {kind} task (it takes: {})",
-                        allowed.join(", ")
-                    ),
-                ));
-            }
-        }
-    }
+    ctx.only_keys(
+        kind,
+        "task",
+        allowed,
+        &[
+            ("radius", t.radius.as_ref().map(|v| v.span())),
+            ("tilt_x", t.tilt_x.as_ref().map(|v| v.span())),
+            ("duration", t.duration.as_ref().map(|v| v.span())),
+            ("to", t.to.as_ref().map(|v| v.span())),
+            ("points", t.points.as_ref().map(|v| v.span())),
+        ],
+    )?;
     let what = format!("a {kind} task");
     Ok(match kind {
         "circle" => Task::Circle {
@@ -667,17 +685,16 @@ fn build_shape(ctx: &Ctx, s: &S<RawShape>) -> Result<ObstacleShape, WorldError> 
             ));
         }
     };
-    for (key, sp) in [
-        ("radius", s.radius.as_ref().map(|v| v.span())),
-        ("half_extents", s.half_extents.as_ref().map(|v| v.span())),
-        ("half_height", s.half_height.as_ref().map(|v| v.span())),
-    ] {
-        if let Some(sp) = sp {
-            if !allowed.contains(&key) {
-                return Err(ctx.err(sp, format!("`{key}` does not apply to a {kind} shape")));
-            }
-        }
-    }
+    ctx.only_keys(
+        kind,
+        "shape",
+        allowed,
+        &[
+            ("radius", s.radius.as_ref().map(|v| v.span())),
+            ("half_extents", s.half_extents.as_ref().map(|v| v.span())),
+            ("half_height", s.half_height.as_ref().map(|v| v.span())),
+        ],
+    )?;
     let what = format!("a {kind} shape");
     Ok(match kind {
         "ball" => ObstacleShape::Ball {
@@ -720,27 +737,20 @@ fn build_motion(ctx: &Ctx, m: &S<RawMotion>, p0: &Point3<f64>) -> Result<Motion,
             ));
         }
     };
-    for (key, sp) in [
-        ("velocity", m.velocity.as_ref().map(|v| v.span())),
-        ("center", m.center.as_ref().map(|v| v.span())),
-        ("radius", m.radius.as_ref().map(|v| v.span())),
-        ("period", m.period.as_ref().map(|v| v.span())),
-        ("axis", m.axis.as_ref().map(|v| v.span())),
-        ("amplitude", m.amplitude.as_ref().map(|v| v.span())),
-        ("points", m.points.as_ref().map(|v| v.span())),
-    ] {
-        if let Some(sp) = sp {
-            if !allowed.contains(&key) {
-                return Err(ctx.err(
-                    sp,
-                    format!(
-                        "`{key}` does not apply to a {kind} motion (it takes: {})",
-                        allowed.join(", ")
-                    ),
-                ));
-            }
-        }
-    }
+    ctx.only_keys(
+        kind,
+        "motion",
+        allowed,
+        &[
+            ("velocity", m.velocity.as_ref().map(|v| v.span())),
+            ("center", m.center.as_ref().map(|v| v.span())),
+            ("radius", m.radius.as_ref().map(|v| v.span())),
+            ("period", m.period.as_ref().map(|v| v.span())),
+            ("axis", m.axis.as_ref().map(|v| v.span())),
+            ("amplitude", m.amplitude.as_ref().map(|v| v.span())),
+            ("points", m.points.as_ref().map(|v| v.span())),
+        ],
+    )?;
     let what = format!("a {kind} motion");
     Ok(match kind {
         "linear" => Motion::Linear {
