@@ -83,8 +83,14 @@ fn arm_point(base: &World, rng: &mut ChaCha8Rng) -> Point3<f64> {
         .filter(|w| (w[1] - w[0]).norm() > 1e-6)
         .map(|w| (w[0], w[1]))
         .collect();
-    let (a, b) = segs[rng.random_range(0..segs.len())];
-    a + (b - a) * rng.random_range(0.0..1.0)
+    match segs.len() {
+        // a chain whose links all sit at one point: aim at it
+        0 => origins[origins.len() - 1],
+        n => {
+            let (a, b) = segs[rng.random_range(0..n)];
+            a + (b - a) * rng.random_range(0.0..1.0)
+        }
+    }
 }
 
 /// One drawn obstacle: its world-file table and what was drawn for it.
