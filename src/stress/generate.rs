@@ -233,13 +233,9 @@ fn clears_column(w: &World, j: usize, size: f64) -> bool {
 /// True when the newest obstacle starts farther from the arm than the safety margin
 /// (the scheme cannot act on a point that is already too close when the run starts).
 fn starts_outside_margin(w: &World) -> bool {
-    let sim = crate::sim::Simulation::new(w);
     let margin = w.controller.params.safety_margin;
-    let j = w.obstacles.len() - 1;
-    crate::control::measure(&w.robot, &sim, margin)
-        .iter()
-        .filter(|p| p.obstacle == j)
-        .all(|p| p.proximity.distance > margin)
+    w.start_clearance(w.obstacles.len() - 1)
+        .is_none_or(|(d, _)| d > margin)
 }
 
 /// The scenario of `seed`. Errors only if the base world cannot be extended (an

@@ -13,7 +13,7 @@ pub use stress::{StressMotion, StressShape, StressSpec};
 
 use crate::geometry;
 use crate::motion::Motion;
-use crate::robot::Robot;
+use crate::robot::{Frames, Robot};
 use crate::scheme::{Scheme, SchemeParams};
 use crate::solver::SolverKind;
 use crate::task::Task;
@@ -442,24 +442,16 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
     // No obstacle may start inside the arm.
     let frames = robot.forward(&q0);
     for (o, raw_o) in obstacles.iter().zip(&raw.obstacle) {
-        let shape = o.shape.shared();
-        let pose = nalgebra::Isometry3::translation(o.position.x, o.position.y, o.position.z);
-        for (li, link) in robot.links.iter().enumerate() {
-            for s in &link.shapes {
-                let (ls, local) = geometry::link_shape(&s.geometry);
-                let lp = frames.links[li] * s.origin * local;
-                if let Some(p) = geometry::proximity(&lp, &ls, &pose, &shape, 0.0) {
-                    if p.distance <= 0.0 {
-                        return Err(ctx.err(
-                            raw_o.get_ref().position.span(),
-                            format!(
-                                "obstacle '{}' starts inside link '{}' (penetration {:.4} m); move it out of the arm",
-                                o.name, link.name, -p.distance
-                            ),
-                        ));
-                    }
-                }
-            }
+        if let Some((d, li)) = clearance(&robot, &frames, o)
+            && d <= 0.0
+        {
+            return Err(ctx.err(
+                raw_o.get_ref().position.span(),
+                format!(
+                    "obstacle '{}' starts inside link '{}' (penetration {:.4} m); move it out of the arm",
+                    o.name, robot.links[li].name, -d
+                ),
+            ));
         }
     }
     let expect = raw.expect.map_or_else(Expect::default, |e| Expect {
@@ -485,6 +477,36 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
             .transpose()?,
         source: ctx.text.to_string(),
     })
+}
+
+/// Smallest signed distance [m] from obstacle `o` (at its world-file position) to the
+/// arm's link shapes posed by `frames`, with the link index; None for an arm without
+/// shapes.
+fn clearance(robot: &Robot, frames: &Frames, o: &Obstacle) -> Option<(f64, usize)> {
+    let shape = o.shape.shared();
+    let pose = nalgebra::Isometry3::translation(o.position.x, o.position.y, o.position.z);
+    let mut best: Option<(f64, usize)> = None;
+    for (li, link) in robot.links.iter().enumerate() {
+        for s in &link.shapes {
+            let (ls, local) = geometry::link_shape(&s.geometry);
+            let lp = frames.links[li] * s.origin * local;
+            if let Some(p) = geometry::proximity(&lp, &ls, &pose, &shape, crate::control::FAR)
+                && best.is_none_or(|b| p.distance < b.0)
+            {
+                best = Some((p.distance, li));
+            }
+        }
+    }
+    best
+}
+
+impl World {
+    /// Clearance [m] of obstacle `j` from the arm at the initial joint positions, with
+    /// the link it is measured to (None for an arm without shapes).
+    pub fn start_clearance(&self, j: usize) -> Option<(f64, usize)> {
+        let frames = self.robot.forward(&self.initial_joints);
+        clearance(&self.robot, &frames, &self.obstacles[j])
+    }
 }
 
 fn build_task(ctx: &Ctx, t: &S<RawTask>) -> Result<Task, WorldError> {
