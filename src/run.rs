@@ -274,61 +274,42 @@ impl<'w> Runner<'w> {
         self.sum_sq += err * err;
         self.pairs = measure(robot, &self.sim, w.controller.params.safety_margin);
         let mut clear = vec![FAR; w.obstacles.len()];
-        let mut touching = false;
-        let forces = self.sim.contact_forces();
         for pd in &self.pairs {
             clear[pd.obstacle] = clear[pd.obstacle].min(pd.proximity.distance);
         }
-        // A touch: signed distance ≤ 0, or a contact that carried force.
-        let mut touches: Vec<Contact> = self
+        // A touch: signed distance ≤ 0, or a contact that carried force. One entry per
+        // (link, obstacle): (link, obstacle, depth, force).
+        let mut touches: Vec<(usize, usize, f64, f64)> = self
             .pairs
             .iter()
             .filter(|pd| pd.proximity.distance <= 0.0)
-            .map(|pd| Contact {
-                time,
-                link: robot.links[pd.link].name.clone(),
-                obstacle: w.obstacles[pd.obstacle].name.clone(),
-                depth: -pd.proximity.distance,
-                force: 0.0,
-            })
+            .map(|pd| (pd.link, pd.obstacle, -pd.proximity.distance, 0.0))
             .collect();
-        for f in &forces {
-            let link = &robot.links[f.link].name;
-            let obstacle = &w.obstacles[f.obstacle].name;
+        for f in self.sim.contact_forces() {
             match touches
                 .iter_mut()
-                .find(|c| &c.link == link && &c.obstacle == obstacle)
+                .find(|c| c.0 == f.link && c.1 == f.obstacle)
             {
-                Some(c) => c.force = f.force,
-                None => touches.push(Contact {
-                    time,
-                    link: link.clone(),
-                    obstacle: obstacle.clone(),
-                    depth: 0.0,
-                    force: f.force,
-                }),
+                Some(c) => c.3 = f.force,
+                None => touches.push((f.link, f.obstacle, 0.0, f.force)),
             }
         }
-        let mut contacts: Vec<(usize, usize)> = self
-            .pairs
-            .iter()
-            .filter(|pd| pd.proximity.distance <= 0.0)
-            .map(|pd| (pd.link, pd.obstacle))
-            .chain(forces.iter().map(|f| (f.link, f.obstacle)))
-            .collect();
-        contacts.sort_unstable();
-        contacts.dedup();
-        for c in touches {
-            touching = true;
-            s.max_penetration = s.max_penetration.max(c.depth);
-            if s.first_contact.is_none() {
-                s.first_contact = Some(c);
-            }
-        }
-        if touching {
+        if let Some(&(link, obstacle, depth, force)) = touches.first() {
             s.contact_steps += 1;
             s.collision_free = false;
+            s.first_contact.get_or_insert_with(|| Contact {
+                time,
+                link: robot.links[link].name.clone(),
+                obstacle: w.obstacles[obstacle].name.clone(),
+                depth,
+                force,
+            });
         }
+        for c in &touches {
+            s.max_penetration = s.max_penetration.max(c.2);
+        }
+        let mut contacts: Vec<(usize, usize)> = touches.iter().map(|c| (c.0, c.1)).collect();
+        contacts.sort_unstable();
         for (m, c) in self.per_obstacle.iter_mut().zip(&clear) {
             *m = m.min(*c);
         }
