@@ -67,8 +67,6 @@ pub struct Chart {
     pub series: Vec<Series>,
     /// Horizontal reference lines (label, y), e.g. the safety margin.
     pub hlines: Vec<(String, f64)>,
-    /// Log-scale y (only positive values are drawn).
-    pub log_y: bool,
 }
 
 /// A colour of the palette (Tableau 10: distinct for up to 10 lines).
@@ -94,7 +92,7 @@ fn bounds(chart: &Chart) -> ((f64, f64), (f64, f64)) {
     let mut y = (f64::INFINITY, f64::NEG_INFINITY);
     for s in &chart.series {
         for &(a, b) in &s.points {
-            if a.is_finite() && b.is_finite() && (!chart.log_y || b > 0.0) {
+            if a.is_finite() && b.is_finite() {
                 x = (x.0.min(a), x.1.max(a));
                 y = (y.0.min(b), y.1.max(b));
             }
@@ -112,10 +110,6 @@ fn bounds(chart: &Chart) -> ((f64, f64), (f64, f64)) {
     if x.1 <= x.0 {
         x.1 = x.0 + 1.0;
     }
-    if chart.log_y {
-        let lo = y.0.max(1e-12);
-        return (x, (lo / 2.0, (y.1.max(lo) * 2.0)));
-    }
     let pad = if y.1 > y.0 {
         0.05 * (y.1 - y.0)
     } else {
@@ -132,72 +126,59 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, chart: &Chart) -> Res
         .margin(12)
         .x_label_area_size(44)
         .y_label_area_size(76);
-    macro_rules! body {
-        ($ctx:expr) => {{
-            let mut ctx = $ctx;
-            ctx.configure_mesh()
-                .x_desc(&chart.x_label)
-                .y_desc(&chart.y_label)
-                .label_style(("sans-serif", 14))
-                .axis_desc_style(("sans-serif", 16))
-                .light_line_style(RGBColor(235, 235, 235))
-                .draw()
+    let mut ctx = b
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(|e| e.to_string())?;
+    ctx.configure_mesh()
+        .x_desc(&chart.x_label)
+        .y_desc(&chart.y_label)
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (label, h) in &chart.hlines {
+        let style = ShapeStyle::from(&BLACK).stroke_width(1);
+        ctx.draw_series(DashedLineSeries::new(
+            vec![(x.0, *h), (x.1, *h)],
+            6,
+            4,
+            style,
+        ))
+        .map_err(|e| e.to_string())?
+        .label(label.clone())
+        .legend(move |(px, py)| {
+            PathElement::new(vec![(px, py), (px + 18, py)], ShapeStyle::from(&BLACK))
+        });
+    }
+    for s in &chart.series {
+        let c = color(s.color);
+        let pts: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .copied()
+            .filter(|(a, b)| a.is_finite() && b.is_finite())
+            .collect();
+        if s.thin {
+            ctx.draw_series(LineSeries::new(pts, c.mix(0.45).stroke_width(1)))
                 .map_err(|e| e.to_string())?;
-            for (label, h) in &chart.hlines {
-                let style = ShapeStyle::from(&BLACK).stroke_width(1);
-                ctx.draw_series(DashedLineSeries::new(
-                    vec![(x.0, *h), (x.1, *h)],
-                    6,
-                    4,
-                    style,
-                ))
+        } else {
+            // width 1: plotters' wide lines grow miter spikes at sharp reversals
+            ctx.draw_series(LineSeries::new(pts, c.stroke_width(1)))
                 .map_err(|e| e.to_string())?
-                .label(label.clone())
+                .label(s.label.clone())
                 .legend(move |(px, py)| {
-                    PathElement::new(vec![(px, py), (px + 18, py)], ShapeStyle::from(&BLACK))
+                    PathElement::new(vec![(px, py), (px + 18, py)], c.stroke_width(2))
                 });
-            }
-            for s in &chart.series {
-                let c = color(s.color);
-                let pts: Vec<(f64, f64)> = s
-                    .points
-                    .iter()
-                    .copied()
-                    .filter(|(a, b)| a.is_finite() && b.is_finite() && (!chart.log_y || *b > 0.0))
-                    .collect();
-                if s.thin {
-                    ctx.draw_series(LineSeries::new(pts, c.mix(0.45).stroke_width(1)))
-                        .map_err(|e| e.to_string())?;
-                } else {
-                    // width 1: plotters' wide lines grow miter spikes at sharp reversals
-                    ctx.draw_series(LineSeries::new(pts, c.stroke_width(1)))
-                        .map_err(|e| e.to_string())?
-                        .label(s.label.clone())
-                        .legend(move |(px, py)| {
-                            PathElement::new(vec![(px, py), (px + 18, py)], c.stroke_width(2))
-                        });
-                }
-            }
-            ctx.configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(200, 200, 200))
-                .label_font(("sans-serif", 14))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(|e| e.to_string())?;
-        }};
+        }
     }
-    if chart.log_y {
-        body!(
-            b.build_cartesian_2d(x.0..x.1, (y.0..y.1).log_scale())
-                .map_err(|e| e.to_string())?
-        );
-    } else {
-        body!(
-            b.build_cartesian_2d(x.0..x.1, y.0..y.1)
-                .map_err(|e| e.to_string())?
-        );
-    }
+    ctx.configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(200, 200, 200))
+        .label_font(("sans-serif", 14))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|e| e.to_string())?;
     root.present().map_err(|e| e.to_string())
 }
 

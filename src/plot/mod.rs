@@ -74,20 +74,36 @@ fn near(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     points.into_iter().filter(|p| p.1 < FAR * 0.99).collect()
 }
 
-/// Fig. 6: tracking error [mm] over time.
-pub fn tracking_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError> {
+/// One trace column (times `scale`) over time, one line per run.
+fn time_chart(
+    runs: &[(&str, &RunOutputs)],
+    column: &str,
+    scale: f64,
+    title: &str,
+    y_label: &str,
+) -> Result<Chart, PlotError> {
     let mut s = Vec::new();
     for (i, (label, r)) in runs.iter().enumerate() {
-        s.push(series(label, r.xy("tracking_error", 1e3)?, i, false));
+        s.push(series(label, r.xy(column, scale)?, i, false));
     }
     Ok(Chart {
-        title: "Tracking error |rd − re| (Fig. 6)".into(),
+        title: title.into(),
         x_label: "time [s]".into(),
-        y_label: "tracking error [mm]".into(),
+        y_label: y_label.into(),
         series: s,
         hlines: vec![],
-        log_y: false,
     })
+}
+
+/// Fig. 6: tracking error [mm] over time.
+pub fn tracking_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError> {
+    time_chart(
+        runs,
+        "tracking_error",
+        1e3,
+        "Tracking error |rd − re| (Fig. 6)",
+        "tracking error [mm]",
+    )
 }
 
 /// Fig. 7: clearance per obstacle [m] (one run), or the smallest over obstacles (overlay).
@@ -130,7 +146,6 @@ pub fn clearance_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError>
         hlines: margin
             .map(|m| vec![("safety margin".to_string(), m)])
             .unwrap_or_default(),
-        log_y: false,
     })
 }
 
@@ -152,40 +167,29 @@ pub fn joint_rate_chart(r: &RunOutputs) -> Result<Chart, PlotError> {
         y_label: "joint rate [rad/s]".into(),
         series: s,
         hlines: vec![],
-        log_y: false,
     })
 }
 
 /// Fig. 9: the QP's objective ½‖θ̇‖² over time.
 pub fn objective_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError> {
-    let mut s = Vec::new();
-    for (i, (label, r)) in runs.iter().enumerate() {
-        s.push(series(label, r.xy("objective", 1.0)?, i, false));
-    }
-    Ok(Chart {
-        title: "Objective ½‖θ̇‖² of the commanded rates (Fig. 9)".into(),
-        x_label: "time [s]".into(),
-        y_label: "½‖θ̇‖² [rad²/s²]".into(),
-        series: s,
-        hlines: vec![],
-        log_y: false,
-    })
+    time_chart(
+        runs,
+        "objective",
+        1.0,
+        "Objective ½‖θ̇‖² of the commanded rates (Fig. 9)",
+        "½‖θ̇‖² [rad²/s²]",
+    )
 }
 
 /// Solver iterations per control step.
 pub fn iterations_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError> {
-    let mut s = Vec::new();
-    for (i, (label, r)) in runs.iter().enumerate() {
-        s.push(series(label, r.xy("iterations", 1.0)?, i, false));
-    }
-    Ok(Chart {
-        title: "Solver iterations per control step".into(),
-        x_label: "time [s]".into(),
-        y_label: "iterations [-]".into(),
-        series: s,
-        hlines: vec![],
-        log_y: false,
-    })
+    time_chart(
+        runs,
+        "iterations",
+        1.0,
+        "Solver iterations per control step",
+        "iterations [-]",
+    )
 }
 
 /// Fig. 5: desired and simulated end-effector paths in 3D (projected).
