@@ -1,16 +1,9 @@
 //! `clearance plot`, `compare` and `view` from the command line: files written, and
 //! bad input named with exit status 2.
 
-use std::process::{Command, Output};
+mod common;
 
-fn clearance(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_clearance"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env("NO_COLOR", "1")
-        .output()
-        .unwrap()
-}
+use common::clearance;
 
 #[test]
 fn run_then_plot_and_view() {

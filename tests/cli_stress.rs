@@ -1,17 +1,10 @@
 //! `clearance stress` and `stress-report` from the command line: outputs, shards,
 //! resume, emitted worlds, and bad input.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
-fn clearance(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_clearance"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env("NO_COLOR", "1")
-        .output()
-        .unwrap()
-}
+use common::clearance;
+use std::path::Path;
 
 fn lines(p: &Path) -> usize {
     std::fs::read_to_string(p).unwrap().lines().count()
