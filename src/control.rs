@@ -2,7 +2,7 @@
 //! rates, with a defined safe action when the QP cannot be solved.
 
 use crate::geometry;
-use crate::robot::Robot;
+use crate::robot::{JointLimits, Robot};
 use crate::scheme::{CriticalPoint, JointRateBounds, StepInput, build_qp};
 use crate::sim::Simulation;
 use crate::solver::{NetworkSettings, SolveReport, Solver, Status};
@@ -111,13 +111,15 @@ pub struct Controller {
     spec: ControllerSpec,
     solver: Box<dyn Solver>,
     fallback: Box<dyn Solver>,
+    limits: Vec<JointLimits>,
     dt: f64,
 }
 
 impl Controller {
-    /// A controller for time step `dt`. The networks get dt/ε Euler steps (τ = 1 each) per
+    /// A controller for `robot` (its joint limits bound the rates) and time step `dt`. The
+    /// networks get dt/ε Euler steps (τ = 1 each) per
     /// control period: the network time the analog circuit would have had.
-    pub fn new(spec: &ControllerSpec, dt: f64) -> Self {
+    pub fn new(spec: &ControllerSpec, robot: &Robot, dt: f64) -> Self {
         let settings = NetworkSettings {
             max_iterations: ((dt / spec.epsilon).ceil() as usize).clamp(50, 100_000),
             ..NetworkSettings::default()
@@ -126,6 +128,7 @@ impl Controller {
             spec: spec.clone(),
             solver: spec.solver.build(settings),
             fallback: spec.solver.build(settings),
+            limits: robot.limits(),
             dt,
         }
     }
@@ -171,7 +174,7 @@ impl Controller {
                 points.push(cp);
             }
         }
-        let bounds = JointRateBounds::with_positions(&robot.limits(), q, self.dt);
+        let bounds = JointRateBounds::with_positions(&self.limits, q, self.dt);
         let mut input = StepInput {
             je: &je,
             re_dot,

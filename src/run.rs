@@ -175,7 +175,7 @@ impl<'w> Runner<'w> {
     pub fn new(w: &'w World) -> Self {
         let start = Instant::now();
         let sim = Simulation::new(w);
-        let ctrl = Controller::new(&w.controller, w.sim.dt);
+        let ctrl = Controller::new(&w.controller, &w.robot, w.sim.dt);
         let r0 = Point3::from(sim.link_pose(w.robot.tip()).translation.vector);
         let steps = (w.sim.duration / w.sim.dt).round() as usize;
         let pairs = measure(&w.robot, &sim, w.controller.params.safety_margin);
