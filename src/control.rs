@@ -116,9 +116,9 @@ pub struct Controller {
 }
 
 impl Controller {
-    /// A controller for `robot` (its joint limits bound the rates) and time step `dt`. The
-    /// networks get dt/ε Euler steps (τ = 1 each) per
-    /// control period: the network time the analog circuit would have had.
+    /// A controller for `robot` (its joint limits bound the rates) and time step `dt`.
+    /// The networks get dt/ε Euler steps (τ = 1 each) per control period: the network
+    /// time the analog circuit would have had.
     pub fn new(spec: &ControllerSpec, robot: &Robot, dt: f64) -> Self {
         let settings = NetworkSettings {
             max_iterations: ((dt / spec.epsilon).ceil() as usize).clamp(50, 100_000),
