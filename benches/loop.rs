@@ -3,7 +3,6 @@
 //! circle task among 2, 10 and 50 moving balls. Time only: the accuracy of these runs
 //! is what the tests check.
 
-use clearance::control::measure;
 use clearance::run::Runner;
 use clearance::world::World;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
@@ -94,7 +93,7 @@ fn time_steps(w: &World, iters: u64, control_only: bool) -> Duration {
         if control_only {
             // The runner measured these pairs at the end of the last step; a control
             // step on its own does it first.
-            black_box(measure(&w.robot, runner.sim(), margin));
+            black_box(runner.engine().measure(margin));
         }
         let cmd = runner.control();
         if control_only {

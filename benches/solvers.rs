@@ -6,7 +6,7 @@
 
 use clearance::qp::Qp;
 use clearance::robot::Robot;
-use clearance::samples;
+use clearance::solver::samples;
 use clearance::solver::{NetworkSettings, Solver, SolverKind, Status};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;

@@ -1,24 +1,42 @@
 //! clearance: the obstacle-avoidance scheme of Liu, Hu & Wang (2007) for redundant
-//! arms, solved by the simplified dual neural network and checked inside Rapier.
-#![warn(missing_docs)]
+//! arms, solved by the simplified dual neural network and checked inside a physics
+//! engine (Rapier), beside an ideal kinematic twin.
+//!
+//! The modules are layers; each imports only those above it in this list:
+//! [`robot`] and [`trajectory`] and [`qp`] → [`scheme`] and [`solver`] → [`control`]
+//! (one step from a [`Measurement`]) → [`physics`] (the engines) → [`world`] (world
+//! files) → [`run`] (the loop, judging, outputs) → [`report`] → [`stress`].
+//!
+//! ```no_run
+//! use clearance::{World, run};
+//!
+//! let world = World::load("worlds/paper_circle.toml")?;
+//! let summary = run(&world, None)?;
+//! assert!(summary.collision_free, "first contact: {:?}", summary.first_contact);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 // `!(x > 0.0)` is how this crate rejects NaN along with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod compare;
 pub mod control;
-pub mod geometry;
-pub mod motion;
-pub mod playback;
-pub mod plot;
+pub mod physics;
 pub mod qp;
-pub mod qp_json;
+pub mod report;
 pub mod robot;
 pub mod run;
-pub mod samples;
 pub mod scheme;
-pub mod sim;
 pub mod solver;
 pub mod stress;
-pub mod task;
-pub mod view;
+pub mod trajectory;
 pub mod world;
+
+pub use control::{Command, Controller, ControllerSpec, Measurement, SafeAction};
+pub use nalgebra::{Point3, Vector3};
+pub use physics::{Body, Engine, EngineKind, Obstacle, ObstacleShape, SimSpec};
+pub use qp::{Qp, QpError};
+pub use robot::{Robot, RobotError};
+pub use run::{Runner, Summary, run, run_to_dir};
+pub use scheme::{Scheme, SchemeParams};
+pub use solver::{Solver, SolverKind, Status};
+pub use trajectory::{Motion, Task};
+pub use world::{World, WorldError};

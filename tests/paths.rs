@@ -1,8 +1,8 @@
 //! Desired end-effector paths (tasks) and obstacle motions: positions and velocities
 //! agree with each other and pass through what the world file gives.
 
-use clearance::motion::Motion;
-use clearance::task::Task;
+use clearance::trajectory::Motion;
+use clearance::trajectory::Task;
 use nalgebra::{Point3, Vector3};
 
 fn assert_close(a: &Point3<f64>, b: &Point3<f64>, what: &str) {

@@ -1,11 +1,10 @@
 //! Physics in the loop: the bundled worlds, the paper's experiment with and without
 //! avoidance, the adapter's kinematics, and a world whose QP is infeasible by construction.
 
-use clearance::control::{FAR, measure};
-use clearance::geometry::proximity;
+use clearance::control::FAR;
+use clearance::physics::{Engine, RapierEngine, proximity};
 use clearance::robot::Robot;
 use clearance::run::run;
-use clearance::sim::Simulation;
 use clearance::world::World;
 
 fn world(name: &str, sets: &[&str]) -> World {
@@ -115,22 +114,23 @@ fn moving_obstacle_worlds_need_avoidance() {
 #[test]
 fn simulated_link_poses_match_the_kinematic_model() {
     let w = world("paper_circle", &[]);
-    let mut sim = Simulation::new(&w);
+    let mut sim = RapierEngine::new(&w.robot, &w.initial_joints, &w.obstacles, &w.sim);
     let robot: &Robot = &w.robot;
+    let margin = w.controller.params.safety_margin;
     for step in 0..200 {
-        let q = sim.joint_positions();
-        let f = robot.forward(&q);
+        let m = sim.measure(margin);
+        let f = robot.forward(&m.joint_positions);
         for i in 0..robot.links.len() {
-            let d = (sim.link_pose(i).translation.vector - f.links[i].translation.vector).norm();
+            let d = (m.link_poses[i].translation.vector - f.links[i].translation.vector).norm();
             assert!(
                 d < 1e-9,
                 "link {i} at step {step}: sim and FK differ by {d:e}"
             );
         }
         sim.set_joint_rate_targets(&[0.1, -0.1, 0.2, 0.1, -0.2, 0.3, 0.1]);
-        sim.step();
+        sim.advance();
     }
-    let rates = sim.joint_rates();
+    let rates = sim.measure(margin).joint_rates;
     assert!(
         (rates[0] - 0.1).abs() < 1e-3 && (rates[5] - 0.3).abs() < 1e-3,
         "{rates:?}"
@@ -155,18 +155,19 @@ fn culled_measurement_equals_the_brute_force_one() {
         ));
     }
     let w = World::from_str_with(&text, std::path::Path::new(path), &[]).unwrap();
-    let mut sim = Simulation::new(&w);
+    let mut sim = RapierEngine::new(&w.robot, &w.initial_joints, &w.obstacles, &w.sim);
     let margin = w.controller.params.safety_margin;
     for step in 0..60 {
-        let pairs = measure(&w.robot, &sim, margin);
-        for j in 0..sim.obstacle_count() {
-            let (op, os) = sim.obstacle(j);
+        let m = sim.measure(margin);
+        let pairs = &m.pairs;
+        for j in 0..w.obstacles.len() {
+            let (op, os) = (&m.obstacle_poses[j], &sim.shapes().obstacles[j].shape);
             let mut min = FAR;
             for li in 0..w.robot.links.len() {
-                let pose = sim.link_pose(li);
+                let pose = m.link_poses[li];
                 let mut best = FAR;
-                for s in sim.link_shapes(li) {
-                    if let Some(p) = proximity(&(pose * s.local), &s.shape, &op, os, FAR) {
+                for s in &sim.shapes().links[li] {
+                    if let Some(p) = proximity(&(pose * s.local), &s.shape, op, os, FAR) {
                         best = best.min(p.distance);
                     }
                 }
@@ -185,7 +186,7 @@ fn culled_measurement_equals_the_brute_force_one() {
             assert_eq!(got, min, "step {step}: clearance of obstacle {j}");
         }
         sim.set_joint_rate_targets(&[0.4, -0.3, 0.5, 0.4, -0.5, 0.6, 0.3]);
-        sim.step();
+        sim.advance();
     }
 }
 

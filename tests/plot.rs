@@ -1,7 +1,8 @@
 //! Figures and scheme comparisons: produced for the paper world and a stress scenario,
 //! SVG output stable against a snapshot, bad outputs named, the comparison table.
 
-use clearance::plot::{self, Format, RunOutputs, Trace};
+use clearance::report::plot::{self, Format, RunOutputs};
+use clearance::run::Trace;
 use clearance::run::run_to_dir;
 use clearance::world::World;
 use std::path::Path;
@@ -129,10 +130,11 @@ fn compare_on_the_paper_world_gives_the_table() {
     let dir = tempfile::tempdir().unwrap();
     let schemes = clearance::scheme::Scheme::ALL;
     let path = format!("{}/worlds/paper_circle.toml", env!("CARGO_MANIFEST_DIR"));
-    let c = clearance::compare::compare(
+    let c = clearance::report::compare::compare(
         Path::new(&path),
         &[],
         &schemes,
+        &[],
         None,
         dir.path(),
         Format::Svg,
@@ -144,9 +146,9 @@ fn compare_on_the_paper_world_gives_the_table() {
         5,
         "{md}"
     );
-    assert!(md.contains("| inequality | yes |"), "{md}");
-    assert!(md.contains("| none | **no** |"), "{md}");
-    let cost = c.cost.expect("inequality and sign both ran");
+    assert!(md.contains("| inequality | rapier | yes |"), "{md}");
+    assert!(md.contains("| none | rapier | **no** |"), "{md}");
+    let cost = c.cost.first().expect("inequality and sign both ran");
     assert!((0.0..=1.0).contains(&cost.all));
     assert!(md.contains("at or below that of `sign`"));
     for f in ["fig7_clearance.svg", "fig9_objective.svg"] {

@@ -3,7 +3,7 @@
 
 use clearance::qp::{Qp, QpError};
 use clearance::robot::Robot;
-use clearance::samples::random_qp;
+use clearance::solver::samples::random_qp;
 use clearance::solver::{NetworkSettings, SolverKind, Status};
 use nalgebra::{DMatrix, DVector};
 use rand::SeedableRng;

@@ -1,7 +1,7 @@
 //! The playback page in headless Chromium (Debian's `chromium`; `.ci/run` installs it):
 //! it loads without errors, draws the arm, the slider moves it, and a contact is red.
 
-use clearance::playback::Playback;
+use clearance::run::Playback;
 use clearance::run::run_to_dir;
 use clearance::world::World;
 use std::path::{Path, PathBuf};
@@ -89,7 +89,7 @@ fn page_for(world: &str, sets: &[&str], dir: &Path) -> (PathBuf, Playback) {
     let playback: Playback =
         serde_json::from_str(&std::fs::read_to_string(dir.join("playback.json")).unwrap()).unwrap();
     let page = dir.join("playback.html");
-    std::fs::write(&page, clearance::view::html(&playback)).unwrap();
+    std::fs::write(&page, clearance::report::view::html(&playback)).unwrap();
     (page, playback)
 }
 

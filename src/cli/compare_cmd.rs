@@ -1,7 +1,9 @@
-//! `clearance compare WORLD --schemes ...`: one world under several schemes.
+//! `clearance compare WORLD --schemes ... [--engines ...]`: one world under several
+//! schemes and engines.
 
-use clearance::compare;
-use clearance::plot::Format;
+use clearance::physics::EngineKind;
+use clearance::report::compare;
+use clearance::report::plot::Format;
 use clearance::scheme::Scheme;
 use clearance::solver::SolverKind;
 use miette::{Result, miette};
@@ -15,6 +17,10 @@ pub(crate) struct CompareArgs {
     /// Comma-separated schemes.
     #[arg(long, default_value = "inequality,sign,equality,none")]
     schemes: String,
+    /// Comma-separated engines (rapier, kinematic); every scheme runs on each
+    /// (default: the world's engine only).
+    #[arg(long)]
+    engines: Option<String>,
     /// Solver for every scheme (default: the world's).
     #[arg(long)]
     solver: Option<String>,
@@ -39,6 +45,17 @@ pub(crate) fn run(a: CompareArgs) -> Result<ExitCode> {
                 .map_err(|e| miette!("--schemes: {e}"))
         })
         .collect::<Result<_>>()?;
+    let engines: Vec<EngineKind> = match &a.engines {
+        None => Vec::new(),
+        Some(list) => list
+            .split(',')
+            .map(|s| {
+                s.trim()
+                    .parse::<EngineKind>()
+                    .map_err(|e| miette!("--engines: {e}"))
+            })
+            .collect::<Result<_>>()?,
+    };
     let solver = a
         .solver
         .as_deref()
@@ -54,13 +71,13 @@ pub(crate) fn run(a: CompareArgs) -> Result<ExitCode> {
     let out = a
         .out
         .unwrap_or_else(|| PathBuf::from("out").join(format!("{stem}-compare")));
-    let c =
-        compare::compare(&a.world, &a.sets, &schemes, solver, &out, a.format).map_err(
-            |e| match e {
-                compare::CompareError::World(w) => miette::Report::new(*w),
-                other => miette!("{other}"),
-            },
-        )?;
+    let c = compare::compare(
+        &a.world, &a.sets, &schemes, &engines, solver, &out, a.format,
+    )
+    .map_err(|e| match e {
+        compare::CompareError::World(w) => miette::Report::new(*w),
+        other => miette!("{other}"),
+    })?;
     print!("{}", c.markdown());
     for f in &c.files {
         println!("wrote {}", f.display());

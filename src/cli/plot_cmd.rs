@@ -1,6 +1,6 @@
 //! `clearance plot DIR`: the paper's figures from a run's outputs.
 
-use clearance::plot::{self, Format};
+use clearance::report::plot::{self, Format};
 use miette::Result;
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -1,7 +1,7 @@
 //! `clearance qp --solver S [FILE]`: solve QPs given as JSON Lines.
 
-use clearance::qp_json::{QpJson, ResultJson};
 use clearance::solver::{NetworkSettings, SolverKind};
+use clearance::solver::{QpJson, ResultJson};
 use miette::{IntoDiagnostic, Result, WrapErr};
 use std::io::{BufRead, BufReader, Write};
 use std::path::PathBuf;

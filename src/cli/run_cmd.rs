@@ -29,7 +29,7 @@ pub(crate) struct CheckArgs {
 pub(crate) fn check(a: CheckArgs) -> Result<ExitCode> {
     let w = World::load_with(&a.world, &a.sets)?;
     println!(
-        "{}: ok ({}: {} joints, {} obstacles, {} s at dt {} s, scheme {}, solver {})",
+        "{}: ok ({}: {} joints, {} obstacles, {} s at dt {} s, scheme {}, solver {}, engine {})",
         a.world.display(),
         w.name,
         w.robot.dof(),
@@ -37,7 +37,8 @@ pub(crate) fn check(a: CheckArgs) -> Result<ExitCode> {
         w.sim.duration,
         w.sim.dt,
         w.controller.scheme,
-        w.controller.solver
+        w.controller.solver,
+        w.sim.engine
     );
     Ok(ExitCode::SUCCESS)
 }
@@ -49,8 +50,8 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
         .into_diagnostic()
         .wrap_err_with(|| format!("while writing {}", out.display()))?;
     println!(
-        "world {} — scheme {}, solver {}",
-        s.world, s.scheme, s.solver
+        "world {} — scheme {}, solver {}, engine {}",
+        s.world, s.scheme, s.solver, s.engine
     );
     println!(
         "  steps {} ({:.3} s simulated, {:.2} s wall, {:.1}× real time)",

@@ -1,6 +1,6 @@
 //! `clearance view DIR -o playback.html`: a self-contained 3D playback of a run.
 
-use clearance::playback::Playback;
+use clearance::run::Playback;
 use miette::{IntoDiagnostic, Result, WrapErr, miette};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -31,7 +31,7 @@ pub(crate) fn run(a: ViewArgs) -> Result<ExitCode> {
         )
     })?;
     let out = a.output.unwrap_or_else(|| a.dir.join("playback.html"));
-    std::fs::write(&out, clearance::view::html(&playback))
+    std::fs::write(&out, clearance::report::view::html(&playback))
         .into_diagnostic()
         .wrap_err_with(|| format!("cannot write {}", out.display()))?;
     println!(

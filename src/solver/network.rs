@@ -1,6 +1,6 @@
 //! The projection network both neural solvers integrate:
 //! ε du/dt = g(G u + d − u) − (G u + d), with g clipping to [lo, hi].
-//! Explicit Euler in network time τ = h/ε (shared/README §1: stable up to τ ≈ 1.9).
+//! Explicit Euler in network time τ = h/ε (measured stable up to τ ≈ 1.9, divergent at 2.5).
 
 use super::{Solution, Status};
 use crate::qp::Qp;

@@ -211,7 +211,7 @@ pub const COLUMN_CLEARANCE: f64 = 0.15;
 /// True when obstacle `j`'s prescribed path (kinematic) or ballistic flight (dynamic,
 /// ignoring contacts) stays [`COLUMN_CLEARANCE`] + its size away from the base column.
 fn clears_column(w: &World, j: usize, size: f64) -> bool {
-    use crate::world::Body;
+    use crate::physics::Body;
     let f = w.robot.forward(&w.initial_joints);
     let top = f.links[2].translation.vector;
     let o = &w.obstacles[j];

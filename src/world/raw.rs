@@ -83,6 +83,7 @@ pub(super) struct RawController {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawSim {
+    pub engine: Option<S<String>>,
     pub dt: Option<S<f64>>,
     pub substeps: Option<S<i64>>,
     pub gravity: Option<S<[f64; 3]>>,

@@ -1,7 +1,8 @@
 //! The `[stress]` table: how a base world becomes a distribution of scenarios.
 
+use super::WorldError;
+use super::ctx::Ctx;
 use super::raw::{RawStress, S};
-use super::{Ctx, WorldError};
 
 /// How a generated obstacle moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -2,18 +2,18 @@
 //! obstacle shapes once, then per frame their poses, the desired and actual end-effector
 //! positions, the critical points, and the touching pairs. Written as `playback.json`.
 
-use crate::geometry::from_vec;
-use crate::run::StepRecord;
-use crate::sim::Simulation;
+use super::StepRecord;
+use crate::control::Measurement;
+use crate::physics::{SceneShapes, from_vec};
 use crate::world::World;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::parry::shape::SharedShape;
 use serde::{Deserialize, Serialize};
 
 /// A pose as [x, y, z, qx, qy, qz, qw].
-pub type Pose = [f32; 7];
+pub type PackedPose = [f32; 7];
 
-fn pose(iso: &Isometry3<f64>) -> Pose {
+fn pose(iso: &Isometry3<f64>) -> PackedPose {
     let (t, q) = (iso.translation.vector, iso.rotation.coords);
     [t.x, t.y, t.z, q.x, q.y, q.z, q.w].map(|v| v as f32)
 }
@@ -29,8 +29,8 @@ pub struct ShapeView {
     pub half_height: f32,
     /// Half extents [m] (cuboid).
     pub half_extents: [f32; 3],
-    /// Pose in the body frame.
-    pub pose: Pose,
+    /// PackedPose in the body frame.
+    pub pose: PackedPose,
 }
 
 /// A body's name and shapes.
@@ -47,10 +47,10 @@ pub struct BodyView {
 pub struct Frame {
     /// Simulated time [s].
     pub t: f32,
-    /// Pose of each link in [`Playback::links`].
-    pub links: Vec<Pose>,
-    /// Pose of each obstacle.
-    pub obstacles: Vec<Pose>,
+    /// PackedPose of each link in [`Playback::links`].
+    pub links: Vec<PackedPose>,
+    /// PackedPose of each obstacle.
+    pub obstacles: Vec<PackedPose>,
     /// Desired end-effector position.
     pub desired: [f32; 3],
     /// Simulated end-effector position.
@@ -124,13 +124,12 @@ impl Playback {
     /// Frames per simulated second kept (touching steps are always kept).
     pub const FPS: f64 = 50.0;
 
-    /// The shapes of the simulated arm and obstacles, and the first frame.
-    pub fn new(w: &World, sim: &Simulation) -> Playback {
+    /// The shapes of the simulated arm and obstacles; no frame yet.
+    pub fn new(w: &World, scene: &SceneShapes) -> Playback {
         let mut links = Vec::new();
         let mut link_index = Vec::new();
         for (i, l) in w.robot.links.iter().enumerate() {
-            let shapes: Vec<ShapeView> = sim
-                .link_shapes(i)
+            let shapes: Vec<ShapeView> = scene.links[i]
                 .iter()
                 .map(|s| shape_view(&s.shape, &s.local))
                 .collect();
@@ -142,10 +141,13 @@ impl Playback {
                 link_index.push(i);
             }
         }
-        let obstacles = (0..sim.obstacle_count())
-            .map(|j| BodyView {
-                name: w.obstacles[j].name.clone(),
-                shapes: vec![shape_view(sim.obstacle(j).1, &Isometry3::identity())],
+        let obstacles = w
+            .obstacles
+            .iter()
+            .zip(&scene.obstacles)
+            .map(|(o, s)| BodyView {
+                name: o.name.clone(),
+                shapes: vec![shape_view(&s.shape, &Isometry3::identity())],
             })
             .collect();
         Playback {
@@ -161,8 +163,8 @@ impl Playback {
         }
     }
 
-    /// Records the state after a step (every n-th step, and every touching one).
-    pub fn record(&mut self, sim: &Simulation, r: &StepRecord) {
+    /// Records the state measured after a step (every n-th step, and every touching one).
+    pub fn record(&mut self, m: &Measurement, r: &StepRecord) {
         self.step += 1;
         if !self.step.is_multiple_of(self.every) && r.contacts.is_empty() {
             return;
@@ -173,11 +175,9 @@ impl Playback {
             links: self
                 .link_index
                 .iter()
-                .map(|&i| pose(&sim.link_pose(i)))
+                .map(|&i| pose(&m.link_poses[i]))
                 .collect(),
-            obstacles: (0..sim.obstacle_count())
-                .map(|j| pose(&sim.obstacle(j).0))
-                .collect(),
+            obstacles: m.obstacle_poses.iter().map(pose).collect(),
             desired: f(&r.desired),
             actual: f(&r.actual),
             critical: r

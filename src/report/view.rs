@@ -1,12 +1,12 @@
 //! `playback.html`: one self-contained page (three.js vendored from the npm package
 //! `three` 0.187.0, MIT; the run's playback inlined) that plays a run back offline.
 
-use crate::playback::Playback;
+use crate::run::Playback;
 
-const TEMPLATE: &str = include_str!("../assets/view.html");
-const THREE_CORE: &str = include_str!("../assets/three/three.core.js");
-const THREE_MODULE: &str = include_str!("../assets/three/three.module.js");
-const ORBIT_CONTROLS: &str = include_str!("../assets/three/OrbitControls.js");
+const TEMPLATE: &str = include_str!("../../assets/view.html");
+const THREE_CORE: &str = include_str!("../../assets/three/three.core.js");
+const THREE_MODULE: &str = include_str!("../../assets/three/three.module.js");
+const ORBIT_CONTROLS: &str = include_str!("../../assets/three/OrbitControls.js");
 
 /// Text safe inside a `<script>` element: no `</script` can close it early (JSON and
 /// JavaScript read `<\/` as `</`).

@@ -1,7 +1,7 @@
 //! Line charts drawn with plotters to SVG or PNG: one function for every 2D figure,
 //! so all share fonts, sizes and labelling.
 
-use super::trace::PlotError;
+use super::PlotError;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -34,7 +34,7 @@ pub const SIZE: (u32, u32) = (900, 560);
 pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
-        let bytes: &'static [u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+        let bytes: &'static [u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
         // The bundled file is a valid TTF; a failure would show as missing text.
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
     });

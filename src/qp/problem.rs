@@ -225,7 +225,7 @@ impl Qp {
     }
 
     /// The inequality rows divided by their norms, with their bounds: the same
-    /// feasible set, better conditioned for the neural networks (shared/README §1).
+    /// feasible set, better conditioned for the neural networks.
     /// Returns (F̂, ξ̂⁻, ξ̂⁺, norms). Zero rows are kept unscaled.
     pub fn normalized_rows(&self) -> (DMatrix<f64>, DVector<f64>, DVector<f64>, DVector<f64>) {
         let mut f = self.f.clone();

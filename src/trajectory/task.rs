@@ -73,7 +73,9 @@ impl Task {
                 let d = to - r0;
                 (r0 + d * s, d * (ds / duration))
             }
-            Task::Waypoints { points } => crate::motion::along_waypoints(r0, points, t, smoothstep),
+            Task::Waypoints { points } => {
+                super::waypoints::along_waypoints(r0, points, t, smoothstep)
+            }
             Task::Hold { .. } => (*r0, Vector3::zeros()),
         }
     }

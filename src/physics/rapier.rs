@@ -1,58 +1,47 @@
-//! The thin Rapier adapter: the arm as a multibody with velocity motors on a fixed base,
-//! obstacles as fixed, kinematic or dynamic bodies. It reports poses, joint states and
-//! signed distances measured on the simulated bodies.
+//! Rapier: the arm as a multibody with torque-limited velocity motors on a fixed base,
+//! obstacles as fixed, kinematic or dynamic bodies. It reports poses, joint states,
+//! signed distances and the contacts that carried force, all from the simulated bodies.
 
-use crate::geometry::{self, from_pose, from_vec, to_pose, to_vec};
-use crate::robot::JointKind;
-use crate::world::{Body, Obstacle, World};
+use super::convert::{from_pose, from_vec, to_pose, to_vec};
+use super::{Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, measure_pairs};
+use crate::control::{Measurement, Touch};
+use crate::robot::{JointKind, Robot};
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
-use rapier3d_f64::parry::shape::SharedShape;
 use rapier3d_f64::prelude::*;
 use std::collections::HashMap;
 
-/// Motor damping factor: stiff velocity tracking (shared/RAPIER_NOTES.md).
+/// Motor damping factor: stiff velocity tracking (factors ≤ 1e4 were measured soft:
+/// rate errors ≥ 6e-3 rad/s and a sagging arm).
 const MOTOR_FACTOR: f64 = 1e6;
 /// Mass given to links the URDF leaves massless, so the multibody stays regular [kg].
 const MIN_LINK_MASS: f64 = 0.01;
 
-/// A shape attached to a simulated link, for distance queries.
-#[derive(Clone)]
-pub struct PlacedShape {
-    /// The parry shape.
-    pub shape: SharedShape,
-    /// Its pose in the link frame.
-    pub local: Isometry3<f64>,
-    /// Radius about its axis (for |OC| of eq. 5).
-    pub radius: f64,
-    /// Bounding sphere in the link frame (centre, radius): a cheap lower bound on
-    /// distances before the exact query.
-    pub bound: (Point3<f64>, f64),
-}
-
-/// A shape's local bounding sphere as (centre, radius).
-fn bounding_sphere(shape: &SharedShape) -> (Point3<f64>, f64) {
-    let b = shape.compute_local_bounding_sphere();
-    (Point3::from(from_vec(b.center)), b.radius)
-}
-
 struct ObstacleBody {
     handle: RigidBodyHandle,
-    shape: SharedShape,
-    bound: (Point3<f64>, f64),
     spec: Obstacle,
 }
 
-/// A running physics world.
-pub struct Simulation {
+/// A running Rapier world.
+pub struct RapierEngine {
     world: PhysicsWorld,
     /// Body of each chain link.
     links: Vec<RigidBodyHandle>,
     /// Multibody handle of each movable joint (joint-vector order), and its axis.
     motors: Vec<(MultibodyJointHandle, JointAxis)>,
-    link_shapes: Vec<Vec<PlacedShape>>,
+    shapes: SceneShapes,
     obstacles: Vec<ObstacleBody>,
     owners: HashMap<ColliderHandle, Owner>,
     time: f64,
+}
+
+impl std::fmt::Debug for RapierEngine {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RapierEngine")
+            .field("links", &self.links.len())
+            .field("obstacles", &self.obstacles.len())
+            .field("time", &self.time)
+            .finish_non_exhaustive()
+    }
 }
 
 /// What a collider belongs to.
@@ -64,13 +53,11 @@ enum Owner {
 
 /// A link–obstacle contact through which Rapier's solver pushed in the last step.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ContactForce {
-    /// Chain link index.
-    pub link: usize,
-    /// Obstacle index.
-    pub obstacle: usize,
+struct ContactForce {
+    link: usize,
+    obstacle: usize,
     /// Mean contact force over the step [N].
-    pub force: f64,
+    force: f64,
 }
 
 /// Rotation taking +x onto `axis`: Rapier's free revolute/prismatic axis is local x.
@@ -81,17 +68,18 @@ fn align_x(axis: &Vector3<f64>) -> Isometry3<f64> {
     Isometry3::from_parts(nalgebra::Translation3::identity(), r)
 }
 
-impl Simulation {
-    /// Builds the arm and the obstacles of `w`, the arm at its initial joint positions.
-    pub fn new(w: &World) -> Simulation {
-        let robot = &w.robot;
+impl RapierEngine {
+    /// Builds the arm at joint positions `q0` and the obstacles at their starts.
+    pub fn new(robot: &Robot, q0: &[f64], obstacles: &[Obstacle], spec: &SimSpec) -> Self {
+        let shapes = SceneShapes::new(robot, obstacles);
         let mut world = PhysicsWorld::new();
-        world.gravity = to_vec(&w.sim.gravity);
-        world.integration_parameters.dt = w.sim.dt;
+        world.gravity = to_vec(&spec.gravity);
+        world.integration_parameters.dt = spec.dt;
+        // The key knob for motor tracking: 1 → 10 internal PGS iterations took the
+        // joint-rate error from 1.5e-3 to 5.8e-5 rad/s at dt 1 ms.
         world.integration_parameters.num_internal_pgs_iterations = 10;
-        world.integration_parameters.num_solver_iterations = w.sim.substeps;
+        world.integration_parameters.num_solver_iterations = spec.substeps;
         let mut links = Vec::new();
-        let mut link_shapes = Vec::new();
         let mut owners = HashMap::new();
         let frames = robot.forward(&vec![0.0; robot.dof()]);
         for (i, link) in robot.links.iter().enumerate() {
@@ -124,28 +112,17 @@ impl Simulation {
                 .additional_mass_properties(mprops)
                 .build();
             let h = world.insert_body(body);
-            let mut placed = Vec::new();
-            for s in &link.shapes {
-                let (shape, fix) = geometry::link_shape(&s.geometry);
-                let local = s.origin * fix;
-                let col = ColliderBuilder::new(shape.clone())
-                    .position(to_pose(&local))
+            for s in &shapes.links[i] {
+                let col = ColliderBuilder::new(s.shape.clone())
+                    .position(to_pose(&s.local))
                     .density(0.0)
                     .friction(0.5)
                     .active_collision_types(ActiveCollisionTypes::all())
                     .build();
                 let ch = world.insert_collider(col, Some(h));
                 owners.insert(ch, Owner::Link(i));
-                let (c, r) = bounding_sphere(&shape);
-                placed.push(PlacedShape {
-                    bound: (local * c, r),
-                    shape,
-                    local,
-                    radius: geometry::link_radius(&s.geometry),
-                });
             }
             links.push(h);
-            link_shapes.push(placed);
         }
         let mut motors = Vec::new();
         let limits = robot.limits();
@@ -181,17 +158,17 @@ impl Simulation {
                 motors.push((h, axis));
             }
         }
-        let mut sim = Simulation {
+        let mut sim = RapierEngine {
             world,
             links,
             motors,
-            link_shapes,
+            shapes,
             obstacles: Vec::new(),
             owners,
             time: 0.0,
         };
-        sim.init_multibody(&w.initial_joints);
-        for o in &w.obstacles {
+        sim.init_multibody(q0);
+        for o in obstacles {
             sim.add_obstacle(o);
         }
         sim
@@ -238,8 +215,8 @@ impl Simulation {
                 .can_sleep(false),
         };
         let h = self.world.insert_body(builder.pose(to_pose(&pose)).build());
-        let shape = o.shape.shared();
-        let mut col = ColliderBuilder::new(shape.clone())
+        let shape = self.shapes.obstacles[self.obstacles.len()].shape.clone();
+        let mut col = ColliderBuilder::new(shape)
             .active_collision_types(ActiveCollisionTypes::all())
             .restitution(0.3);
         if let Body::Dynamic { mass, .. } = &o.body {
@@ -252,19 +229,12 @@ impl Simulation {
             .insert(ch, Owner::Obstacle(self.obstacles.len()));
         self.obstacles.push(ObstacleBody {
             handle: h,
-            bound: bounding_sphere(&shape),
-            shape,
             spec: o.clone(),
         });
     }
 
-    /// Simulated time [s].
-    pub fn time(&self) -> f64 {
-        self.time
-    }
-
     /// Joint positions measured on the multibody (joint-vector order).
-    pub fn joint_positions(&self) -> Vec<f64> {
+    fn joint_positions(&self) -> Vec<f64> {
         self.motors
             .iter()
             .map(|(h, axis)| {
@@ -276,7 +246,7 @@ impl Simulation {
     }
 
     /// Joint rates measured on the multibody.
-    pub fn joint_rates(&self) -> Vec<f64> {
+    fn joint_rates(&self) -> Vec<f64> {
         self.motors
             .iter()
             .map(|(h, _)| {
@@ -286,36 +256,8 @@ impl Simulation {
             .collect()
     }
 
-    /// Pose of chain link `i` as simulated.
-    pub fn link_pose(&self, i: usize) -> Isometry3<f64> {
-        from_pose(self.world.bodies[self.links[i]].position())
-    }
-
-    /// The collision shapes of chain link `i`.
-    pub fn link_shapes(&self, i: usize) -> &[PlacedShape] {
-        &self.link_shapes[i]
-    }
-
-    /// Number of obstacles.
-    pub fn obstacle_count(&self) -> usize {
-        self.obstacles.len()
-    }
-
-    /// Pose and shape of obstacle `j`.
-    pub fn obstacle(&self, j: usize) -> (Isometry3<f64>, &SharedShape) {
-        let o = &self.obstacles[j];
-        (from_pose(self.world.bodies[o.handle].position()), &o.shape)
-    }
-
-    /// World centre and radius of a sphere enclosing obstacle `j`.
-    pub fn obstacle_bound(&self, j: usize) -> (Point3<f64>, f64) {
-        let o = &self.obstacles[j];
-        let pose = from_pose(self.world.bodies[o.handle].position());
-        (pose * o.bound.0, o.bound.1)
-    }
-
     /// Velocity of obstacle `j`'s material point at world point `p` [m/s].
-    pub fn obstacle_velocity_at(&self, j: usize, p: &Point3<f64>) -> Vector3<f64> {
+    fn obstacle_velocity_at(&self, j: usize, p: &Point3<f64>) -> Vector3<f64> {
         let o = &self.obstacles[j];
         match &o.spec.body {
             Body::Fixed => Vector3::zeros(),
@@ -328,7 +270,7 @@ impl Simulation {
 
     /// Link–obstacle pairs whose contact carried force in the last step: a touch even
     /// when the solver kept the signed distance just above zero.
-    pub fn contact_forces(&self) -> Vec<ContactForce> {
+    fn contact_forces(&self) -> Vec<ContactForce> {
         let dt = self.world.integration_parameters.dt;
         let mut out = Vec::new();
         for pair in self.world.narrow_phase.contact_pairs() {
@@ -352,9 +294,73 @@ impl Simulation {
         }
         out
     }
+}
 
-    /// Sets the joint-velocity motor targets (rad/s or m/s); non-finite values become 0.
-    pub fn set_joint_rate_targets(&mut self, rates: &[f64]) {
+impl Engine for RapierEngine {
+    fn kind(&self) -> EngineKind {
+        EngineKind::Rapier
+    }
+
+    fn shapes(&self) -> &SceneShapes {
+        &self.shapes
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn measure(&self, range: f64) -> Measurement {
+        let link_poses: Vec<Isometry3<f64>> = self
+            .links
+            .iter()
+            .map(|h| from_pose(self.world.bodies[*h].position()))
+            .collect();
+        let obstacle_poses: Vec<Isometry3<f64>> = self
+            .obstacles
+            .iter()
+            .map(|o| from_pose(self.world.bodies[o.handle].position()))
+            .collect();
+        let pairs = measure_pairs(&self.shapes, &link_poses, &obstacle_poses, range, |j, p| {
+            self.obstacle_velocity_at(j, p)
+        });
+        // A touch: signed distance ≤ 0, or a contact that carried force; one entry per
+        // (link, obstacle).
+        let mut touches: Vec<Touch> = pairs
+            .iter()
+            .filter(|pd| pd.proximity.distance <= 0.0)
+            .map(|pd| Touch {
+                link: pd.link,
+                obstacle: pd.obstacle,
+                depth: -pd.proximity.distance,
+                force: 0.0,
+            })
+            .collect();
+        for f in self.contact_forces() {
+            match touches
+                .iter_mut()
+                .find(|c| c.link == f.link && c.obstacle == f.obstacle)
+            {
+                Some(c) => c.force = f.force,
+                None => touches.push(Touch {
+                    link: f.link,
+                    obstacle: f.obstacle,
+                    depth: 0.0,
+                    force: f.force,
+                }),
+            }
+        }
+        Measurement {
+            time: self.time,
+            joint_positions: self.joint_positions(),
+            joint_rates: self.joint_rates(),
+            link_poses,
+            obstacle_poses,
+            pairs,
+            touches,
+        }
+    }
+
+    fn set_joint_rate_targets(&mut self, rates: &[f64]) {
         for ((h, axis), &v) in self.motors.iter().zip(rates) {
             let v = if v.is_finite() { v } else { 0.0 };
             let (mb, id) = self.world.multibody_joints.get_mut(*h).unwrap();
@@ -366,8 +372,8 @@ impl Simulation {
         }
     }
 
-    /// Advances one time step; kinematic obstacles move to their pose at t + dt.
-    pub fn step(&mut self) {
+    /// Kinematic obstacles move to their pose at t + dt.
+    fn advance(&mut self) {
         let t_next = self.time + self.world.integration_parameters.dt;
         for o in &self.obstacles {
             if let Body::Kinematic(m) = &o.spec.body {

@@ -1,7 +1,11 @@
-//! One world under several schemes: the runs, overlay figures (Fig. 7 and Fig. 9 with
-//! one line per scheme), and a markdown table of what physics showed.
+//! One world under several schemes and engines (the cross product): the runs, overlay
+//! figures (Fig. 7 and Fig. 9 with one line per run), and a markdown table of what each
+//! engine's simulated bodies showed.
 
-use crate::plot::{self, Format, PlotError, RunOutputs};
+use super::plot::{self, Format, PlotError, RunOutputs};
+use crate::control::SafeAction;
+use crate::physics::EngineKind;
+use crate::run::trace::col;
 use crate::run::{Summary, run_to_dir};
 use crate::scheme::Scheme;
 use crate::solver::SolverKind;
@@ -23,11 +27,16 @@ pub enum CompareError {
     Plot(#[from] PlotError),
 }
 
-/// One scheme's run.
+/// One run of the comparison: a scheme on an engine.
 #[derive(Debug, Clone)]
 pub struct Row {
     /// The scheme.
     pub scheme: Scheme,
+    /// The engine.
+    pub engine: EngineKind,
+    /// Its name in figures and folder names: the scheme, plus the engine when several
+    /// engines were asked for (`inequality-kinematic`).
+    pub label: String,
     /// What the run showed.
     pub summary: Summary,
     /// Where its outputs are.
@@ -38,6 +47,8 @@ pub struct Row {
 /// states differ, so equal costs are never bit-equal).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CostShare {
+    /// The engine both runs used.
+    pub engine: EngineKind,
     /// Share over all steps.
     pub all: f64,
     /// Share over the steps before either run first fell back to a safe action (after
@@ -51,12 +62,12 @@ pub struct CostShare {
 pub struct Comparison {
     /// World name.
     pub world: String,
-    /// Solver used for every scheme.
+    /// Solver used for every run.
     pub solver: String,
-    /// One row per scheme, in the order asked.
+    /// One row per (scheme, engine), schemes outermost, in the order asked.
     pub rows: Vec<Row>,
-    /// The paper's Fig. 9 claim as physics shows it, when both inequality and sign ran.
-    pub cost: Option<CostShare>,
+    /// The paper's Fig. 9 claim per engine on which both inequality and sign ran.
+    pub cost: Vec<CostShare>,
     /// Files written (overlays and the table).
     pub files: Vec<PathBuf>,
 }
@@ -65,16 +76,17 @@ impl Comparison {
     /// The markdown table.
     pub fn markdown(&self) -> String {
         let mut s = format!(
-            "World `{}`, solver `{}`; figures from the simulated bodies.\n\n\
-             | scheme | collision free | min clearance [mm] | max tracking error [mm] | RMS tracking error [mm] | mean ½‖θ̇‖² | max ½‖θ̇‖² | infeasible steps | solver iterations mean / max |\n\
-             |---|---|---|---|---|---|---|---|---|\n",
+            "World `{}`, solver `{}`; figures from each engine's simulated bodies.\n\n\
+             | scheme | engine | collision free | min clearance [mm] | max tracking error [mm] | RMS tracking error [mm] | mean ½‖θ̇‖² | max ½‖θ̇‖² | infeasible steps | solver iterations mean / max |\n\
+             |---|---|---|---|---|---|---|---|---|---|\n",
             self.world, self.solver
         );
         for r in &self.rows {
             let m = &r.summary;
             s += &format!(
-                "| {} | {} | {:.2} | {:.3} | {:.3} | {:.4} | {:.3} | {} of {} | {:.1} / {} |\n",
+                "| {} | {} | {} | {:.2} | {:.3} | {:.3} | {:.4} | {:.3} | {} of {} | {:.1} / {} |\n",
                 r.scheme,
+                r.engine,
                 if m.collision_free { "yes" } else { "**no**" },
                 1e3 * m.min_clearance.overall,
                 1e3 * m.max_tracking_error,
@@ -87,9 +99,10 @@ impl Comparison {
                 m.max_iterations
             );
         }
-        if let Some(c) = self.cost {
+        for c in &self.cost {
             s += &format!(
-                "\n½‖θ̇‖² of `inequality` (eq. 5) was at or below that of `sign` (eq. 6), within 0.1 %, at {:.1} % of all steps",
+                "\n{}: ½‖θ̇‖² of `inequality` (eq. 5) was at or below that of `sign` (eq. 6), within 0.1 %, at {:.1} % of all steps",
+                c.engine,
                 100.0 * c.all
             );
             match c.before_fallback {
@@ -111,12 +124,14 @@ impl Comparison {
     }
 }
 
-/// Runs `world` (with `sets`) once per scheme into `out/<scheme>/`, then writes
-/// `out/fig7_clearance.<ext>`, `out/fig9_objective.<ext>` and `out/comparison.md`.
+/// Runs `world` (with `sets`) once per scheme and engine into `out/<label>/`, then
+/// writes `out/fig7_clearance.<ext>`, `out/fig9_objective.<ext>` and
+/// `out/comparison.md`. An empty `engines` runs the world's own engine.
 pub fn compare(
     world: &Path,
     sets: &[String],
     schemes: &[Scheme],
+    engines: &[EngineKind],
     solver: Option<SolverKind>,
     out: &Path,
     format: Format,
@@ -124,22 +139,38 @@ pub fn compare(
     let mut rows = Vec::new();
     let mut name = String::new();
     let mut solver_name = String::new();
+    let engine_sets: Vec<Option<EngineKind>> = if engines.is_empty() {
+        vec![None]
+    } else {
+        engines.iter().copied().map(Some).collect()
+    };
     for &scheme in schemes {
-        let mut s = sets.to_vec();
-        s.push(format!("controller.scheme={scheme}"));
-        if let Some(k) = solver {
-            s.push(format!("controller.solver={k}"));
+        for &engine in &engine_sets {
+            let mut s = sets.to_vec();
+            s.push(format!("controller.scheme={scheme}"));
+            if let Some(k) = solver {
+                s.push(format!("controller.solver={k}"));
+            }
+            if let Some(e) = engine {
+                s.push(format!("sim.engine={e}"));
+            }
+            let w = World::load_with(world, &s).map_err(Box::new)?;
+            name = w.name.clone();
+            solver_name = w.controller.solver.to_string();
+            let label = match engine {
+                Some(e) => format!("{scheme}-{e}"),
+                None => scheme.to_string(),
+            };
+            let dir = out.join(&label);
+            let summary = run_to_dir(&w, &dir)?;
+            rows.push(Row {
+                scheme,
+                engine: w.sim.engine,
+                label,
+                summary,
+                dir,
+            });
         }
-        let w = World::load_with(world, &s).map_err(Box::new)?;
-        name = w.name.clone();
-        solver_name = w.controller.solver.to_string();
-        let dir = out.join(scheme.to_string());
-        let summary = run_to_dir(&w, &dir)?;
-        rows.push(Row {
-            scheme,
-            summary,
-            dir,
-        });
     }
     let outputs: Vec<RunOutputs> = rows
         .iter()
@@ -148,7 +179,7 @@ pub fn compare(
     let labelled: Vec<(&str, &RunOutputs)> = rows
         .iter()
         .zip(&outputs)
-        .map(|(r, o)| (r.scheme.name(), o))
+        .map(|(r, o)| (r.label.as_str(), o))
         .collect();
     let ext = format.ext();
     let mut files = Vec::new();
@@ -160,11 +191,23 @@ pub fn compare(
         plot::render(&chart, &p, format)?;
         files.push(p);
     }
-    let find = |s: Scheme| rows.iter().position(|r| r.scheme == s);
-    let cost = match (find(Scheme::Inequality), find(Scheme::Sign)) {
-        (Some(i), Some(j)) => cost_share(&outputs[i], &outputs[j]),
-        _ => None,
-    };
+    let mut cost = Vec::new();
+    let mut seen: Vec<EngineKind> = Vec::new();
+    for r in &rows {
+        if seen.contains(&r.engine) {
+            continue;
+        }
+        seen.push(r.engine);
+        let find = |s: Scheme| {
+            rows.iter()
+                .position(|q| q.scheme == s && q.engine == r.engine)
+        };
+        if let (Some(i), Some(j)) = (find(Scheme::Inequality), find(Scheme::Sign))
+            && let Some(c) = cost_share(r.engine, &outputs[i], &outputs[j])
+        {
+            cost.push(c);
+        }
+    }
     let mut c = Comparison {
         world: name,
         solver: solver_name,
@@ -179,24 +222,26 @@ pub fn compare(
 }
 
 /// The share of steps with ½‖θ̇‖² of `ineq` ≤ that of `sign` (see [`CostShare`]).
-fn cost_share(ineq: &RunOutputs, sign: &RunOutputs) -> Option<CostShare> {
+fn cost_share(engine: EngineKind, ineq: &RunOutputs, sign: &RunOutputs) -> Option<CostShare> {
     let (a, b) = (
-        ineq.trace.column("objective")?,
-        sign.trace.column("objective")?,
+        ineq.trace.column(col::OBJECTIVE)?,
+        sign.trace.column(col::OBJECTIVE)?,
     );
     let (sa, sb) = (
-        ineq.trace.text("safe_action")?,
-        sign.trace.text("safe_action")?,
+        ineq.trace.text(col::SAFE_ACTION)?,
+        sign.trace.text(col::SAFE_ACTION)?,
     );
-    let t = ineq.trace.column("time")?;
+    let t = ineq.trace.column(col::TIME)?;
     let n = a.len().min(b.len());
     if n == 0 {
         return None;
     }
     let below = |k: usize| a[k] <= b[k] * (1.0 + 1e-3) + 1e-9;
     let share = |m: usize| (0..m).filter(|&k| below(k)).count() as f64 / m.max(1) as f64;
-    let fallback = (0..n).find(|&k| sa[k] != "none" || sb[k] != "none");
+    let none = SafeAction::None.name();
+    let fallback = (0..n).find(|&k| sa[k] != none || sb[k] != none);
     Some(CostShare {
+        engine,
         all: share(n),
         before_fallback: fallback.map(|k| (if k > 0 { share(k) } else { f64::NAN }, t[k])),
     })

@@ -1,7 +1,7 @@
 //! The JSON Lines form of a [`Qp`] and of a solver's answer (`clearance qp`).
 
+use super::{Solution, Status};
 use crate::qp::Qp;
-use crate::solver::{Solution, Status};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 

@@ -1,0 +1,24 @@
+//! The two engines on the paper world (10 s simulated at dt 5 ms): one whole run per
+//! iteration, no trace. Real-time factor = 10 s / the reported time.
+
+use clearance::run::run;
+use clearance::world::World;
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/paper_circle.toml");
+    let mut g = c.benchmark_group("paper_world_run");
+    g.sample_size(10);
+    for engine in ["rapier", "kinematic"] {
+        let w =
+            World::load_with(path, &[format!("sim.engine={engine}")]).expect("bundled world loads");
+        g.bench_function(BenchmarkId::from_parameter(engine), |b| {
+            b.iter(|| black_box(run(&w, None).expect("runs without a trace")))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

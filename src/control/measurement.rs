@@ -1,0 +1,111 @@
+//! What the controller and the judge see at one instant: one snapshot per step, taken
+//! from an engine's simulated bodies. The controller sees this, never an engine.
+
+use crate::robot::Robot;
+use nalgebra::{Isometry3, Point3, Vector3};
+
+/// Largest distance measured between a link and an obstacle [m]; beyond it the
+/// clearance is reported as this value.
+pub const FAR: f64 = 100.0;
+
+/// The signed distance between two shapes, with witness points and the unit normal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Proximity {
+    /// Signed distance [m], negative when penetrating.
+    pub distance: f64,
+    /// Closest point on shape 1 (world) [m].
+    pub point1: Point3<f64>,
+    /// Closest point on shape 2 (world) [m].
+    pub point2: Point3<f64>,
+    /// Unit normal pointing from shape 2 toward shape 1.
+    pub normal: Vector3<f64>,
+}
+
+/// One link–obstacle signed distance measured on the simulated bodies (shape 1 the
+/// link's, shape 2 the obstacle's).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairDistance {
+    /// Chain link index.
+    pub link: usize,
+    /// Obstacle index.
+    pub obstacle: usize,
+    /// The closest points and normal.
+    pub proximity: Proximity,
+    /// Radius of the link shape involved [m].
+    pub radius: f64,
+    /// Velocity of the obstacle's material point at `proximity.point2` [m/s].
+    pub obstacle_velocity: Vector3<f64>,
+}
+
+/// A link–obstacle touch: a signed distance ≤ 0, or a contact through which the engine
+/// pushed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Touch {
+    /// Chain link index.
+    pub link: usize,
+    /// Obstacle index.
+    pub obstacle: usize,
+    /// Penetration depth [m] (≥ 0; 0 when the engine held the shapes apart).
+    pub depth: f64,
+    /// Contact force over the last step [N] (0 when only the distance showed it).
+    pub force: f64,
+}
+
+/// One snapshot of the arm and the obstacles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Measurement {
+    /// Simulated time [s].
+    pub time: f64,
+    /// Joint positions (joint-vector order) [rad or m].
+    pub joint_positions: Vec<f64>,
+    /// Joint rates [rad/s or m/s].
+    pub joint_rates: Vec<f64>,
+    /// Pose of every chain link.
+    pub link_poses: Vec<Isometry3<f64>>,
+    /// Pose of every obstacle.
+    pub obstacle_poses: Vec<Isometry3<f64>>,
+    /// Link–obstacle distances: exact for every pair closer than the measuring range
+    /// and for each obstacle's closest link (so per-obstacle clearance is exact).
+    pub pairs: Vec<PairDistance>,
+    /// Touching pairs, one entry per (link, obstacle).
+    pub touches: Vec<Touch>,
+}
+
+impl Measurement {
+    /// The tool (the chain's last link origin) position [m].
+    pub fn tool_position(&self, robot: &Robot) -> Point3<f64> {
+        Point3::from(self.link_poses[robot.tip()].translation.vector)
+    }
+
+    /// Smallest measured clearance per obstacle [m], [`FAR`] where none was measured.
+    pub fn clearances(&self) -> Vec<f64> {
+        let mut clear = vec![FAR; self.obstacle_poses.len()];
+        for pd in &self.pairs {
+            clear[pd.obstacle] = clear[pd.obstacle].min(pd.proximity.distance);
+        }
+        clear
+    }
+
+    /// Whether any value in the snapshot is NaN or infinite.
+    pub fn is_finite(&self) -> bool {
+        let iso = |p: &Isometry3<f64>| {
+            p.translation.vector.iter().all(|v| v.is_finite())
+                && p.rotation.coords.iter().all(|v| v.is_finite())
+        };
+        self.time.is_finite()
+            && self.joint_positions.iter().all(|v| v.is_finite())
+            && self.joint_rates.iter().all(|v| v.is_finite())
+            && self.link_poses.iter().all(iso)
+            && self.obstacle_poses.iter().all(iso)
+            && self.pairs.iter().all(|p| {
+                p.proximity.distance.is_finite()
+                    && p.proximity.point1.iter().all(|v| v.is_finite())
+                    && p.proximity.point2.iter().all(|v| v.is_finite())
+                    && p.obstacle_velocity.iter().all(|v| v.is_finite())
+            })
+            && self
+                .touches
+                .iter()
+                .all(|t| t.depth.is_finite() && t.force.is_finite())
+    }
+}

@@ -1,0 +1,36 @@
+//! The engine interface: what the control loop needs from whatever moves the bodies.
+
+use super::{KinematicEngine, Obstacle, RapierEngine, SceneShapes, SimSpec, spec::EngineKind};
+use crate::control::Measurement;
+use crate::robot::Robot;
+
+/// Something that moves the arm and the obstacles by dt and reports what it sees.
+pub trait Engine {
+    /// Which engine this is.
+    fn kind(&self) -> EngineKind;
+    /// The shapes it measures on.
+    fn shapes(&self) -> &SceneShapes;
+    /// Simulated time [s].
+    fn time(&self) -> f64;
+    /// A snapshot of the current state; link–obstacle distances are exact within
+    /// `range` [m] and for each obstacle's closest link.
+    fn measure(&self, range: f64) -> Measurement;
+    /// Sets the joint-rate targets for the next step (rad/s or m/s); non-finite values
+    /// become 0.
+    fn set_joint_rate_targets(&mut self, rates: &[f64]);
+    /// Advances by one time step dt.
+    fn advance(&mut self);
+}
+
+/// The engine `spec` names, with the arm at `q0` and the obstacles at their starts.
+pub fn build_engine(
+    robot: &Robot,
+    q0: &[f64],
+    obstacles: &[Obstacle],
+    spec: &SimSpec,
+) -> Box<dyn Engine> {
+    match spec.engine {
+        EngineKind::Rapier => Box::new(RapierEngine::new(robot, q0, obstacles, spec)),
+        EngineKind::Kinematic => Box::new(KinematicEngine::new(robot, q0, obstacles, spec)),
+    }
+}

@@ -1,0 +1,21 @@
+//! The engines that move the bodies — Rapier, and the ideal kinematic twin — behind one
+//! [`Engine`] trait, with the scene's shapes and the signed distances both measure on.
+
+mod convert;
+mod distance;
+mod engine;
+mod kinematic;
+mod obstacle;
+mod rapier;
+mod shapes;
+mod spec;
+
+pub use distance::{measure_pairs, proximity};
+pub use engine::{Engine, build_engine};
+pub use kinematic::KinematicEngine;
+pub use obstacle::{Body, Obstacle, ObstacleShape, POINT_RADIUS};
+pub use rapier::RapierEngine;
+pub use shapes::{BodyShape, PlacedShape, SceneShapes, link_radius, link_shape, obstacle_shape};
+pub use spec::{EngineKind, SimSpec};
+
+pub(crate) use convert::from_vec;

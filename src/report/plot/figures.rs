@@ -1,0 +1,138 @@
+//! The time-series figures: tracking error (Fig. 6), clearance (Fig. 7), joint rates
+//! (Fig. 8), ½‖θ̇‖² (Fig. 9) and solver iterations, each for one run or an overlay.
+
+use super::{Chart, PlotError, RunOutputs, Series};
+use crate::control::FAR;
+use crate::run::trace::col;
+
+fn series(label: &str, points: Vec<(f64, f64)>, color: usize, thin: bool) -> Series {
+    Series {
+        label: label.to_string(),
+        points,
+        color,
+        thin,
+    }
+}
+
+/// Clearance points below [`FAR`] (farther means "no obstacle in range").
+fn near(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    points.into_iter().filter(|p| p.1 < FAR * 0.99).collect()
+}
+
+/// One trace column (times `scale`) over time, one line per run.
+fn time_chart(
+    runs: &[(&str, &RunOutputs)],
+    column: &str,
+    scale: f64,
+    title: &str,
+    y_label: &str,
+) -> Result<Chart, PlotError> {
+    let mut s = Vec::new();
+    for (i, (label, r)) in runs.iter().enumerate() {
+        s.push(series(label, r.xy(column, scale)?, i, false));
+    }
+    Ok(Chart {
+        title: title.into(),
+        x_label: "time [s]".into(),
+        y_label: y_label.into(),
+        series: s,
+        hlines: vec![],
+    })
+}
+
+/// Fig. 6: tracking error [mm] over time.
+pub fn tracking_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError> {
+    time_chart(
+        runs,
+        col::TRACKING_ERROR,
+        1e3,
+        "Tracking error |rd − re| (Fig. 6)",
+        "tracking error [mm]",
+    )
+}
+
+/// Fig. 7: clearance per obstacle [m] (one run), or the smallest over obstacles (overlay).
+pub fn clearance_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError> {
+    let mut s = Vec::new();
+    let mut margin = None;
+    for (i, (label, r)) in runs.iter().enumerate() {
+        margin = margin.or(r.safety_margin());
+        let names = r.trace.named(col::CLEARANCE);
+        if runs.len() == 1 {
+            for (k, (col, obstacle)) in names.iter().enumerate() {
+                s.push(series(
+                    &format!("clearance to {obstacle}"),
+                    near(r.xy(col, 1.0)?),
+                    k,
+                    false,
+                ));
+            }
+        } else {
+            let t = r.col(col::TIME)?;
+            let mut min = vec![FAR; t.len()];
+            for (col, _) in &names {
+                for (m, v) in min.iter_mut().zip(r.col(col)?) {
+                    *m = m.min(*v);
+                }
+            }
+            s.push(series(
+                label,
+                near(t.iter().copied().zip(min).collect()),
+                i,
+                false,
+            ));
+        }
+    }
+    Ok(Chart {
+        title: "Clearance: link surface to obstacle (Fig. 7)".into(),
+        x_label: "time [s]".into(),
+        y_label: "clearance [m]".into(),
+        series: s,
+        hlines: margin
+            .map(|m| vec![("safety margin".to_string(), m)])
+            .unwrap_or_default(),
+    })
+}
+
+/// Fig. 8: joint rates measured on the multibody (dark) and commanded (pale).
+pub fn joint_rate_chart(r: &RunOutputs) -> Result<Chart, PlotError> {
+    let mut s = Vec::new();
+    for (j, col) in r.trace.indexed(col::JOINT_RATE).iter().enumerate() {
+        s.push(series(&format!("θ̇{}", j + 1), r.xy(col, 1.0)?, j, false));
+        s.push(series(
+            &format!("θ̇{} commanded", j + 1),
+            r.xy(&format!("qdot_cmd{j}"), 1.0)?,
+            j,
+            true,
+        ));
+    }
+    Ok(Chart {
+        title: "Joint rates: measured (dark), commanded (pale) (Fig. 8)".into(),
+        x_label: "time [s]".into(),
+        y_label: "joint rate [rad/s]".into(),
+        series: s,
+        hlines: vec![],
+    })
+}
+
+/// Fig. 9: the QP's objective ½‖θ̇‖² over time.
+pub fn objective_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError> {
+    time_chart(
+        runs,
+        col::OBJECTIVE,
+        1.0,
+        "Objective ½‖θ̇‖² of the commanded rates (Fig. 9)",
+        "½‖θ̇‖² [rad²/s²]",
+    )
+}
+
+/// Solver iterations per control step.
+pub fn iterations_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError> {
+    time_chart(
+        runs,
+        col::ITERATIONS,
+        1.0,
+        "Solver iterations per control step",
+        "iterations [-]",
+    )
+}

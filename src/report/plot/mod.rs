@@ -1,0 +1,19 @@
+//! The paper's figures from a run's outputs (`trace.csv`, `summary.json`): path (Fig. 5),
+//! tracking error (Fig. 6), clearance (Fig. 7), joint rates (Fig. 8), ½‖θ̇‖² (Fig. 9),
+//! and solver iterations; plus overlays of several runs for comparisons.
+
+mod chart;
+mod error;
+mod figures;
+mod outputs;
+mod path;
+mod run_figures;
+
+pub use chart::{Chart, Format, Series, render};
+pub use error::PlotError;
+pub use figures::{
+    clearance_chart, iterations_chart, joint_rate_chart, objective_chart, tracking_chart,
+};
+pub use outputs::RunOutputs;
+pub use path::render_path;
+pub use run_figures::plot_run;

@@ -1,0 +1,31 @@
+//! Every figure of one run, written beside its outputs.
+
+use super::{
+    Format, PlotError, RunOutputs, clearance_chart, iterations_chart, joint_rate_chart,
+    objective_chart, render, render_path, tracking_chart,
+};
+use std::path::{Path, PathBuf};
+
+/// Writes every figure of one run into `dir`; returns the files written.
+pub fn plot_run(dir: &Path, format: Format) -> Result<Vec<PathBuf>, PlotError> {
+    let r = RunOutputs::read(dir)?;
+    let one = [("run", &r)];
+    let ext = format.ext();
+    let mut out = Vec::new();
+    let p = dir.join(format!("fig5_path.{ext}"));
+    render_path(&r, &p, format)?;
+    out.push(p);
+    let charts = [
+        ("fig6_tracking_error", tracking_chart(&one)?),
+        ("fig7_clearance", clearance_chart(&one)?),
+        ("fig8_joint_rates", joint_rate_chart(&r)?),
+        ("fig9_objective", objective_chart(&one)?),
+        ("iterations", iterations_chart(&one)?),
+    ];
+    for (name, c) in charts {
+        let p = dir.join(format!("{name}.{ext}"));
+        render(&c, &p, format)?;
+        out.push(p);
+    }
+    Ok(out)
+}

@@ -1,0 +1,14 @@
+//! A whole scenario: the control loop over an engine, judged on the simulated bodies.
+//! Produces a [`Summary`], and optionally the per-step trace and the 3D playback.
+
+mod outputs;
+mod playback;
+mod runner;
+mod summary;
+pub mod trace;
+
+pub use outputs::{run, run_recorded, run_to_dir};
+pub use playback::{BodyView, Frame, PackedPose, Playback, ShapeView};
+pub use runner::{Runner, StepRecord};
+pub use summary::{Clearance, Contact, Expectation, Summary};
+pub use trace::{Trace, TraceError};

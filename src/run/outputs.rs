@@ -1,0 +1,57 @@
+//! A whole run and its files: trace.csv, summary.json and playback.json.
+
+use super::{Playback, Runner, Summary, trace};
+use crate::world::World;
+use std::io::Write;
+use std::path::Path;
+
+/// Runs the world; writes one CSV row per step to `trace` when given.
+pub fn run(w: &World, trace: Option<&mut dyn Write>) -> std::io::Result<Summary> {
+    Ok(run_recorded(w, trace, false)?.0)
+}
+
+/// Runs the world, writing the trace when given, and recording the playback when asked.
+pub fn run_recorded(
+    w: &World,
+    mut trace: Option<&mut dyn Write>,
+    record: bool,
+) -> std::io::Result<(Summary, Option<Playback>)> {
+    let mut runner = Runner::new(w);
+    if let Some(t) = trace.as_mut() {
+        writeln!(t, "{}", trace::header(w))?;
+    }
+    let mut playback = record.then(|| Playback::new(w, runner.engine().shapes()));
+    let mut line = String::new();
+    while !runner.finished() {
+        let r = runner.step();
+        if let Some(tr) = trace.as_mut() {
+            trace::row(&mut line, &r, runner.measurement());
+            writeln!(tr, "{line}")?;
+        }
+        if let Some(p) = playback.as_mut() {
+            p.record(runner.measurement(), &r);
+        }
+    }
+    Ok((runner.finish(), playback))
+}
+
+/// Runs the world and writes `dir/trace.csv`, `dir/summary.json` and
+/// `dir/playback.json` (creating `dir`).
+pub fn run_to_dir(w: &World, dir: &Path) -> std::io::Result<Summary> {
+    let named = |e: std::io::Error, what: &Path| {
+        std::io::Error::new(e.kind(), format!("{}: {e}", what.display()))
+    };
+    std::fs::create_dir_all(dir).map_err(|e| named(e, dir))?;
+    let trace_path = dir.join("trace.csv");
+    let file = std::fs::File::create(&trace_path).map_err(|e| named(e, &trace_path))?;
+    let mut trace = std::io::BufWriter::new(file);
+    let (s, playback) = run_recorded(w, Some(&mut trace), true)?;
+    trace.flush().map_err(|e| named(e, &trace_path))?;
+    let playback_path = dir.join("playback.json");
+    let json = serde_json::to_string(&playback).map_err(std::io::Error::other)?;
+    std::fs::write(&playback_path, json).map_err(|e| named(e, &playback_path))?;
+    let json = serde_json::to_string_pretty(&s).map_err(std::io::Error::other)?;
+    let summary_path = dir.join("summary.json");
+    std::fs::write(&summary_path, json + "\n").map_err(|e| named(e, &summary_path))?;
+    Ok(s)
+}

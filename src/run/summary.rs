@@ -1,0 +1,143 @@
+//! What a run showed, measured on the simulated bodies, and the world's expectations
+//! checked against it.
+
+use crate::world::Expect;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// The first arm–obstacle contact.
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+pub struct Contact {
+    /// Simulated time [s].
+    pub time: f64,
+    /// Link name.
+    pub link: String,
+    /// Obstacle name.
+    pub obstacle: String,
+    /// Penetration depth [m] (≥ 0; 0 when the solver held the shapes apart).
+    pub depth: f64,
+    /// Contact force Rapier applied in that step [N] (0 when only the signed distance
+    /// showed the touch).
+    pub force: f64,
+}
+
+/// Smallest clearance overall and per obstacle [m].
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Clearance {
+    /// Over all obstacles.
+    pub overall: f64,
+    /// Per obstacle name.
+    pub per_obstacle: BTreeMap<String, f64>,
+}
+
+/// One `[expect]` entry and whether it held.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Expectation {
+    /// Which expectation.
+    pub name: String,
+    /// The bound or value expected.
+    pub expected: f64,
+    /// What the run showed.
+    pub actual: f64,
+    /// Whether it held.
+    pub pass: bool,
+}
+
+/// What a run showed, measured on the simulated bodies.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// World name.
+    pub world: String,
+    /// Scheme used.
+    pub scheme: String,
+    /// Solver used.
+    pub solver: String,
+    /// Engine that moved the bodies ("rapier" or "kinematic").
+    pub engine: String,
+    /// Steps simulated.
+    pub steps: usize,
+    /// Time step [s].
+    pub dt: f64,
+    /// Safety margin of the controller [m].
+    pub safety_margin: f64,
+    /// Simulated time [s].
+    pub duration: f64,
+    /// No contact at any step.
+    pub collision_free: bool,
+    /// The first contact, if any.
+    pub first_contact: Option<Contact>,
+    /// Steps with a contact.
+    pub contact_steps: usize,
+    /// Deepest penetration [m].
+    pub max_penetration: f64,
+    /// Largest |rd − re| [m].
+    pub max_tracking_error: f64,
+    /// RMS of |rd − re| [m].
+    pub rms_tracking_error: f64,
+    /// Smallest clearances [m].
+    pub min_clearance: Clearance,
+    /// Steps whose QP was infeasible.
+    pub infeasible_steps: usize,
+    /// Steps whose solver did not converge.
+    pub not_converged_steps: usize,
+    /// Steps whose QP could not be built (dependent equality rows).
+    pub not_built_steps: usize,
+    /// Steps that fell back to avoidance only.
+    pub avoid_steps: usize,
+    /// Steps that held still.
+    pub hold_steps: usize,
+    /// Largest ½‖θ̇‖² commanded.
+    pub max_objective: f64,
+    /// Mean ½‖θ̇‖² commanded.
+    pub mean_objective: f64,
+    /// Mean solver iterations per step.
+    pub mean_iterations: f64,
+    /// Most solver iterations in one step.
+    pub max_iterations: usize,
+    /// Steps that ran the fallback (avoid-only) QP because the main one was not solved.
+    pub fallback_steps: usize,
+    /// Mean iterations of the fallback solves (0 when there were none).
+    pub fallback_mean_iterations: f64,
+    /// Wall-clock time of the run [s].
+    pub wall_time: f64,
+    /// Simulated time / wall time.
+    pub realtime_factor: f64,
+    /// Each `[expect]` entry.
+    pub expectations: Vec<Expectation>,
+}
+
+impl Summary {
+    /// True when every expectation held.
+    pub fn passed(&self) -> bool {
+        self.expectations.iter().all(|e| e.pass)
+    }
+}
+
+pub(super) fn expectations(e: &Expect, s: &Summary) -> Vec<Expectation> {
+    let mut out = Vec::new();
+    if let Some(cf) = e.collision_free {
+        out.push(Expectation {
+            name: "collision_free".into(),
+            expected: f64::from(u8::from(cf)),
+            actual: f64::from(u8::from(s.collision_free)),
+            pass: cf == s.collision_free,
+        });
+    }
+    if let Some(m) = e.max_tracking_error {
+        out.push(Expectation {
+            name: "max_tracking_error".into(),
+            expected: m,
+            actual: s.max_tracking_error,
+            pass: s.max_tracking_error <= m,
+        });
+    }
+    if let Some(m) = e.min_clearance {
+        out.push(Expectation {
+            name: "min_clearance".into(),
+            expected: m,
+            actual: s.min_clearance.overall,
+            pass: s.min_clearance.overall >= m,
+        });
+    }
+    out
+}

@@ -1,0 +1,253 @@
+//! `trace.csv`: its columns, defined once; the writer; and the reader by column name.
+
+use super::StepRecord;
+use crate::control::Measurement;
+use crate::world::World;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// The column names of trace.csv, for the writer and every reader.
+pub mod col {
+    /// Simulated time [s].
+    pub const TIME: &str = "time";
+    /// Prefix of the measured joint positions q0…q(n−1) [rad or m].
+    pub const JOINT_POSITION: &str = "q";
+    /// Prefix of the measured joint rates [rad/s or m/s].
+    pub const JOINT_RATE: &str = "qdot";
+    /// Prefix of the commanded joint rates [rad/s or m/s].
+    pub const JOINT_RATE_COMMANDED: &str = "qdot_cmd";
+    /// Prefix of the desired tool position rd_x, rd_y, rd_z [m].
+    pub const DESIRED: &str = "rd";
+    /// Prefix of the measured tool position re_x, re_y, re_z [m].
+    pub const ACTUAL: &str = "re";
+    /// |rd − re| [m].
+    pub const TRACKING_ERROR: &str = "tracking_error";
+    /// Prefix of each obstacle's clearance, followed by its name [m].
+    pub const CLEARANCE: &str = "clearance_";
+    /// ½‖θ̇‖² of the commanded rates.
+    pub const OBJECTIVE: &str = "objective";
+    /// Iterations of the main solve.
+    pub const ITERATIONS: &str = "iterations";
+    /// How the main solve ended (a word).
+    pub const STATUS: &str = "status";
+    /// The safe action taken (a word).
+    pub const SAFE_ACTION: &str = "safe_action";
+    /// Number of critical points that produced rows.
+    pub const CRITICAL_POINTS: &str = "critical_points";
+    /// Columns that hold words, not numbers.
+    pub const TEXT: [&str; 2] = [STATUS, SAFE_ACTION];
+    /// Axis suffixes of a position's three columns.
+    pub const AXES: [&str; 3] = ["x", "y", "z"];
+
+    /// The name of joint `k`'s column of `prefix` (`q3`).
+    pub fn joint(prefix: &str, k: usize) -> String {
+        format!("{prefix}{k}")
+    }
+
+    /// The name of obstacle `name`'s clearance column.
+    pub fn clearance(name: &str) -> String {
+        format!("{CLEARANCE}{name}")
+    }
+}
+
+/// The header line of `w`'s trace.
+pub(super) fn header(w: &World) -> String {
+    let n = w.robot.dof();
+    let mut h = vec![col::TIME.to_string()];
+    for prefix in [
+        col::JOINT_POSITION,
+        col::JOINT_RATE,
+        col::JOINT_RATE_COMMANDED,
+    ] {
+        h.extend((0..n).map(|k| col::joint(prefix, k)));
+    }
+    for p in [col::DESIRED, col::ACTUAL] {
+        h.extend(col::AXES.iter().map(|a| format!("{p}_{a}")));
+    }
+    h.push(col::TRACKING_ERROR.into());
+    h.extend(w.obstacles.iter().map(|o| col::clearance(&o.name)));
+    h.extend(
+        [
+            col::OBJECTIVE,
+            col::ITERATIONS,
+            col::STATUS,
+            col::SAFE_ACTION,
+            col::CRITICAL_POINTS,
+        ]
+        .map(String::from),
+    );
+    h.join(",")
+}
+
+/// Formats one trace row (columns as in [`header`]) into `line`, from the step's record
+/// and the measurement taken after it.
+pub(super) fn row(line: &mut String, r: &StepRecord, m: &Measurement) {
+    use std::fmt::Write as _;
+    line.clear();
+    let _ = write!(line, "{:.6}", r.time);
+    for v in &m.joint_positions {
+        let _ = write!(line, ",{v:.9}");
+    }
+    for v in m.joint_rates.iter().chain(&r.command.rates) {
+        let _ = write!(line, ",{v:.9}");
+    }
+    for v in r.desired.iter().chain(r.actual.iter()) {
+        let _ = write!(line, ",{v:.9}");
+    }
+    let _ = write!(line, ",{:.9e}", r.tracking_error);
+    for v in &r.clearance {
+        let _ = write!(line, ",{v:.9}");
+    }
+    let c = &r.command;
+    let _ = write!(
+        line,
+        ",{:.9e},{},{},{},{}",
+        c.objective,
+        c.report.iterations,
+        c.report.status,
+        c.safe_action,
+        c.critical_points.len()
+    );
+}
+
+/// Why a run's trace could not be read.
+#[derive(Debug, Error)]
+pub enum TraceError {
+    /// A file could not be read or written.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// A file's content is not what `clearance run` writes.
+    #[error("{path}:{line}: {message}")]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// What was expected.
+        message: String,
+    },
+}
+
+/// The columns of a trace: numbers by name, plus the text columns.
+#[derive(Debug, Clone, Default)]
+pub struct Trace {
+    /// Column names in file order.
+    pub names: Vec<String>,
+    numbers: HashMap<String, Vec<f64>>,
+    text: HashMap<String, Vec<String>>,
+}
+
+impl Trace {
+    /// Reads `trace.csv`; every non-text cell must be a number.
+    pub fn read(path: &Path) -> Result<Trace, TraceError> {
+        let text = std::fs::read_to_string(path).map_err(|e| TraceError::Io {
+            path: path.to_path_buf(),
+            message: format!("cannot read: {e}"),
+        })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses trace text; `path` names it in errors.
+    pub fn parse(text: &str, path: &Path) -> Result<Trace, TraceError> {
+        let fail = |line: usize, message: String| TraceError::Format {
+            path: path.to_path_buf(),
+            line,
+            message,
+        };
+        let mut lines = text.lines();
+        let header = lines
+            .next()
+            .ok_or_else(|| fail(1, "empty file; expected a trace.csv header".into()))?;
+        let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
+        if names.first().map(String::as_str) != Some(col::TIME) {
+            return Err(fail(
+                1,
+                format!("first column is '{}'; expected '{}'", names[0], col::TIME),
+            ));
+        }
+        let mut trace = Trace {
+            names: names.clone(),
+            ..Trace::default()
+        };
+        for (k, line) in lines.enumerate() {
+            let cells: Vec<&str> = line.split(',').collect();
+            if cells.len() != names.len() {
+                return Err(fail(
+                    k + 2,
+                    format!(
+                        "{} cells; expected {} as in the header",
+                        cells.len(),
+                        names.len()
+                    ),
+                ));
+            }
+            for (name, cell) in names.iter().zip(cells) {
+                if col::TEXT.contains(&name.as_str()) {
+                    trace
+                        .text
+                        .entry(name.clone())
+                        .or_default()
+                        .push(cell.to_string());
+                } else {
+                    let v: f64 = cell.trim().parse().map_err(|_| {
+                        fail(
+                            k + 2,
+                            format!("column '{name}' holds '{cell}'; expected a number"),
+                        )
+                    })?;
+                    trace.numbers.entry(name.clone()).or_default().push(v);
+                }
+            }
+        }
+        if trace.is_empty() {
+            return Err(fail(2, "no rows; expected one per simulated step".into()));
+        }
+        Ok(trace)
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.numbers.get(col::TIME).map_or(0, Vec::len)
+    }
+
+    /// True when there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// A numeric column, if present.
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        self.numbers.get(name).map(Vec::as_slice)
+    }
+
+    /// A text column, if present.
+    pub fn text(&self, name: &str) -> Option<&[String]> {
+        self.text.get(name).map(Vec::as_slice)
+    }
+
+    /// Columns named `prefix` + an index (`q0`, `q1`, ... for prefix `q`), in file order.
+    pub fn indexed(&self, prefix: &str) -> Vec<String> {
+        self.names
+            .iter()
+            .filter(|n| {
+                n.strip_prefix(prefix)
+                    .is_some_and(|r| r.parse::<usize>().is_ok())
+            })
+            .cloned()
+            .collect()
+    }
+
+    /// Columns starting with `prefix`, with the rest of the name (`clearance_O1` → `O1`).
+    pub fn named(&self, prefix: &str) -> Vec<(String, String)> {
+        self.names
+            .iter()
+            .filter_map(|n| n.strip_prefix(prefix).map(|r| (n.clone(), r.to_string())))
+            .collect()
+    }
+}

@@ -1,0 +1,79 @@
+//! Stacking one step's rows into a [`Qp`]: the task rows, each active critical point's
+//! rows in the scheme's form, and the joint-rate bounds.
+
+use super::{CriticalPoint, JointRateBounds, Scheme, SchemeParams, equality, inequality, sign};
+use crate::qp::{Qp, QpError};
+use nalgebra::{DMatrix, DVector, Matrix3xX, Vector3};
+
+/// Everything one step's QP is built from.
+#[derive(Debug, Clone)]
+pub struct StepInput<'a> {
+    /// End-effector position Jacobian Je (3×n).
+    pub je: &'a Matrix3xX<f64>,
+    /// Commanded end-effector velocity ṙe [m/s].
+    pub re_dot: Vector3<f64>,
+    /// Critical points found this step (any clearance; inactive ones are skipped).
+    pub points: &'a [CriticalPoint],
+    /// Joint-rate bounds l ≤ θ̇ ≤ u.
+    pub bounds: &'a JointRateBounds,
+    /// Include the task rows Je θ̇ = ṙe (false: avoidance only, the safe fallback).
+    pub track: bool,
+}
+
+/// One equality row a θ̇ = rhs.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct EqualityRow {
+    pub(super) coefficients: Vec<f64>,
+    pub(super) rhs: f64,
+}
+
+/// One inequality row lower ≤ a θ̇ ≤ upper.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct InequalityRow {
+    pub(super) coefficients: Vec<f64>,
+    pub(super) lower: f64,
+    pub(super) upper: f64,
+}
+
+/// Builds the QP of `scheme`: minimize ½‖θ̇‖² s.t. Je θ̇ = ṙe (plus escape rows for
+/// eq. 2), ξ⁻ ≤ [L; I] θ̇ ≤ ξ⁺. Fails when the stacked equality rows are dependent.
+pub fn build_qp(scheme: Scheme, input: &StepInput, params: &SchemeParams) -> Result<Qp, QpError> {
+    let n = input.je.ncols();
+    let task_rows = if input.track { 0..3 } else { 0..0 };
+    let mut eq_rows: Vec<EqualityRow> = task_rows
+        .map(|k| EqualityRow {
+            coefficients: input.je.row(k).iter().copied().collect(),
+            rhs: input.re_dot[k],
+        })
+        .collect();
+    let mut ineq_rows: Vec<InequalityRow> = Vec::new();
+    for cp in input.points.iter().filter(|p| params.is_active(p.distance)) {
+        match scheme {
+            Scheme::None => {}
+            Scheme::Inequality => inequality::rows(cp, params, &mut ineq_rows),
+            Scheme::Sign => sign::rows(cp, params, &mut ineq_rows),
+            Scheme::Equality => equality::rows(cp, params, &mut eq_rows),
+        }
+    }
+    let m = eq_rows.len();
+    let a = DMatrix::from_fn(m, n, |i, j| eq_rows[i].coefficients[j]);
+    let b = DVector::from_fn(m, |i, _| eq_rows[i].rhs);
+    let o = ineq_rows.len();
+    let p = o + n;
+    let mut f = DMatrix::zeros(p, n);
+    let mut lower = DVector::zeros(p);
+    let mut upper = DVector::zeros(p);
+    for (i, row) in ineq_rows.iter().enumerate() {
+        for j in 0..n {
+            f[(i, j)] = row.coefficients[j];
+        }
+        lower[i] = row.lower;
+        upper[i] = row.upper;
+    }
+    for j in 0..n {
+        f[(o + j, j)] = 1.0;
+        lower[o + j] = input.bounds.lower[j];
+        upper[o + j] = input.bounds.upper[j];
+    }
+    Qp::new(a, b, f, lower, upper)
+}

@@ -1,0 +1,116 @@
+//! Located errors and the checks every table shares (finite, positive, required keys,
+//! keys a kind does not take).
+
+use super::WorldError;
+use super::raw::S;
+use nalgebra::{Point3, Vector3};
+use std::ops::Range;
+use std::path::PathBuf;
+
+/// The file being read and its text, for located errors.
+pub(super) struct Ctx<'a> {
+    pub(super) file: &'a PathBuf,
+    pub(super) text: &'a str,
+}
+
+impl Ctx<'_> {
+    pub(super) fn err(&self, span: Range<usize>, message: impl Into<String>) -> WorldError {
+        WorldError::at(self.file, self.text, Some(span), message.into())
+    }
+
+    pub(super) fn positive(&self, v: &S<f64>, what: &str) -> Result<f64, WorldError> {
+        let x = *v.get_ref();
+        if x.is_finite() && x > 0.0 {
+            Ok(x)
+        } else {
+            Err(self.err(
+                v.span(),
+                format!("{what} must be a finite number > 0, got {x}"),
+            ))
+        }
+    }
+
+    pub(super) fn non_negative(&self, v: &S<f64>, what: &str) -> Result<f64, WorldError> {
+        let x = *v.get_ref();
+        if x.is_finite() && x >= 0.0 {
+            Ok(x)
+        } else {
+            Err(self.err(
+                v.span(),
+                format!("{what} must be a finite number ≥ 0, got {x}"),
+            ))
+        }
+    }
+
+    pub(super) fn finite3(&self, v: &S<[f64; 3]>, what: &str) -> Result<Vector3<f64>, WorldError> {
+        let a = *v.get_ref();
+        if a.iter().all(|x| x.is_finite()) {
+            Ok(Vector3::from(a))
+        } else {
+            Err(self.err(
+                v.span(),
+                format!("{what} must be three finite numbers, got {a:?}"),
+            ))
+        }
+    }
+
+    /// Refuses a key of a tagged table (`type = kind`) that this kind does not take.
+    pub(super) fn only_keys(
+        &self,
+        kind: &str,
+        table: &str,
+        allowed: &[&str],
+        present: &[(&str, Option<Range<usize>>)],
+    ) -> Result<(), WorldError> {
+        for (key, sp) in present {
+            if let Some(sp) = sp
+                && !allowed.contains(key)
+            {
+                let takes = if allowed.is_empty() {
+                    "nothing else".to_string()
+                } else {
+                    allowed.join(", ")
+                };
+                return Err(self.err(
+                    sp.clone(),
+                    format!("`{key}` does not apply to a {kind} {table} (it takes: {takes})"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    pub(super) fn required<'b, T>(
+        &self,
+        v: &'b Option<S<T>>,
+        table: Range<usize>,
+        key: &str,
+        kind: &str,
+    ) -> Result<&'b S<T>, WorldError> {
+        v.as_ref()
+            .ok_or_else(|| self.err(table, format!("{kind} needs `{key}`")))
+    }
+
+    pub(super) fn timed_points(
+        &self,
+        v: &S<Vec<[f64; 4]>>,
+        what: &str,
+    ) -> Result<Vec<(f64, Point3<f64>)>, WorldError> {
+        let mut last = 0.0;
+        let mut out = Vec::new();
+        for p in v.get_ref() {
+            if !p.iter().all(|x| x.is_finite()) || !(p[0] > last) {
+                return Err(self.err(
+                    v.span(),
+                    format!("{what}: each point is [t, x, y, z] with finite values and t increasing from > 0; got {p:?}"),
+                ));
+            }
+            last = p[0];
+            out.push((p[0], Point3::new(p[1], p[2], p[3])));
+        }
+        if out.is_empty() {
+            return Err(self.err(v.span(), format!("{what}: expected at least one point")));
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,182 @@
+//! Reading a world file: overrides, parsing, every table's checks, and the check that
+//! no obstacle starts inside the arm.
+
+use super::ctx::Ctx;
+use super::obstacles::build_obstacle;
+use super::overrides::apply_overrides;
+use super::raw::RawWorld;
+use super::tables::{build_controller, build_sim, build_task};
+use super::{Expect, World, WorldError, stress};
+use crate::control::FAR;
+use crate::physics::{Obstacle, link_shape, obstacle_shape, proximity};
+use crate::robot::{Frames, Robot};
+use std::path::{Path, PathBuf};
+
+impl World {
+    /// Loads and validates a world file.
+    pub fn load(path: impl AsRef<Path>) -> Result<World, WorldError> {
+        Self::load_with(path, &[])
+    }
+
+    /// Loads a world file with `key=value` overrides (`controller.scheme=none`).
+    pub fn load_with(path: impl AsRef<Path>, sets: &[String]) -> Result<World, WorldError> {
+        let file = path.as_ref().to_path_buf();
+        let text = std::fs::read_to_string(&file).map_err(|e| {
+            WorldError::at(&file, "", None, format!("cannot read the world file: {e}"))
+        })?;
+        Self::from_str_with(&text, &file, sets)
+    }
+
+    /// Parses world text; `file` names it in errors and anchors relative paths.
+    pub fn from_str_with(text: &str, file: &Path, sets: &[String]) -> Result<World, WorldError> {
+        let file = file.to_path_buf();
+        let owned;
+        let (text, label) = if sets.is_empty() {
+            (text, file.clone())
+        } else {
+            owned = apply_overrides(&file, text, sets)?;
+            (
+                owned.as_str(),
+                PathBuf::from(format!("{} (with --set)", file.display())),
+            )
+        };
+        let raw: RawWorld = toml::from_str(text)
+            .map_err(|e| WorldError::at(&label, text, e.span(), e.message().trim().to_string()))?;
+        let ctx = Ctx { file: &label, text };
+        build(&ctx, &file, raw)
+    }
+}
+
+fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
+    let dir = file.parent().unwrap_or(Path::new("."));
+    let r = raw.robot.get_ref();
+    let urdf_path = dir.join(r.urdf.get_ref());
+    let robot = Robot::from_urdf_file(
+        &urdf_path,
+        r.base_link.as_ref().map(|s| s.get_ref().as_str()),
+        r.tip_link.as_ref().map(|s| s.get_ref().as_str()),
+    )
+    .map_err(|e| {
+        let span = match &e {
+            crate::robot::RobotError::UnknownLink { name, .. } => [&r.base_link, &r.tip_link]
+                .into_iter()
+                .flatten()
+                .find(|s| s.get_ref() == name)
+                .map_or(r.urdf.span(), |s| s.span()),
+            _ => r.urdf.span(),
+        };
+        ctx.err(span, e.to_string())
+    })?;
+    let q0 = r.initial_joints.get_ref().clone();
+    if q0.len() != robot.dof() {
+        return Err(ctx.err(
+            r.initial_joints.span(),
+            format!(
+                "initial_joints has {} values but the URDF chain has {} movable joints ({})",
+                q0.len(),
+                robot.dof(),
+                robot
+                    .movable_joints()
+                    .map(|j| j.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        ));
+    }
+    for (v, (j, l)) in q0.iter().zip(robot.movable_joints().zip(robot.limits())) {
+        if !v.is_finite() || *v < l.lower || *v > l.upper {
+            return Err(ctx.err(
+                r.initial_joints.span(),
+                format!(
+                    "initial value {v} of joint '{}' is outside its limits [{}, {}]",
+                    j.name, l.lower, l.upper
+                ),
+            ));
+        }
+    }
+    let task = build_task(ctx, &raw.task)?;
+    let controller = build_controller(ctx, &raw, &robot)?;
+    let sim = build_sim(ctx, &raw, &task)?;
+    let mut obstacles = Vec::new();
+    for o in &raw.obstacle {
+        obstacles.push(build_obstacle(ctx, o)?);
+        let name = o.get_ref().name.get_ref();
+        if obstacles[..obstacles.len() - 1]
+            .iter()
+            .any(|p: &Obstacle| &p.name == name)
+        {
+            return Err(ctx.err(
+                o.get_ref().name.span(),
+                format!("obstacle name '{name}' is used twice"),
+            ));
+        }
+    }
+    // No obstacle may start inside the arm.
+    let frames = robot.forward(&q0);
+    for (o, raw_o) in obstacles.iter().zip(&raw.obstacle) {
+        if let Some((d, li)) = clearance(&robot, &frames, o)
+            && d <= 0.0
+        {
+            return Err(ctx.err(
+                raw_o.get_ref().position.span(),
+                format!(
+                    "obstacle '{}' starts inside link '{}' (penetration {:.4} m); move it out of the arm",
+                    o.name, robot.links[li].name, -d
+                ),
+            ));
+        }
+    }
+    let expect = raw.expect.map_or_else(Expect::default, |e| Expect {
+        collision_free: e.collision_free,
+        max_tracking_error: e.max_tracking_error,
+        min_clearance: e.min_clearance,
+    });
+    Ok(World {
+        name: raw.name.into_inner(),
+        description: raw.description,
+        file: file.to_path_buf(),
+        robot,
+        initial_joints: q0,
+        task,
+        controller,
+        sim,
+        obstacles,
+        expect,
+        stress: raw
+            .stress
+            .as_ref()
+            .map(|st| stress::build_stress(ctx, st))
+            .transpose()?,
+        source: ctx.text.to_string(),
+    })
+}
+
+/// Smallest signed distance [m] from obstacle `o` (at its world-file position) to the
+/// arm's link shapes posed by `frames`, with the link index; None for an arm without
+/// shapes.
+fn clearance(robot: &Robot, frames: &Frames, o: &Obstacle) -> Option<(f64, usize)> {
+    let shape = obstacle_shape(&o.shape);
+    let pose = nalgebra::Isometry3::translation(o.position.x, o.position.y, o.position.z);
+    let mut best: Option<(f64, usize)> = None;
+    for (li, link) in robot.links.iter().enumerate() {
+        for s in &link.shapes {
+            let (ls, local) = link_shape(&s.geometry);
+            let lp = frames.links[li] * s.origin * local;
+            if let Some(p) = proximity(&lp, &ls, &pose, &shape, FAR)
+                && best.is_none_or(|b| p.distance < b.0)
+            {
+                best = Some((p.distance, li));
+            }
+        }
+    }
+    best
+}
+
+impl World {
+    /// Clearance [m] of obstacle `j` from the arm at the initial joint positions, with
+    /// the link it is measured to (None for an arm without shapes).
+    pub fn start_clearance(&self, j: usize) -> Option<(f64, usize)> {
+        let frames = self.robot.forward(&self.initial_joints);
+        clearance(&self.robot, &frames, &self.obstacles[j])
+    }
+}

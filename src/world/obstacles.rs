@@ -1,0 +1,203 @@
+//! The `[[obstacle]]` tables: shape, body and motion.
+
+use super::WorldError;
+use super::ctx::Ctx;
+use super::raw::{RawMotion, RawObstacle, RawShape, S};
+use crate::physics::{Body, Obstacle, ObstacleShape};
+use crate::trajectory::Motion;
+use nalgebra::{Point3, Unit, Vector3};
+use std::ops::Range;
+
+fn build_shape(ctx: &Ctx, s: &S<RawShape>) -> Result<ObstacleShape, WorldError> {
+    let span = s.span();
+    let s = s.get_ref();
+    let kind = s.kind.get_ref().as_str();
+    let allowed: &[&str] = match kind {
+        "ball" => &["radius"],
+        "cuboid" => &["half_extents"],
+        "capsule" => &["half_height", "radius"],
+        "point" => &[],
+        _ => {
+            return Err(ctx.err(
+                s.kind.span(),
+                format!(
+                    "unknown shape type '{kind}'; expected one of: ball, cuboid, capsule, point"
+                ),
+            ));
+        }
+    };
+    ctx.only_keys(
+        kind,
+        "shape",
+        allowed,
+        &[
+            ("radius", s.radius.as_ref().map(|v| v.span())),
+            ("half_extents", s.half_extents.as_ref().map(|v| v.span())),
+            ("half_height", s.half_height.as_ref().map(|v| v.span())),
+        ],
+    )?;
+    let what = format!("a {kind} shape");
+    Ok(match kind {
+        "ball" => ObstacleShape::Ball {
+            radius: ctx.positive(ctx.required(&s.radius, span, "radius", &what)?, "radius")?,
+        },
+        "cuboid" => {
+            let h = ctx.required(&s.half_extents, span, "half_extents", &what)?;
+            let v = ctx.finite3(h, "half_extents")?;
+            if v.min() <= 0.0 {
+                return Err(ctx.err(h.span(), "half_extents must all be > 0"));
+            }
+            ObstacleShape::Cuboid { half_extents: v }
+        }
+        "capsule" => ObstacleShape::Capsule {
+            half_height: ctx.non_negative(
+                ctx.required(&s.half_height, span.clone(), "half_height", &what)?,
+                "half_height",
+            )?,
+            radius: ctx.positive(ctx.required(&s.radius, span, "radius", &what)?, "radius")?,
+        },
+        _ => ObstacleShape::Point,
+    })
+}
+
+fn build_motion(ctx: &Ctx, m: &S<RawMotion>, p0: &Point3<f64>) -> Result<Motion, WorldError> {
+    let span = m.span();
+    let m = m.get_ref();
+    let kind = m.kind.get_ref().as_str();
+    let allowed: &[&str] = match kind {
+        "linear" => &["velocity"],
+        "circle" => &["center", "radius", "period", "axis"],
+        "sine" => &["amplitude", "period"],
+        "waypoints" => &["points"],
+        _ => {
+            return Err(ctx.err(
+                m.kind.span(),
+                format!(
+                    "unknown motion type '{kind}'; expected one of: linear, circle, sine, waypoints"
+                ),
+            ));
+        }
+    };
+    ctx.only_keys(
+        kind,
+        "motion",
+        allowed,
+        &[
+            ("velocity", m.velocity.as_ref().map(|v| v.span())),
+            ("center", m.center.as_ref().map(|v| v.span())),
+            ("radius", m.radius.as_ref().map(|v| v.span())),
+            ("period", m.period.as_ref().map(|v| v.span())),
+            ("axis", m.axis.as_ref().map(|v| v.span())),
+            ("amplitude", m.amplitude.as_ref().map(|v| v.span())),
+            ("points", m.points.as_ref().map(|v| v.span())),
+        ],
+    )?;
+    let what = format!("a {kind} motion");
+    Ok(match kind {
+        "linear" => Motion::Linear {
+            velocity: ctx.finite3(
+                ctx.required(&m.velocity, span, "velocity", &what)?,
+                "velocity",
+            )?,
+        },
+        "circle" => {
+            let center = Point3::from(ctx.finite3(
+                ctx.required(&m.center, span.clone(), "center", &what)?,
+                "center",
+            )?);
+            let radius = ctx.positive(
+                ctx.required(&m.radius, span.clone(), "radius", &what)?,
+                "radius",
+            )?;
+            let period = ctx.positive(
+                ctx.required(&m.period, span.clone(), "period", &what)?,
+                "period",
+            )?;
+            let axis_s = ctx.required(&m.axis, span, "axis", &what)?;
+            let axis = ctx.finite3(axis_s, "axis")?;
+            let Some(axis) = Unit::try_new(axis, 1e-12) else {
+                return Err(ctx.err(axis_s.span(), "axis must be a non-zero vector"));
+            };
+            let d = p0 - center;
+            let inplane = d - axis.into_inner() * axis.dot(&d);
+            let start = Unit::try_new(inplane, 1e-9).unwrap_or_else(|| {
+                let any = if axis.x.abs() < 0.9 {
+                    Vector3::x()
+                } else {
+                    Vector3::y()
+                };
+                Unit::new_normalize(axis.cross(&any))
+            });
+            Motion::Circle {
+                center,
+                radius,
+                period,
+                axis,
+                start,
+            }
+        }
+        "sine" => Motion::Sine {
+            amplitude: ctx.finite3(
+                ctx.required(&m.amplitude, span.clone(), "amplitude", &what)?,
+                "amplitude",
+            )?,
+            period: ctx.positive(ctx.required(&m.period, span, "period", &what)?, "period")?,
+        },
+        _ => Motion::Waypoints {
+            points: ctx.timed_points(ctx.required(&m.points, span, "points", &what)?, "points")?,
+        },
+    })
+}
+
+pub(super) fn build_obstacle(ctx: &Ctx, o: &S<RawObstacle>) -> Result<Obstacle, WorldError> {
+    let span = o.span();
+    let o = o.get_ref();
+    let shape = build_shape(ctx, &o.shape)?;
+    let position = Point3::from(ctx.finite3(&o.position, "position")?);
+    let kind = o.body.as_ref().map_or("fixed", |b| b.get_ref().as_str());
+    let body_span = o.body.as_ref().map_or(span.clone(), |b| b.span());
+    let misplaced = |key: &str, sp: Option<Range<usize>>| -> Result<(), WorldError> {
+        match sp {
+            Some(sp) => Err(ctx.err(sp, format!("`{key}` does not apply to a {kind} obstacle"))),
+            None => Ok(()),
+        }
+    };
+    let body = match kind {
+        "fixed" => {
+            misplaced("motion", o.motion.as_ref().map(|v| v.span()))?;
+            misplaced("mass", o.mass.as_ref().map(|v| v.span()))?;
+            misplaced("velocity", o.velocity.as_ref().map(|v| v.span()))?;
+            Body::Fixed
+        }
+        "kinematic" => {
+            misplaced("mass", o.mass.as_ref().map(|v| v.span()))?;
+            misplaced("velocity", o.velocity.as_ref().map(|v| v.span()))?;
+            let m = ctx.required(&o.motion, span, "motion", "a kinematic obstacle")?;
+            Body::Kinematic(build_motion(ctx, m, &position)?)
+        }
+        "dynamic" => {
+            misplaced("motion", o.motion.as_ref().map(|v| v.span()))?;
+            let mass = ctx.positive(
+                ctx.required(&o.mass, span, "mass", "a dynamic obstacle")?,
+                "mass",
+            )?;
+            let velocity = match &o.velocity {
+                Some(v) => ctx.finite3(v, "velocity")?,
+                None => Vector3::zeros(),
+            };
+            Body::Dynamic { mass, velocity }
+        }
+        other => {
+            return Err(ctx.err(
+                body_span,
+                format!("unknown body '{other}'; expected one of: fixed, kinematic, dynamic"),
+            ));
+        }
+    };
+    Ok(Obstacle {
+        name: o.name.get_ref().clone(),
+        shape,
+        position,
+        body,
+    })
+}

@@ -1,0 +1,182 @@
+//! The `[task]`, `[controller]` and `[sim]` tables.
+
+use super::WorldError;
+use super::ctx::Ctx;
+use super::raw::{RawTask, RawWorld, S};
+use crate::control::ControllerSpec;
+use crate::physics::SimSpec;
+use crate::robot::Robot;
+use crate::trajectory::Task;
+use nalgebra::Point3;
+
+pub(super) fn build_task(ctx: &Ctx, t: &S<RawTask>) -> Result<Task, WorldError> {
+    let span = t.span();
+    let t = t.get_ref();
+    let kind = t.kind.get_ref().as_str();
+    let allowed: &[&str] = match kind {
+        "circle" => &["radius", "tilt_x", "duration"],
+        "line" => &["to", "duration"],
+        "waypoints" => &["points"],
+        "hold" => &["duration"],
+        _ => {
+            return Err(ctx.err(
+                t.kind.span(),
+                format!(
+                    "unknown task type '{kind}'; expected one of: circle, line, waypoints, hold"
+                ),
+            ));
+        }
+    };
+    ctx.only_keys(
+        kind,
+        "task",
+        allowed,
+        &[
+            ("radius", t.radius.as_ref().map(|v| v.span())),
+            ("tilt_x", t.tilt_x.as_ref().map(|v| v.span())),
+            ("duration", t.duration.as_ref().map(|v| v.span())),
+            ("to", t.to.as_ref().map(|v| v.span())),
+            ("points", t.points.as_ref().map(|v| v.span())),
+        ],
+    )?;
+    let what = format!("a {kind} task");
+    Ok(match kind {
+        "circle" => Task::Circle {
+            radius: ctx.positive(
+                ctx.required(&t.radius, span.clone(), "radius", &what)?,
+                "radius",
+            )?,
+            tilt_x: {
+                let v = ctx.required(&t.tilt_x, span.clone(), "tilt_x", &what)?;
+                if !v.get_ref().is_finite() {
+                    return Err(ctx.err(v.span(), "tilt_x must be finite [rad]"));
+                }
+                *v.get_ref()
+            },
+            duration: ctx.positive(
+                ctx.required(&t.duration, span, "duration", &what)?,
+                "duration",
+            )?,
+        },
+        "line" => Task::Line {
+            to: Point3::from(ctx.finite3(ctx.required(&t.to, span.clone(), "to", &what)?, "to")?),
+            duration: ctx.positive(
+                ctx.required(&t.duration, span, "duration", &what)?,
+                "duration",
+            )?,
+        },
+        "waypoints" => Task::Waypoints {
+            points: ctx.timed_points(ctx.required(&t.points, span, "points", &what)?, "points")?,
+        },
+        _ => Task::Hold {
+            duration: ctx.positive(
+                ctx.required(&t.duration, span, "duration", &what)?,
+                "duration",
+            )?,
+        },
+    })
+}
+
+pub(super) fn build_controller(
+    ctx: &Ctx,
+    raw: &RawWorld,
+    robot: &Robot,
+) -> Result<ControllerSpec, WorldError> {
+    let mut spec = ControllerSpec::for_robot(robot);
+    let Some(c) = &raw.controller else {
+        return Ok(spec);
+    };
+    let mut params = spec.params;
+    let c = c.get_ref();
+    if let Some(s) = &c.scheme {
+        spec.scheme = s
+            .get_ref()
+            .parse()
+            .map_err(|e: String| ctx.err(s.span(), e))?;
+    }
+    if let Some(s) = &c.solver {
+        spec.solver = s
+            .get_ref()
+            .parse()
+            .map_err(|e: String| ctx.err(s.span(), e))?;
+    }
+    if let Some(v) = &c.c {
+        params.c = ctx.non_negative(v, "c")?;
+    }
+    if let Some(v) = &c.safety_margin {
+        params.safety_margin = ctx.positive(v, "safety_margin")?;
+    }
+    if let Some(v) = &c.escape_speed {
+        params.escape_speed = ctx.non_negative(v, "escape_speed")?;
+    }
+    if let Some(v) = c.obstacle_velocity {
+        params.obstacle_velocity = v;
+    }
+    spec.params = params;
+    if let Some(v) = &c.epsilon {
+        spec.epsilon = ctx.positive(v, "epsilon")?;
+    }
+    if let Some(v) = &c.feedback_gain {
+        spec.feedback_gain = ctx.non_negative(v, "feedback_gain")?;
+    }
+    if let Some(links) = &c.links {
+        spec.links = Vec::new();
+        for name in links.get_ref() {
+            let i = robot.link_index(name).ok_or_else(|| {
+                ctx.err(
+                    links.span(),
+                    format!(
+                        "no link named '{name}' in the chain (links: {})",
+                        robot
+                            .links
+                            .iter()
+                            .map(|l| l.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                )
+            })?;
+            spec.links.push(i);
+        }
+    }
+    Ok(spec)
+}
+
+pub(super) fn build_sim(ctx: &Ctx, raw: &RawWorld, task: &Task) -> Result<SimSpec, WorldError> {
+    let mut sim = SimSpec::for_duration(task.duration());
+    if let Some(s) = &raw.sim {
+        let s = s.get_ref();
+        if let Some(v) = &s.engine {
+            sim.engine = v
+                .get_ref()
+                .parse()
+                .map_err(|e: String| ctx.err(v.span(), e))?;
+        }
+        if let Some(v) = &s.dt {
+            sim.dt = ctx.positive(v, "dt")?;
+            if sim.dt > 0.1 {
+                return Err(ctx.err(
+                    v.span(),
+                    format!("dt = {} s is too large; expected at most 0.1 s", sim.dt),
+                ));
+            }
+        }
+        if let Some(v) = &s.substeps {
+            let k = *v.get_ref();
+            if !(1..=64).contains(&k) {
+                return Err(ctx.err(
+                    v.span(),
+                    format!("substeps = {k}; expected an integer from 1 to 64"),
+                ));
+            }
+            sim.substeps = k as usize;
+        }
+        if let Some(v) = &s.gravity {
+            sim.gravity = ctx.finite3(v, "gravity")?;
+        }
+        if let Some(v) = &s.duration {
+            sim.duration = ctx.positive(v, "duration")?;
+        }
+    }
+    Ok(sim)
+}

@@ -1,0 +1,48 @@
+//! A validated world: the scenario a run is built from, and what it must show.
+
+use super::StressSpec;
+use crate::control::ControllerSpec;
+use crate::physics::{Obstacle, SimSpec};
+use crate::robot::Robot;
+use crate::trajectory::Task;
+use std::path::PathBuf;
+
+/// What a run must show.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Expect {
+    /// No arm–obstacle contact.
+    pub collision_free: Option<bool>,
+    /// Largest tracking error [m].
+    pub max_tracking_error: Option<f64>,
+    /// Smallest clearance over all obstacles [m].
+    pub min_clearance: Option<f64>,
+}
+
+/// A validated scenario.
+#[derive(Debug, Clone)]
+pub struct World {
+    /// Name.
+    pub name: String,
+    /// One-line description.
+    pub description: String,
+    /// The world file.
+    pub file: PathBuf,
+    /// The arm.
+    pub robot: Robot,
+    /// Initial joint positions.
+    pub initial_joints: Vec<f64>,
+    /// End-effector task.
+    pub task: Task,
+    /// Controller settings.
+    pub controller: ControllerSpec,
+    /// Simulation settings.
+    pub sim: SimSpec,
+    /// Obstacles.
+    pub obstacles: Vec<Obstacle>,
+    /// Expectations.
+    pub expect: Expect,
+    /// The `[stress]` table, if any, for stress runs.
+    pub stress: Option<StressSpec>,
+    /// The world's TOML text after `--set` overrides (stress scenarios extend it).
+    pub source: String,
+}
