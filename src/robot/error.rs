@@ -11,6 +11,19 @@ pub enum RobotError {
     /// The file could not be read.
     #[error("{}: cannot read the URDF file: {message}", file.display())]
     Io { file: PathBuf, message: String },
+    /// The path is a directory, device, FIFO or socket: reading one can block forever.
+    #[error("{}: not a regular file ({kind}); expected a URDF file", file.display())]
+    NotAFile { file: PathBuf, kind: String },
+    /// The file is larger than any URDF the loader accepts.
+    #[error("{}: the URDF file has {size} bytes; expected at most {max}", file.display())]
+    TooLarge { file: PathBuf, size: u64, max: u64 },
+    /// Elements nested so deep that the recursive XML parser could overflow its stack.
+    #[error("{}: XML elements nested more than {max} levels deep (line {line}); expected at most {max}", file.display())]
+    TooDeep {
+        file: PathBuf,
+        line: usize,
+        max: usize,
+    },
     /// The XML or URDF structure is malformed.
     #[error("{}: not a valid URDF: {message}", file.display())]
     Parse { file: PathBuf, message: String },
@@ -20,6 +33,27 @@ pub enum RobotError {
         file: PathBuf,
         name: String,
         available: String,
+    },
+    /// Two `<link>` elements share a name.
+    #[error("{}: link '{link}' is defined more than once; expected unique link names", file.display())]
+    DuplicateLink { file: PathBuf, link: String },
+    /// Two `<joint>` elements share a name.
+    #[error("{}: joint '{joint}' is defined more than once; expected unique joint names", file.display())]
+    DuplicateJoint { file: PathBuf, joint: String },
+    /// A link is the child of more than one joint, so the links do not form a tree.
+    #[error("{}: link '{link}' is the child of joints '{first}' and '{second}'; expected at most one parent joint per link", file.display())]
+    TwoParents {
+        file: PathBuf,
+        link: String,
+        first: String,
+        second: String,
+    },
+    /// The joints form a closed loop, so the links do not form a tree.
+    #[error("{}: joint '{joint}' closes a cycle ({links}); expected the joints to form a tree", file.display())]
+    Cycle {
+        file: PathBuf,
+        joint: String,
+        links: String,
     },
     /// A joint names a parent or child link that does not exist.
     #[error("{}: joint '{joint}' refers to link '{link}', which is not defined", file.display())]
@@ -59,9 +93,43 @@ pub enum RobotError {
         joint: String,
         problem: String,
     },
-    /// A joint axis of zero length.
-    #[error("{}: joint '{joint}': <axis> must be a non-zero vector", file.display())]
-    Axis { file: PathBuf, joint: String },
+    /// A joint axis that is not finite or too short to normalise.
+    #[error("{}: joint '{joint}': <axis xyz> must be a finite, non-zero vector, got {got}", file.display())]
+    Axis {
+        file: PathBuf,
+        joint: String,
+        got: String,
+    },
+    /// A NaN or infinite number in a joint (its `<origin>`).
+    #[error("{}: joint '{joint}': {field} must be finite, got {got}", file.display())]
+    NonFiniteJoint {
+        file: PathBuf,
+        joint: String,
+        field: String,
+        got: String,
+    },
+    /// A NaN or infinite number in a link (inertial or collision origin, inertia entry).
+    #[error("{}: link '{link}': {field} must be finite, got {got}", file.display())]
+    NonFiniteLink {
+        file: PathBuf,
+        link: String,
+        field: String,
+        got: String,
+    },
+    /// A negative or non-finite link mass.
+    #[error("{}: link '{link}': <mass value> must be finite and ≥ 0 (0 means massless), got {got}", file.display())]
+    Mass {
+        file: PathBuf,
+        link: String,
+        got: f64,
+    },
+    /// An inertia tensor no rigid body can have, on a link with mass.
+    #[error("{}: link '{link}': <inertia> must be positive definite with principal moments obeying the triangle inequality: {problem}", file.display())]
+    Inertia {
+        file: PathBuf,
+        link: String,
+        problem: String,
+    },
     /// A mesh used as collision geometry.
     #[error("{}: link '{link}': mesh collision geometry ('{filename}') is not supported; use box, cylinder, sphere or capsule", file.display())]
     MeshCollision {

@@ -9,6 +9,7 @@ mod urdf;
 
 pub use error::RobotError;
 pub use kinematics::Frames;
+pub use urdf::{MAX_URDF_BYTES, MAX_XML_DEPTH};
 
 use nalgebra::{Isometry3, Matrix3, Point3, Unit, Vector3};
 use std::path::PathBuf;

@@ -5,19 +5,101 @@ use super::{
     Geometry, Inertial, Joint, JointKind, JointLimits, Link, LinkShape, Robot, RobotError,
 };
 use nalgebra::{Isometry3, Matrix3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
-use std::collections::HashMap;
-use std::path::PathBuf;
+use std::collections::{HashMap, HashSet};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+/// Largest URDF file read [bytes]: far above any real robot description, and a bound
+/// on the memory a wrong path (a log, a disk image) can take.
+pub const MAX_URDF_BYTES: u64 = 64 << 20;
+
+/// Deepest element nesting accepted. The XML parser and urdf-rs recurse once per level,
+/// so a pathological file could overflow the stack; real URDFs are under 10 deep.
+pub const MAX_XML_DEPTH: usize = 256;
+
+/// Relative slack on the triangle inequality of principal moments, so a flat plate whose
+/// moments were rounded when written down (e.g. 0.0833 + 0.0833 vs 0.1667) still loads.
+const TRIANGLE_TOLERANCE: f64 = 1e-3;
 
 pub(super) fn load_file(
     file: PathBuf,
     base: Option<&str>,
     tip: Option<&str>,
 ) -> Result<Robot, RobotError> {
-    let text = std::fs::read_to_string(&file).map_err(|e| RobotError::Io {
-        file: file.clone(),
-        message: e.to_string(),
-    })?;
+    let text = read_text(&file)?;
     load_str(&text, file, base, tip)
+}
+
+/// Reads a regular file of at most [`MAX_URDF_BYTES`]. Directories, devices (`/dev/zero`
+/// never ends) and FIFOs (opening one blocks) are refused from their metadata, unopened.
+fn read_text(file: &Path) -> Result<String, RobotError> {
+    let io = |e: std::io::Error| RobotError::Io {
+        file: file.to_path_buf(),
+        message: e.to_string(),
+    };
+    let regular = |meta: &std::fs::Metadata| -> Result<(), RobotError> {
+        if !meta.is_file() {
+            return Err(RobotError::NotAFile {
+                file: file.to_path_buf(),
+                kind: file_kind(&meta.file_type()).into(),
+            });
+        }
+        if meta.len() > MAX_URDF_BYTES {
+            return Err(RobotError::TooLarge {
+                file: file.to_path_buf(),
+                size: meta.len(),
+                max: MAX_URDF_BYTES,
+            });
+        }
+        Ok(())
+    };
+    regular(&std::fs::metadata(file).map_err(io)?)?;
+    let handle = std::fs::File::open(file).map_err(io)?;
+    // The path may have been replaced since the check: check what was opened, and
+    // never read past the cap even if the file grows meanwhile.
+    let meta = handle.metadata().map_err(io)?;
+    regular(&meta)?;
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    handle
+        .take(MAX_URDF_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_URDF_BYTES {
+        return Err(RobotError::TooLarge {
+            file: file.to_path_buf(),
+            size: bytes.len() as u64,
+            max: MAX_URDF_BYTES,
+        });
+    }
+    String::from_utf8(bytes).map_err(|e| RobotError::Io {
+        file: file.to_path_buf(),
+        message: format!("not UTF-8 text: {e}"),
+    })
+}
+
+/// What a non-regular file is, for the error message.
+fn file_kind(t: &std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_dir() {
+        "a directory"
+    } else {
+        "not a plain file"
+    }
 }
 
 pub(super) fn load_str(
@@ -26,11 +108,84 @@ pub(super) fn load_str(
     base: Option<&str>,
     tip: Option<&str>,
 ) -> Result<Robot, RobotError> {
+    if let Some(line) = too_deep(text, MAX_XML_DEPTH) {
+        return Err(RobotError::TooDeep {
+            file,
+            line,
+            max: MAX_XML_DEPTH,
+        });
+    }
     let urdf = urdf_rs::read_from_string(text).map_err(|e| RobotError::Parse {
         file: file.clone(),
         message: e.to_string(),
     })?;
     Loader { file, urdf: &urdf }.chain(base, tip)
+}
+
+/// The line where element nesting first exceeds `max`, if it does: one linear pass
+/// over the raw text, before the recursive parser sees it. Comments, CDATA, processing
+/// instructions and declarations are skipped and quoted attribute values may hold `>`,
+/// so only real element nesting counts; malformed text is left to the parser.
+fn too_deep(text: &str, max: usize) -> Option<usize> {
+    let b = text.as_bytes();
+    let find = |from: usize, pat: &[u8]| -> Option<usize> {
+        b.get(from..)?
+            .windows(pat.len())
+            .position(|w| w == pat)
+            .map(|p| from + p + pat.len())
+    };
+    let mut depth = 0usize;
+    let mut i = 0;
+    while let Some(p) = b.get(i..).and_then(|r| r.iter().position(|&c| c == b'<')) {
+        let at = i + p;
+        let rest = &b[at..];
+        i = if rest.starts_with(b"<!--") {
+            find(at + 4, b"-->")?
+        } else if rest.starts_with(b"<![CDATA[") {
+            find(at + 9, b"]]>")?
+        } else if rest.starts_with(b"<?") {
+            find(at + 2, b"?>")?
+        } else if rest.starts_with(b"<!") {
+            // <!DOCTYPE …>, possibly with an internal subset in brackets
+            let mut brackets = 0usize;
+            let end = rest.iter().enumerate().position(|(k, &c)| match c {
+                b'[' => {
+                    brackets += 1;
+                    false
+                }
+                b']' => {
+                    brackets = brackets.saturating_sub(1);
+                    false
+                }
+                b'>' => brackets == 0 && k > 0,
+                _ => false,
+            })?;
+            at + end + 1
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            find(at + 2, b">")?
+        } else {
+            // start tag: find its '>' outside quoted attribute values
+            let mut quote = None;
+            let end = rest.iter().enumerate().skip(1).position(|(_, &c)| {
+                match quote {
+                    Some(q) if c == q => quote = None,
+                    Some(_) => {}
+                    None if c == b'"' || c == b'\'' => quote = Some(c),
+                    None => return c == b'>',
+                }
+                false
+            })? + 1;
+            if rest[end - 1] != b'/' {
+                depth += 1;
+                if depth > max {
+                    return Some(1 + b[..at].iter().filter(|&&c| c == b'\n').count());
+                }
+            }
+            at + end + 1
+        };
+    }
+    None
 }
 
 struct Loader<'a> {
@@ -48,6 +203,74 @@ fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
     )
 }
 
+/// The first of `<origin xyz>` and `<origin rpy>` holding a NaN or infinity.
+fn non_finite_origin(p: &urdf_rs::Pose) -> Option<(&'static str, String)> {
+    [("xyz", &p.xyz.0), ("rpy", &p.rpy.0)]
+        .into_iter()
+        .find(|(_, v)| !v.iter().all(|c| c.is_finite()))
+        .map(|(name, v)| (name, vector(v)))
+}
+
+/// `[x, y, z]` for messages.
+fn vector(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|c| c.to_string()).collect();
+    format!("[{}]", parts.join(" "))
+}
+
+/// Unit vector along `v`, or `None` when `v` is not finite or not longer than 1e-12
+/// (lengths that underflow, like 1e-300, included). Scales by the largest component
+/// first, so that long finite vectors (1e308) do not overflow to ∞ on the way.
+fn unit_axis(v: Vector3<f64>) -> Option<Unit<Vector3<f64>>> {
+    if !v.iter().all(|c| c.is_finite()) {
+        return None;
+    }
+    let big = v.amax();
+    if !(big > 0.0) {
+        return None;
+    }
+    let scaled = v / big;
+    (big * scaled.norm() > 1e-12).then(|| Unit::new_normalize(scaled))
+}
+
+/// Why a link's inertia tensor (mass > 0) is not one a rigid body can have, if so:
+/// positive moments, positive definite, and principal moments within the triangle
+/// inequality up to [`TRIANGLE_TOLERANCE`]. Entries must already be finite.
+fn inertia_problem(t: &Matrix3<f64>) -> Option<String> {
+    let (ixx, iyy, izz) = (t[(0, 0)], t[(1, 1)], t[(2, 2)]);
+    if !(ixx > 0.0 && iyy > 0.0 && izz > 0.0) {
+        return Some(format!(
+            "expected ixx, iyy, izz > 0, got {ixx}, {iyy}, {izz}"
+        ));
+    }
+    // eigenvalues of the tensor scaled to entries in [-1, 1], so nothing overflows
+    let scale = t.amax();
+    let mut m: Vec<f64> = (t / scale)
+        .symmetric_eigenvalues()
+        .iter()
+        .copied()
+        .collect();
+    m.sort_by(f64::total_cmp);
+    let [a, b, c] = [m[0], m[1], m[2]];
+    let show = |v: f64| v * scale;
+    if !(a > 0.0) {
+        return Some(format!(
+            "principal moments {}, {}, {}: expected all > 0",
+            show(a),
+            show(b),
+            show(c)
+        ));
+    }
+    if a + b < c - TRIANGLE_TOLERANCE * (a + b + c) {
+        return Some(format!(
+            "principal moments {}, {}, {}: expected the largest to be at most the sum of the other two",
+            show(a),
+            show(b),
+            show(c)
+        ));
+    }
+    None
+}
+
 impl Loader<'_> {
     fn link_names(&self) -> String {
         self.urdf
@@ -60,16 +283,26 @@ impl Loader<'_> {
 
     fn chain(&self, base: Option<&str>, tip: Option<&str>) -> Result<Robot, RobotError> {
         let file = &self.file;
-        let links: HashMap<&str, &urdf_rs::Link> = self
-            .urdf
-            .links
-            .iter()
-            .map(|l| (l.name.as_str(), l))
-            .collect();
+        let mut links: HashMap<&str, &urdf_rs::Link> = HashMap::new();
+        for l in &self.urdf.links {
+            if links.insert(l.name.as_str(), l).is_some() {
+                return Err(RobotError::DuplicateLink {
+                    file: file.clone(),
+                    link: l.name.clone(),
+                });
+            }
+        }
+        let mut joint_names = HashSet::new();
         // parent joint of each child link, and children of each link
         let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
         let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
         for j in &self.urdf.joints {
+            if !joint_names.insert(j.name.as_str()) {
+                return Err(RobotError::DuplicateJoint {
+                    file: file.clone(),
+                    joint: j.name.clone(),
+                });
+            }
             for name in [&j.parent.link, &j.child.link] {
                 if !links.contains_key(name.as_str()) {
                     return Err(RobotError::DanglingJoint {
@@ -79,9 +312,17 @@ impl Loader<'_> {
                     });
                 }
             }
-            parent_joint.insert(j.child.link.as_str(), j);
+            if let Some(first) = parent_joint.insert(j.child.link.as_str(), j) {
+                return Err(RobotError::TwoParents {
+                    file: file.clone(),
+                    link: j.child.link.clone(),
+                    first: first.name.clone(),
+                    second: j.name.clone(),
+                });
+            }
             children.entry(j.parent.link.as_str()).or_default().push(j);
         }
+        self.check_acyclic(&parent_joint)?;
         let check_name = |name: &str| -> Result<(), RobotError> {
             if links.contains_key(name) {
                 Ok(())
@@ -182,6 +423,42 @@ impl Loader<'_> {
         Ok(robot)
     }
 
+    /// Refuses a closed loop of joints. Each link has at most one parent joint here, so
+    /// walking up from every link either reaches a root or comes back to itself; links
+    /// already cleared are not walked again, so this is linear in the number of links.
+    fn check_acyclic(
+        &self,
+        parent_joint: &HashMap<&str, &urdf_rs::Joint>,
+    ) -> Result<(), RobotError> {
+        let mut cleared: HashSet<&str> = HashSet::new();
+        for l in &self.urdf.links {
+            let mut walk: Vec<&str> = Vec::new();
+            let mut on_walk: HashMap<&str, usize> = HashMap::new();
+            let mut at = l.name.as_str();
+            while !cleared.contains(at) {
+                if let Some(&k) = on_walk.get(at) {
+                    // walk[k] = at is its own ancestor: report the loop from parent to child
+                    let mut names = vec![at];
+                    names.extend(walk[k..].iter().rev());
+                    let closing = parent_joint[walk[walk.len() - 1]];
+                    return Err(RobotError::Cycle {
+                        file: self.file.clone(),
+                        joint: closing.name.clone(),
+                        links: names.join(" → "),
+                    });
+                }
+                on_walk.insert(at, walk.len());
+                walk.push(at);
+                match parent_joint.get(at) {
+                    Some(j) => at = j.parent.link.as_str(),
+                    None => break,
+                }
+            }
+            cleared.extend(walk);
+        }
+        Ok(())
+    }
+
     fn joint(&self, j: &urdf_rs::Joint) -> Result<Joint, RobotError> {
         use urdf_rs::JointType as T;
         let kind = match j.joint_type {
@@ -197,15 +474,20 @@ impl Loader<'_> {
                 });
             }
         };
-        let axis = Vector3::from(j.axis.xyz.0);
+        if let Some((name, got)) = non_finite_origin(&j.origin) {
+            return Err(RobotError::NonFiniteJoint {
+                file: self.file.clone(),
+                joint: j.name.clone(),
+                field: format!("<origin {name}>"),
+                got,
+            });
+        }
         let axis = if kind.is_movable() {
-            if !(axis.norm() > 1e-12) || !axis.iter().all(|v| v.is_finite()) {
-                return Err(RobotError::Axis {
-                    file: self.file.clone(),
-                    joint: j.name.clone(),
-                });
-            }
-            Unit::new_normalize(axis)
+            unit_axis(Vector3::from(j.axis.xyz.0)).ok_or_else(|| RobotError::Axis {
+                file: self.file.clone(),
+                joint: j.name.clone(),
+                got: vector(&j.axis.xyz.0),
+            })?
         } else {
             Vector3::z_axis()
         };
@@ -223,6 +505,8 @@ impl Loader<'_> {
         })
     }
 
+    /// Position limits finite with lower < upper (a continuous joint has none), and
+    /// finite positive velocity and effort.
     fn limits(&self, j: &urdf_rs::Joint, kind: JointKind) -> Result<JointLimits, RobotError> {
         let l = &j.limit;
         let err = |problem: String| RobotError::Limit {
@@ -233,22 +517,26 @@ impl Loader<'_> {
         let (lower, upper) = if kind == JointKind::Continuous {
             (f64::NEG_INFINITY, f64::INFINITY)
         } else {
-            if l.lower.is_nan() || l.upper.is_nan() || !(l.lower < l.upper) {
+            // strict: an empty range leaves nothing to sample or to move in
+            if !(l.lower.is_finite() && l.upper.is_finite() && l.lower < l.upper) {
                 return Err(err(format!(
-                    "expected lower < upper, got lower = {}, upper = {}",
+                    "expected finite lower < upper, got lower = {}, upper = {}",
                     l.lower, l.upper
                 )));
             }
             (l.lower, l.upper)
         };
-        if !(l.velocity > 0.0) || !l.velocity.is_finite() {
+        if !(l.velocity > 0.0 && l.velocity.is_finite()) {
             return Err(err(format!(
                 "expected a finite velocity > 0, got {}",
                 l.velocity
             )));
         }
-        if !(l.effort > 0.0) {
-            return Err(err(format!("expected effort > 0, got {}", l.effort)));
+        if !(l.effort > 0.0 && l.effort.is_finite()) {
+            return Err(err(format!(
+                "expected a finite effort > 0, got {}",
+                l.effort
+            )));
         }
         Ok(JointLimits {
             lower,
@@ -258,19 +546,71 @@ impl Loader<'_> {
         })
     }
 
-    fn link(&self, l: &urdf_rs::Link) -> Result<Link, RobotError> {
+    /// Mass properties: finite mass ≥ 0; finite origin and inertia entries; and, when the
+    /// link has mass, an inertia a rigid body can have. A massless link's tensor is unused
+    /// (the simulator gives it a small default mass), so only its finiteness is checked.
+    fn inertial(&self, l: &urdf_rs::Link) -> Result<Inertial, RobotError> {
         let i = &l.inertial;
-        let frame = pose(&i.origin);
+        let non_finite = |field: String, got: String| RobotError::NonFiniteLink {
+            file: self.file.clone(),
+            link: l.name.clone(),
+            field,
+            got,
+        };
+        let mass = i.mass.value;
+        if !(mass.is_finite() && mass >= 0.0) {
+            return Err(RobotError::Mass {
+                file: self.file.clone(),
+                link: l.name.clone(),
+                got: mass,
+            });
+        }
+        if let Some((name, got)) = non_finite_origin(&i.origin) {
+            return Err(non_finite(format!("<inertial><origin {name}>"), got));
+        }
         let t = &i.inertia;
+        for (name, v) in [
+            ("ixx", t.ixx),
+            ("ixy", t.ixy),
+            ("ixz", t.ixz),
+            ("iyy", t.iyy),
+            ("iyz", t.iyz),
+            ("izz", t.izz),
+        ] {
+            if !v.is_finite() {
+                return Err(non_finite(format!("<inertia {name}>"), v.to_string()));
+            }
+        }
         let local = Matrix3::new(
             t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
         );
+        if mass > 0.0
+            && let Some(problem) = inertia_problem(&local)
+        {
+            return Err(RobotError::Inertia {
+                file: self.file.clone(),
+                link: l.name.clone(),
+                problem,
+            });
+        }
+        let frame = pose(&i.origin);
         let r = frame.rotation.to_rotation_matrix();
-        let inertial = Inertial {
-            mass: i.mass.value,
+        let inertia = r.matrix() * local * r.matrix().transpose();
+        if !inertia.iter().all(|v| v.is_finite()) {
+            return Err(non_finite(
+                "<inertia> turned into link axes by <inertial><origin rpy>".into(),
+                format!("{:?}", inertia.as_slice()),
+            ));
+        }
+        Ok(Inertial {
+            mass,
             com: Point3::from(frame.translation.vector),
-            inertia: r.matrix() * local * r.matrix().transpose(),
-        };
+            inertia,
+        })
+    }
+
+    fn link(&self, l: &urdf_rs::Link) -> Result<Link, RobotError> {
+        let inertial = self.inertial(l)?;
         let mut shapes = Vec::new();
         for c in &l.collision {
             let bad = |shape: &str, problem: String| RobotError::BadShape {
@@ -290,13 +630,19 @@ impl Loader<'_> {
                 }
                 urdf_rs::Geometry::Sphere { radius } => {
                     if !positive(*radius) {
-                        return Err(bad("sphere", format!("radius {radius}")));
+                        return Err(bad(
+                            "sphere",
+                            format!("expected a finite radius > 0, got {radius}"),
+                        ));
                     }
                     Geometry::Sphere { radius: *radius }
                 }
                 urdf_rs::Geometry::Box { size } => {
                     if !size.0.iter().all(|&v| positive(v)) {
-                        return Err(bad("box", format!("size {:?}", size.0)));
+                        return Err(bad(
+                            "box",
+                            format!("expected finite sizes > 0, got {}", vector(&size.0)),
+                        ));
                     }
                     Geometry::Box {
                         half_extents: Vector3::from(size.0) / 2.0,
@@ -304,7 +650,12 @@ impl Loader<'_> {
                 }
                 urdf_rs::Geometry::Cylinder { radius, length } => {
                     if !positive(*radius) || !positive(*length) {
-                        return Err(bad("cylinder", format!("radius {radius}, length {length}")));
+                        return Err(bad(
+                            "cylinder",
+                            format!(
+                                "expected a finite radius and length > 0, got radius {radius}, length {length}"
+                            ),
+                        ));
                     }
                     Geometry::Cylinder {
                         radius: *radius,
@@ -313,7 +664,12 @@ impl Loader<'_> {
                 }
                 urdf_rs::Geometry::Capsule { radius, length } => {
                     if !(positive(*radius) && length.is_finite() && *length >= 0.0) {
-                        return Err(bad("capsule", format!("radius {radius}, length {length}")));
+                        return Err(bad(
+                            "capsule",
+                            format!(
+                                "expected a finite radius > 0 and length ≥ 0, got radius {radius}, length {length}"
+                            ),
+                        ));
                     }
                     Geometry::Capsule {
                         radius: *radius,
@@ -321,6 +677,14 @@ impl Loader<'_> {
                     }
                 }
             };
+            if let Some((name, got)) = non_finite_origin(&c.origin) {
+                return Err(RobotError::NonFiniteLink {
+                    file: self.file.clone(),
+                    link: l.name.clone(),
+                    field: format!("<collision><origin {name}>"),
+                    got,
+                });
+            }
             shapes.push(LinkShape {
                 origin: pose(&c.origin),
                 geometry,
