@@ -8,7 +8,7 @@ bin=target/release/clearance
 out=$(mktemp -d)
 $bin run worlds/paper_circle.toml --out "$out/paper" >/dev/null
 $bin plot "$out/paper" --format png >/dev/null
-$bin compare worlds/paper_circle.toml --out "$out/compare" --format png >/dev/null
+$bin compare worlds/paper_circle.toml --engines rapier,kinematic --out "$out/compare" --format png >/dev/null
 $bin view "$out/paper" -o "$out/paper/playback.html" >/dev/null
 mkdir -p docs/figures
 for f in fig5_path fig6_tracking_error fig7_clearance fig8_joint_rates fig9_objective iterations; do

@@ -7,12 +7,18 @@
 //! (one step from a [`Measurement`]) → [`physics`] (the engines) → [`world`] (world
 //! files) → [`run`] (the loop, judging, outputs) → [`report`] → [`stress`].
 //!
-//! ```no_run
+//! Run the paper's world in Rapier and in the kinematic twin, and check both verdicts:
+//!
+//! ```
 //! use clearance::{World, run};
 //!
-//! let world = World::load("worlds/paper_circle.toml")?;
-//! let summary = run(&world, None)?;
-//! assert!(summary.collision_free, "first contact: {:?}", summary.first_contact);
+//! for engine in ["rapier", "kinematic"] {
+//!     let sets = [format!("sim.engine={engine}")];
+//!     let world = World::load_with("worlds/paper_circle.toml", &sets)?;
+//!     let summary = run(&world, None)?;
+//!     assert!(summary.collision_free, "{engine}: {:?}", summary.first_contact);
+//!     assert!(summary.max_tracking_error < 6e-4);
+//! }
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 // `!(x > 0.0)` is how this crate rejects NaN along with non-positive values.

@@ -45,3 +45,66 @@ fn missing_outputs_and_bad_flags_are_exit_2() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown scheme 'fast'"));
 }
+
+#[test]
+fn every_output_works_the_same_on_the_kinematic_engine() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().join("run");
+    let d = d.to_str().unwrap();
+    let o = clearance(&[
+        "run",
+        "worlds/thrown.toml",
+        "--out",
+        d,
+        "--set",
+        "sim.engine=kinematic",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("engine kinematic"));
+    let summary = std::fs::read_to_string(dir.path().join("run/summary.json")).unwrap();
+    assert!(summary.contains("\"engine\": \"kinematic\""), "{summary}");
+    let o = clearance(&["plot", d]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(dir.path().join("run/fig8_joint_rates.svg").exists());
+    let page = dir.path().join("page.html");
+    let o = clearance(&["view", d, "-o", page.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = dir.path().join("stress");
+    let o = clearance(&[
+        "stress",
+        "worlds/stress_moving.toml",
+        "--runs",
+        "4",
+        "--out",
+        s.to_str().unwrap(),
+        "--set",
+        "sim.engine=kinematic",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let runs = std::fs::read_to_string(s.join("runs.jsonl")).unwrap();
+    assert_eq!(runs.lines().count(), 4);
+    assert!(runs.lines().all(|l| l.contains("\"ok\":true")), "{runs}");
+    let o = clearance(&[
+        "compare",
+        "worlds/crossing.toml",
+        "--schemes",
+        "inequality,none",
+        "--engines",
+        "rapier,kinematic",
+        "--set",
+        "sim.duration=2.0",
+        "--out",
+        dir.path().join("cmp").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = String::from_utf8_lossy(&o.stdout);
+    for row in [
+        "| inequality | rapier |",
+        "| inequality | kinematic |",
+        "| none | rapier |",
+        "| none | kinematic |",
+    ] {
+        assert!(md.contains(row), "{md}");
+    }
+    assert!(dir.path().join("cmp/none-kinematic/trace.csv").exists());
+}

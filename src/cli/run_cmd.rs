@@ -79,8 +79,8 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
         s.max_objective, s.mean_objective, s.mean_iterations, s.max_iterations
     );
     println!(
-        "  infeasible steps {}, not converged {}, safe actions: avoid {}, hold {}",
-        s.infeasible_steps, s.not_converged_steps, s.avoid_steps, s.hold_steps
+        "  infeasible steps {}, not converged {}, not built {}, safe actions: avoid {}, hold {}",
+        s.infeasible_steps, s.not_converged_steps, s.not_built_steps, s.avoid_steps, s.hold_steps
     );
     for e in &s.expectations {
         println!(

@@ -77,14 +77,14 @@ impl Comparison {
     pub fn markdown(&self) -> String {
         let mut s = format!(
             "World `{}`, solver `{}`; figures from each engine's simulated bodies.\n\n\
-             | scheme | engine | collision free | min clearance [mm] | max tracking error [mm] | RMS tracking error [mm] | mean ½‖θ̇‖² | max ½‖θ̇‖² | infeasible steps | solver iterations mean / max |\n\
+             | scheme | engine | collision free | min clearance [mm] | max tracking error [mm] | RMS tracking error [mm] | mean ½‖θ̇‖² | max ½‖θ̇‖² | main QP unsolved: infeasible / not converged / not built | solver iterations mean / max |\n\
              |---|---|---|---|---|---|---|---|---|---|\n",
             self.world, self.solver
         );
         for r in &self.rows {
             let m = &r.summary;
             s += &format!(
-                "| {} | {} | {} | {:.2} | {:.3} | {:.3} | {:.4} | {:.3} | {} of {} | {:.1} / {} |\n",
+                "| {} | {} | {} | {:.2} | {:.3} | {:.3} | {:.4} | {:.3} | {} / {} / {} of {} | {:.1} / {} |\n",
                 r.scheme,
                 r.engine,
                 if m.collision_free { "yes" } else { "**no**" },
@@ -94,6 +94,8 @@ impl Comparison {
                 m.mean_objective,
                 m.max_objective,
                 m.infeasible_steps,
+                m.not_converged_steps,
+                m.not_built_steps,
                 m.steps,
                 m.mean_iterations,
                 m.max_iterations

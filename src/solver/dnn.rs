@@ -9,6 +9,7 @@ use crate::qp::Qp;
 use nalgebra::{DMatrix, DVector};
 
 /// The DNN solver; warm-started like [`super::Sdnn`].
+#[derive(Debug)]
 pub struct Dnn {
     settings: NetworkSettings,
     u: DVector<f64>,

@@ -151,7 +151,7 @@ impl Network<'_> {
     /// the fixed points, and so the equilibria (the QP's KKT points), are unchanged.
     /// With `polish`, a settled clipping pattern is tried once as exact (see
     /// [`Network::polish`]); its point is kept only if it meets the tolerance.
-    pub fn run(
+    pub(crate) fn run(
         &self,
         u: &mut DVector<f64>,
         settings: &NetworkSettings,

@@ -10,6 +10,7 @@ use nalgebra::{DMatrix, DVector};
 
 /// The SDNN solver. Its state u persists between calls (warm start) while the
 /// number of inequality rows stays the same.
+#[derive(Debug)]
 pub struct Sdnn {
     settings: NetworkSettings,
     u: DVector<f64>,

@@ -206,7 +206,7 @@ fn obstacle(base: &World, spec: &StressSpec, rng: &mut ChaCha8Rng, k: usize) -> 
 
 /// Clearance kept from the base column (base to shoulder), which no joint can move out
 /// of an obstacle's way [m].
-pub const COLUMN_CLEARANCE: f64 = 0.15;
+pub(crate) const COLUMN_CLEARANCE: f64 = 0.15;
 
 /// True when obstacle `j`'s prescribed path (kinematic) or ballistic flight (dynamic,
 /// ignoring contacts) stays [`COLUMN_CLEARANCE`] + its size away from the base column.

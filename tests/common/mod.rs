@@ -3,7 +3,7 @@
 use std::process::{Command, Output};
 
 /// Runs the `clearance` binary from the package root, without colours.
-pub fn clearance(args: &[&str]) -> Output {
+pub(crate) fn clearance(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_clearance"))
         .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))

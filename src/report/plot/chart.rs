@@ -27,7 +27,7 @@ impl Format {
 }
 
 /// Figure size in pixels.
-pub const SIZE: (u32, u32) = (900, 560);
+pub(crate) const SIZE: (u32, u32) = (900, 560);
 
 /// The bundled font (DejaVu Sans; licence in assets/), registered once, so PNG text is
 /// the same on every machine and no system font is looked up.
@@ -70,7 +70,7 @@ pub struct Chart {
 }
 
 /// A colour of the palette (Tableau 10: distinct for up to 10 lines).
-pub fn color(i: usize) -> RGBColor {
+pub(crate) fn color(i: usize) -> RGBColor {
     const P: [(u8, u8, u8); 10] = [
         (31, 119, 180),
         (255, 127, 14),
