@@ -143,7 +143,7 @@ fn compare_on_the_paper_world_gives_the_table() {
     let md = std::fs::read_to_string(dir.path().join("comparison.md")).unwrap();
     assert_eq!(
         md.lines().filter(|l| l.starts_with("| ")).count(),
-        5,
+        1 + schemes.len(),
         "{md}"
     );
     assert!(md.contains("| inequality | rapier | yes |"), "{md}");
@@ -153,7 +153,7 @@ fn compare_on_the_paper_world_gives_the_table() {
     assert!(md.contains("at or below that of `sign`"));
     for f in ["fig7_clearance.svg", "fig9_objective.svg"] {
         let svg = std::fs::read_to_string(dir.path().join(f)).unwrap();
-        for s in ["inequality", "sign", "equality", "none"] {
+        for s in ["inequality", "damper", "sign", "equality", "none"] {
             assert!(svg.contains(s), "{f} lacks a line for {s}");
         }
     }

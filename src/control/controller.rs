@@ -3,7 +3,7 @@
 
 use super::{ControllerSpec, Measurement};
 use crate::robot::{JointLimits, Robot};
-use crate::scheme::{CriticalPoint, JointRateBounds, StepInput, build_qp};
+use crate::scheme::{CriticalPoint, JointRateBounds, Scheme, StepInput, Tracking, build_qp};
 use crate::solver::{NetworkSettings, SolveReport, Solver, Status};
 use nalgebra::{DVector, Point3, Unit, Vector3};
 use serde::Serialize;
@@ -14,17 +14,30 @@ use serde::Serialize;
 pub enum SafeAction {
     /// The QP was solved; its rates were used.
     None,
+    /// The task could not be met exactly: the best-effort tracking QP (least tracking
+    /// error under the obstacle rows and bounds) was solved.
+    Track,
     /// Tracking dropped: the avoidance-only QP (obstacle rows and bounds) was solved.
     Avoid,
-    /// Nothing was solvable: all joint rates zero.
+    /// Nothing was solvable: all joint rates zero (or braking toward zero as fast as the
+    /// acceleration bounds allow).
     Hold,
 }
 
 impl SafeAction {
+    /// All actions, from none to the last resort.
+    pub const ALL: [SafeAction; 4] = [
+        SafeAction::None,
+        SafeAction::Track,
+        SafeAction::Avoid,
+        SafeAction::Hold,
+    ];
+
     /// The name in trace.csv and reports.
     pub fn name(self) -> &'static str {
         match self {
             SafeAction::None => "none",
+            SafeAction::Track => "track",
             SafeAction::Avoid => "avoid",
             SafeAction::Hold => "hold",
         }
@@ -72,6 +85,8 @@ pub struct Controller {
     fallback: Box<dyn Solver>,
     limits: Vec<JointLimits>,
     dt: f64,
+    /// The last command (the motors' present target), for acceleration bounds.
+    prev: Option<Vec<f64>>,
 }
 
 impl std::fmt::Debug for Controller {
@@ -85,6 +100,19 @@ impl std::fmt::Debug for Controller {
 }
 
 impl Controller {
+    /// The hold command: all rates zero, or as near zero as the acceleration bounds let
+    /// the motors brake from the previous command in one step.
+    fn hold(&self) -> DVector<f64> {
+        let n = self.robot.dof();
+        match (&self.spec.max_joint_acceleration, &self.prev) {
+            (Some(a), Some(prev)) => DVector::from_fn(n, |k, _| {
+                let dv = a[k] * self.dt;
+                0.0_f64.clamp(prev[k] - dv, prev[k] + dv)
+            }),
+            _ => DVector::zeros(n),
+        }
+    }
+
     /// A controller for `robot` (its joint limits bound the rates) and time step `dt`.
     /// The networks get dt/ε Euler steps (τ = 1 each) per control period: the network
     /// time the analog circuit would have had.
@@ -100,12 +128,14 @@ impl Controller {
             fallback: spec.solver.build(settings),
             limits: robot.limits(),
             dt,
+            prev: None,
         }
     }
 
     /// Joint rates from one measurement and the desired tool position and velocity
-    /// (ṙe = ṙd + K(rd − re)); the critical points are the measured pairs inside the
-    /// safety margin on the checked links.
+    /// (ṙe = ṙd + K(rd − re), the feedback capped at `max_task_speed`); the critical
+    /// points are the measured pairs within the scheme's activation distance on the
+    /// checked links. Safe actions, in order: best-effort tracking, avoidance only, hold.
     pub fn step(&mut self, m: &Measurement, desired: (Point3<f64>, Vector3<f64>)) -> Command {
         let robot = &self.robot;
         let q = &m.joint_positions;
@@ -113,10 +143,22 @@ impl Controller {
         let tip = robot.tip();
         let je = frames.point_jacobian(tip, &frames.link_origin(tip));
         let re = m.tool_position(robot);
-        let re_dot = desired.1 + (desired.0 - re) * self.spec.feedback_gain;
+        let mut feedback = (desired.0 - re) * self.spec.feedback_gain;
+        let speed = feedback.norm();
+        if speed > self.spec.max_task_speed {
+            feedback *= self.spec.max_task_speed / speed;
+        }
+        let re_dot = desired.1 + feedback;
+        let scheme = self.spec.scheme;
         let mut points = Vec::new();
-        for pd in &m.pairs {
-            if !self.spec.params.is_active(pd.proximity.distance)
+        // Without a scheme no point produces rows.
+        let pairs = if scheme == Scheme::None {
+            &[][..]
+        } else {
+            &m.pairs[..]
+        };
+        for pd in pairs {
+            if !self.spec.params.is_active(scheme, pd.proximity.distance)
                 || !self.spec.links.contains(&pd.link)
             {
                 continue;
@@ -141,16 +183,22 @@ impl Controller {
                 points.push(cp);
             }
         }
-        let bounds = JointRateBounds::with_positions(&self.limits, q, self.dt);
+        let bounds = match &self.spec.max_joint_acceleration {
+            None => JointRateBounds::with_positions(&self.limits, q, self.dt),
+            Some(a) => {
+                let prev = self.prev.as_deref().unwrap_or(&m.joint_rates);
+                JointRateBounds::deliverable(&self.limits, q, self.dt, prev, a)
+            }
+        };
         let mut input = StepInput {
             je: &je,
             re_dot,
             points: &points,
             bounds: &bounds,
-            track: true,
+            tracking: Tracking::Exact,
         };
-        let main =
-            build_qp(self.spec.scheme, &input, &self.spec.params).map(|qp| self.solver.solve(&qp));
+        let params = &self.spec.params;
+        let main = build_qp(scheme, &input, params).map(|qp| self.solver.solve(&qp));
         let report = match &main {
             Ok(s) => s.report,
             Err(_) => not_built(),
@@ -158,30 +206,36 @@ impl Controller {
         let (rates, safe_action, fallback) = match main {
             Ok(s) if s.report.status == Status::Solved => (s.x, SafeAction::None, None),
             _ => {
-                input.track = false;
-                let fb = build_qp(self.spec.scheme, &input, &self.spec.params)
-                    .map(|qp| self.fallback.solve(&qp));
-                match fb {
-                    Ok(s) if s.report.status == Status::Solved => {
-                        (s.x, SafeAction::Avoid, Some(s.report))
+                let mut last = not_built();
+                let mut chosen = None;
+                let fallbacks = [
+                    (
+                        Tracking::BestEffort {
+                            damping: self.spec.best_effort_damping,
+                        },
+                        SafeAction::Track,
+                    ),
+                    (Tracking::Off, SafeAction::Avoid),
+                ];
+                for (tracking, action) in fallbacks {
+                    input.tracking = tracking;
+                    match build_qp(scheme, &input, params).map(|qp| self.fallback.solve(&qp)) {
+                        Ok(s) if s.report.status == Status::Solved => {
+                            chosen = Some((s.x, action, Some(s.report)));
+                            break;
+                        }
+                        Ok(s) => last = s.report,
+                        Err(_) => last = not_built(),
                     }
-                    Ok(s) => (
-                        DVector::zeros(robot.dof()),
-                        SafeAction::Hold,
-                        Some(s.report),
-                    ),
-                    Err(_) => (
-                        DVector::zeros(robot.dof()),
-                        SafeAction::Hold,
-                        Some(not_built()),
-                    ),
                 }
+                chosen.unwrap_or((self.hold(), SafeAction::Hold, Some(last)))
             }
         };
         let rates: Vec<f64> = rates
             .iter()
             .map(|v| if v.is_finite() { *v } else { 0.0 })
             .collect();
+        self.prev = Some(rates.clone());
         let objective = 0.5 * rates.iter().map(|v| v * v).sum::<f64>();
         Command {
             rates,

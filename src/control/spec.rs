@@ -19,13 +19,41 @@ pub struct ControllerSpec {
     pub feedback_gain: f64,
     /// Links checked for critical points (chain indices).
     pub links: Vec<usize>,
+    /// Largest |K(rd − re)| [m/s]: the task feedback is scaled down beyond it, so an arm
+    /// pushed far off its path asks for a reachable speed and can return.
+    pub max_task_speed: f64,
+    /// Per-joint acceleration the motors can deliver [rad/s² or m/s²]; each step's rate
+    /// bounds then stay within reach of the previous command. `None`: unbounded.
+    pub max_joint_acceleration: Option<Vec<f64>>,
+    /// λ of the best-effort tracking fallback, ½‖Je θ̇ − ṙe‖² + ½λ‖θ̇‖² [m²/rad²].
+    pub best_effort_damping: f64,
 }
 
 impl ControllerSpec {
     /// The defaults for `robot`: eq. (5) solved by the SDNN, ε = 1e-6 s, K = 20 /s, every
-    /// link with collision shapes but the base checked.
+    /// link with collision shapes but the base checked, task feedback capped at a tenth
+    /// of the tool speed the slowest joint gives at the chain's full length, no
+    /// acceleration bound, λ = 1e-3.
     pub fn for_robot(robot: &Robot) -> Self {
+        let slowest = robot
+            .limits()
+            .iter()
+            .map(|l| l.velocity)
+            .fold(f64::INFINITY, f64::min);
+        let length: f64 = robot
+            .joints
+            .iter()
+            .map(|j| j.origin.translation.vector.norm())
+            .sum();
+        let max_task_speed = if slowest.is_finite() && length > 0.0 {
+            0.1 * slowest * length
+        } else {
+            f64::INFINITY
+        };
         ControllerSpec {
+            max_task_speed,
+            max_joint_acceleration: None,
+            best_effort_damping: 1e-3,
             scheme: Scheme::Inequality,
             solver: SolverKind::Sdnn,
             params: SchemeParams::default(),

@@ -13,6 +13,11 @@ use std::collections::HashMap;
 /// Motor damping factor: stiff velocity tracking (factors ≤ 1e4 were measured soft:
 /// rate errors ≥ 6e-3 rad/s and a sagging arm).
 const MOTOR_FACTOR: f64 = 1e6;
+/// Distance within which Rapier builds (speculative) contacts [m; length unit 1 m].
+/// Rapier's default, 2 cm, let its solver push a link away from a kinematic cube across
+/// a 10 mm gap (1089 N in the two-cube world); at 2 mm every force-carrying contact is a
+/// touch within 2 mm.
+const PREDICTION_DISTANCE: f64 = 0.002;
 /// Mass given to links the URDF leaves massless, so the multibody stays regular [kg].
 const MIN_LINK_MASS: f64 = 0.01;
 
@@ -79,6 +84,7 @@ impl RapierEngine {
         // joint-rate error from 1.5e-3 to 5.8e-5 rad/s at dt 1 ms.
         world.integration_parameters.num_internal_pgs_iterations = 10;
         world.integration_parameters.num_solver_iterations = spec.substeps;
+        world.integration_parameters.normalized_prediction_distance = PREDICTION_DISTANCE;
         let mut links = Vec::new();
         let mut owners = HashMap::new();
         let frames = robot.forward(&vec![0.0; robot.dof()]);

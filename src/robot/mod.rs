@@ -3,6 +3,7 @@
 //! Pure nalgebra; no physics engine. `links[0]` is the chosen base link and
 //! `joints[i]` connects `links[i]` (parent) to `links[i + 1]` (child).
 
+mod dynamics;
 mod error;
 mod kinematics;
 mod urdf;

@@ -1,12 +1,14 @@
 //! A whole scenario: the control loop over an engine, judged on the simulated bodies.
 //! Produces a [`Summary`], and optionally the per-step trace and the 3D playback.
 
+mod metrics;
 mod outputs;
 mod playback;
 mod runner;
 mod summary;
 pub mod trace;
 
+pub use metrics::{HardMoments, SATURATION_RATE_ERROR, StepMetrics};
 pub use outputs::{run, run_recorded, run_to_dir};
 pub use playback::{BodyView, Frame, PackedPose, Playback, ShapeView};
 pub use runner::{Runner, StepRecord};

@@ -1,6 +1,7 @@
 //! A world run step by step: the engine, the controller, and the running statistics
 //! that become the [`Summary`]. Every figure comes from the engine's measurement.
 
+use super::metrics::{StepMetrics, Tally};
 use super::summary::{Clearance, Contact, Summary, expectations};
 use crate::control::{Command, Controller, FAR, Measurement, SafeAction};
 use crate::physics::{Engine, build_engine};
@@ -27,6 +28,8 @@ pub struct StepRecord {
     pub clearance: Vec<f64>,
     /// Touching (link, obstacle) index pairs at `time`.
     pub contacts: Vec<(usize, usize)>,
+    /// Row switch, command jump, rate error and saturation of the step.
+    pub metrics: StepMetrics,
 }
 
 /// A world being run step by step: the engine, the controller, the last measurement,
@@ -40,6 +43,7 @@ pub struct Runner<'w> {
     per_obstacle: Vec<f64>,
     sum_sq: f64,
     fallback_iterations: usize,
+    tally: Tally,
     done: usize,
     start: Instant,
     s: Summary,
@@ -62,8 +66,9 @@ impl<'w> Runner<'w> {
         let engine = build_engine(&w.robot, &w.initial_joints, &w.obstacles, &w.sim);
         let ctrl = Controller::new(&w.controller, &w.robot, w.sim.dt);
         let steps = (w.sim.duration / w.sim.dt).round() as usize;
-        let last = engine.measure(w.controller.params.safety_margin);
+        let last = engine.measure(w.controller.params.measuring_range());
         let r0 = last.tool_position(&w.robot);
+        let tally = Tally::new(w.sim.dt, &last.joint_rates);
         Runner {
             world: w,
             engine,
@@ -73,6 +78,7 @@ impl<'w> Runner<'w> {
             per_obstacle: vec![FAR; w.obstacles.len()],
             sum_sq: 0.0,
             fallback_iterations: 0,
+            tally,
             done: 0,
             start,
             s: Summary {
@@ -90,6 +96,7 @@ impl<'w> Runner<'w> {
                 max_penetration: 0.0,
                 max_tracking_error: 0.0,
                 rms_tracking_error: 0.0,
+                final_tracking_error: 0.0,
                 min_clearance: Clearance {
                     overall: FAR,
                     per_obstacle: BTreeMap::new(),
@@ -97,6 +104,7 @@ impl<'w> Runner<'w> {
                 infeasible_steps: 0,
                 not_converged_steps: 0,
                 not_built_steps: 0,
+                track_steps: 0,
                 avoid_steps: 0,
                 hold_steps: 0,
                 max_objective: 0.0,
@@ -105,6 +113,7 @@ impl<'w> Runner<'w> {
                 max_iterations: 0,
                 fallback_steps: 0,
                 fallback_mean_iterations: 0.0,
+                hard_moments: Default::default(),
                 wall_time: 0.0,
                 realtime_factor: 0.0,
                 expectations: Vec::new(),
@@ -140,7 +149,7 @@ impl<'w> Runner<'w> {
         let (w, robot) = (self.world, &self.world.robot);
         self.engine.set_joint_rate_targets(&command.rates);
         self.engine.advance();
-        self.last = self.engine.measure(w.controller.params.safety_margin);
+        self.last = self.engine.measure(w.controller.params.measuring_range());
         self.done += 1;
         let s = &mut self.s;
         match command.report.status {
@@ -151,6 +160,7 @@ impl<'w> Runner<'w> {
         }
         match command.safe_action {
             SafeAction::None => {}
+            SafeAction::Track => s.track_steps += 1,
             SafeAction::Avoid => s.avoid_steps += 1,
             SafeAction::Hold => s.hold_steps += 1,
         }
@@ -168,6 +178,7 @@ impl<'w> Runner<'w> {
         let (desired, _) = w.task.desired(&self.r0, time);
         let err = (desired - actual).norm();
         s.max_tracking_error = s.max_tracking_error.max(err);
+        s.final_tracking_error = err;
         self.sum_sq += err * err;
         let clear = m.clearances();
         if let Some(t) = m.touches.first() {
@@ -190,6 +201,7 @@ impl<'w> Runner<'w> {
         for (lo, c) in self.per_obstacle.iter_mut().zip(&clear) {
             *lo = lo.min(*c);
         }
+        let metrics = self.tally.step(&command, m);
         StepRecord {
             time,
             command,
@@ -198,6 +210,7 @@ impl<'w> Runner<'w> {
             tracking_error: err,
             clearance: clear,
             contacts,
+            metrics,
         }
     }
 
@@ -225,6 +238,7 @@ impl<'w> Runner<'w> {
         s.min_clearance.overall = self.per_obstacle.iter().copied().fold(FAR, f64::min);
         s.wall_time = self.start.elapsed().as_secs_f64();
         s.realtime_factor = s.duration / s.wall_time.max(1e-9);
+        s.hard_moments = self.tally.finish(s.duration);
         s.expectations = expectations(&self.world.expect, &s);
         s
     }

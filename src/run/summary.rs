@@ -1,6 +1,7 @@
 //! What a run showed, measured on the simulated bodies, and the world's expectations
 //! checked against it.
 
+use super::HardMoments;
 use crate::world::Expect;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -74,6 +75,8 @@ pub struct Summary {
     pub max_tracking_error: f64,
     /// RMS of |rd − re| [m].
     pub rms_tracking_error: f64,
+    /// |rd − re| after the last step [m].
+    pub final_tracking_error: f64,
     /// Smallest clearances [m].
     pub min_clearance: Clearance,
     /// Steps whose QP was infeasible.
@@ -82,6 +85,8 @@ pub struct Summary {
     pub not_converged_steps: usize,
     /// Steps whose QP could not be built (dependent equality rows).
     pub not_built_steps: usize,
+    /// Steps that fell back to best-effort tracking.
+    pub track_steps: usize,
     /// Steps that fell back to avoidance only.
     pub avoid_steps: usize,
     /// Steps that held still.
@@ -98,6 +103,9 @@ pub struct Summary {
     pub fallback_steps: usize,
     /// Mean iterations of the fallback solves (0 when there were none).
     pub fallback_mean_iterations: f64,
+    /// Row switches, command jumps, saturation, rate error, time off the task.
+    #[serde(flatten)]
+    pub hard_moments: HardMoments,
     /// Wall-clock time of the run [s].
     pub wall_time: f64,
     /// Simulated time / wall time.

@@ -35,6 +35,14 @@ pub mod col {
     pub const SAFE_ACTION: &str = "safe_action";
     /// Number of critical points that produced rows.
     pub const CRITICAL_POINTS: &str = "critical_points";
+    /// 1 when the set of (link, obstacle) pairs with rows changed at this step.
+    pub const ROW_SWITCH: &str = "row_switch";
+    /// Largest |Δθ̇_cmd|/dt over the joints [rad/s² or m/s²].
+    pub const JOINT_ACCELERATION: &str = "joint_acceleration";
+    /// RMS over the joints of commanded − measured rate [rad/s or m/s].
+    pub const RATE_ERROR: &str = "rate_error";
+    /// 1 when some motor could not follow its command.
+    pub const SATURATED: &str = "saturated";
     /// Columns that hold words, not numbers.
     pub const TEXT: [&str; 2] = [STATUS, SAFE_ACTION];
     /// Axis suffixes of a position's three columns.
@@ -74,6 +82,10 @@ pub(super) fn header(w: &World) -> String {
             col::STATUS,
             col::SAFE_ACTION,
             col::CRITICAL_POINTS,
+            col::ROW_SWITCH,
+            col::JOINT_ACCELERATION,
+            col::RATE_ERROR,
+            col::SATURATED,
         ]
         .map(String::from),
     );
@@ -100,14 +112,19 @@ pub(super) fn row(line: &mut String, r: &StepRecord, m: &Measurement) {
         let _ = write!(line, ",{v:.9}");
     }
     let c = &r.command;
+    let h = &r.metrics;
     let _ = write!(
         line,
-        ",{:.9e},{},{},{},{}",
+        ",{:.9e},{},{},{},{},{},{:.6e},{:.6e},{}",
         c.objective,
         c.report.iterations,
         c.report.status,
         c.safe_action,
-        c.critical_points.len()
+        c.critical_points.len(),
+        u8::from(h.row_switch),
+        h.joint_acceleration,
+        h.rate_error,
+        u8::from(h.saturated)
     );
 }
 

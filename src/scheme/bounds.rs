@@ -38,4 +38,40 @@ impl JointRateBounds {
         }
         b
     }
+
+    /// Bounds a motor that accelerates at most `accel` (per joint, rad/s² or m/s²) can
+    /// deliver from the previous command `prev`: the velocity and position bounds, the
+    /// position ones as braking bounds (the joint can still stop before its limit,
+    /// |θ̇| ≤ √(2a·room)), intersected with prev ± a·dt. Where the two do not meet, the
+    /// hardest braking the window allows.
+    pub fn deliverable(
+        limits: &[JointLimits],
+        q: &[f64],
+        dt: f64,
+        prev: &[f64],
+        accel: &[f64],
+    ) -> Self {
+        let mut b = Self::with_positions(limits, q, dt);
+        for (j, l) in limits.iter().enumerate() {
+            let a = accel[j];
+            let room_up = l.upper - q[j];
+            if room_up >= 0.0 {
+                b.upper[j] = b.upper[j].min((2.0 * a * room_up).sqrt());
+            }
+            let room_down = q[j] - l.lower;
+            if room_down >= 0.0 {
+                b.lower[j] = b.lower[j].max(-(2.0 * a * room_down).sqrt());
+            }
+            let (w_lo, w_hi) = (prev[j] - a * dt, prev[j] + a * dt);
+            if w_lo > b.upper[j] {
+                (b.lower[j], b.upper[j]) = (w_lo, w_lo);
+            } else if w_hi < b.lower[j] {
+                (b.lower[j], b.upper[j]) = (w_hi, w_hi);
+            } else {
+                b.lower[j] = b.lower[j].max(w_lo);
+                b.upper[j] = b.upper[j].min(w_hi);
+            }
+        }
+        b
+    }
 }

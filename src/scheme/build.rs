@@ -1,9 +1,26 @@
 //! Stacking one step's rows into a [`Qp`]: the task rows, each active critical point's
 //! rows in the scheme's form, and the joint-rate bounds.
 
-use super::{CriticalPoint, JointRateBounds, Scheme, SchemeParams, equality, inequality, sign};
+use super::{
+    CriticalPoint, JointRateBounds, Scheme, SchemeParams, damper, equality, inequality, sign,
+};
 use crate::qp::{Qp, QpError};
 use nalgebra::{DMatrix, DVector, Matrix3xX, Vector3};
+
+/// What the QP asks of the tool.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Tracking {
+    /// Je θ̇ = ṙe exactly, at least ½‖θ̇‖² (the paper's QP).
+    Exact,
+    /// The best the constraints allow: minimize ½‖Je θ̇ − ṙe‖² + ½λ‖θ̇‖² (the first safe
+    /// action; feasible whenever the avoidance-only QP is).
+    BestEffort {
+        /// λ [m²/rad²]: how much joint-rate size is worth against tracking error.
+        damping: f64,
+    },
+    /// No task: avoidance only, at least ½‖θ̇‖².
+    Off,
+}
 
 /// Everything one step's QP is built from.
 #[derive(Debug, Clone)]
@@ -16,8 +33,8 @@ pub struct StepInput<'a> {
     pub points: &'a [CriticalPoint],
     /// Joint-rate bounds l ≤ θ̇ ≤ u.
     pub bounds: &'a JointRateBounds,
-    /// Include the task rows Je θ̇ = ṙe (false: avoidance only, the safe fallback).
-    pub track: bool,
+    /// What the QP asks of the tool.
+    pub tracking: Tracking,
 }
 
 /// One equality row a θ̇ = rhs.
@@ -36,10 +53,16 @@ pub(super) struct InequalityRow {
 }
 
 /// Builds the QP of `scheme`: minimize ½‖θ̇‖² s.t. Je θ̇ = ṙe (plus escape rows for
-/// eq. 2), ξ⁻ ≤ [L; I] θ̇ ≤ ξ⁺. Fails when the stacked equality rows are dependent.
+/// eq. 2), ξ⁻ ≤ [L; I] θ̇ ≤ ξ⁺ — or, with [`Tracking::BestEffort`], the tracking error
+/// as the cost instead of the task rows. Fails when the stacked equality rows are
+/// dependent.
 pub fn build_qp(scheme: Scheme, input: &StepInput, params: &SchemeParams) -> Result<Qp, QpError> {
     let n = input.je.ncols();
-    let task_rows = if input.track { 0..3 } else { 0..0 };
+    let task_rows = if input.tracking == Tracking::Exact {
+        0..3
+    } else {
+        0..0
+    };
     let mut eq_rows: Vec<EqualityRow> = task_rows
         .map(|k| EqualityRow {
             coefficients: input.je.row(k).iter().copied().collect(),
@@ -47,10 +70,15 @@ pub fn build_qp(scheme: Scheme, input: &StepInput, params: &SchemeParams) -> Res
         })
         .collect();
     let mut ineq_rows: Vec<InequalityRow> = Vec::new();
-    for cp in input.points.iter().filter(|p| params.is_active(p.distance)) {
+    for cp in input
+        .points
+        .iter()
+        .filter(|p| params.is_active(scheme, p.distance))
+    {
         match scheme {
             Scheme::None => {}
             Scheme::Inequality => inequality::rows(cp, params, &mut ineq_rows),
+            Scheme::Damper => damper::rows(cp, params, &mut ineq_rows),
             Scheme::Sign => sign::rows(cp, params, &mut ineq_rows),
             Scheme::Equality => equality::rows(cp, params, &mut eq_rows),
         }
@@ -75,5 +103,14 @@ pub fn build_qp(scheme: Scheme, input: &StepInput, params: &SchemeParams) -> Res
         lower[o + j] = input.bounds.lower[j];
         upper[o + j] = input.bounds.upper[j];
     }
-    Qp::new(a, b, f, lower, upper)
+    let qp = Qp::new(a, b, f, lower, upper)?;
+    Ok(match input.tracking {
+        Tracking::BestEffort { damping } => {
+            let je = DMatrix::from_fn(3, n, |i, j| input.je[(i, j)]);
+            let cost = je.transpose() * &je + DMatrix::identity(n, n) * damping;
+            let linear = -(je.transpose() * DVector::from_column_slice(input.re_dot.as_slice()));
+            qp.with_cost(Some(cost), Some(linear))?
+        }
+        _ => qp,
+    })
 }

@@ -4,7 +4,8 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
 
-/// How critical points constrain the joint rates: eq. (5), (6), (2), or not at all.
+/// How critical points constrain the joint rates: eq. (5), (6), (2), the velocity
+/// damper, or not at all.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Scheme {
@@ -14,14 +15,18 @@ pub enum Scheme {
     Sign,
     /// Eq. (2): Jc θ̇ = ṙc, an escape velocity along OC, three equality rows per point.
     Equality,
+    /// The velocity damper (Faverjon & Tournassoud 1987, as NEO and mink use it):
+    /// nᵀ(Jc θ̇ − vO) ≥ −ξ (d − d_s)/(d_i − d_s), one row per point within d_i.
+    Damper,
     /// Tracking only: obstacles are ignored.
     None,
 }
 
 impl Scheme {
     /// All schemes, in CLI order.
-    pub const ALL: [Scheme; 4] = [
+    pub const ALL: [Scheme; 5] = [
         Scheme::Inequality,
+        Scheme::Damper,
         Scheme::Sign,
         Scheme::Equality,
         Scheme::None,
@@ -33,6 +38,7 @@ impl Scheme {
             Scheme::Inequality => "inequality",
             Scheme::Sign => "sign",
             Scheme::Equality => "equality",
+            Scheme::Damper => "damper",
             Scheme::None => "none",
         }
     }
@@ -45,7 +51,11 @@ impl FromStr for Scheme {
             .into_iter()
             .find(|k| k.name() == s)
             .ok_or_else(|| {
-                format!("unknown scheme '{s}'; expected one of: inequality, sign, equality, none")
+                let names: Vec<&str> = Scheme::ALL.iter().map(|k| k.name()).collect();
+                format!(
+                    "unknown scheme '{s}'; expected one of: {}",
+                    names.join(", ")
+                )
             })
     }
 }

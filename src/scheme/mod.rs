@@ -1,10 +1,12 @@
 //! Turning one control step's geometry into a [`Qp`](crate::qp::Qp): the task row
 //! Je θ̇ = ṙe, the joint-rate bounds, and one group of rows per critical point, stacked
-//! per scheme. One file per row family.
+//! per scheme. One file per row family: eq. (5) `inequality`, eq. (6) `sign`, eq. (2)
+//! `equality`, and the velocity `damper`.
 
 mod bounds;
 mod build;
 mod critical_point;
+mod damper;
 mod equality;
 mod inequality;
 mod kind;
@@ -12,9 +14,9 @@ mod params;
 mod sign;
 
 pub use bounds::JointRateBounds;
-pub use build::{StepInput, build_qp};
+pub use build::{StepInput, Tracking, build_qp};
 pub use critical_point::CriticalPoint;
 pub use kind::Scheme;
-pub use params::SchemeParams;
+pub use params::{Activation, SchemeParams};
 
 use build::{EqualityRow, InequalityRow};

@@ -1,19 +1,72 @@
-//! The constants of the obstacle rows and the safety-margin gate.
+//! The constants of the obstacle rows and the gate that decides which points get rows.
 
-use super::CriticalPoint;
+use super::{CriticalPoint, Scheme};
 use nalgebra::Vector3;
+use std::fmt;
+use std::str::FromStr;
+
+/// How eq. (5)'s row switches on when a point enters the safety margin.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Activation {
+    /// As the paper writes eq. (5): the constant c, at full strength from the first step
+    /// inside the margin (the commanded rates jump).
+    Step,
+    /// c replaced by −ρ ξ (d − d_s)/(d_m − d_s), continuous in the clearance d: slack
+    /// (an approach at up to ξ allowed) at the margin d_m, no approach at d_s, a push
+    /// away below it.
+    Smooth,
+}
+
+impl Activation {
+    /// Both forms, in CLI order.
+    pub const ALL: [Activation; 2] = [Activation::Step, Activation::Smooth];
+
+    /// The world-file name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Activation::Step => "step",
+            Activation::Smooth => "smooth",
+        }
+    }
+}
+
+impl FromStr for Activation {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Activation::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| format!("unknown activation '{s}'; expected one of: step, smooth"))
+    }
+}
+
+impl fmt::Display for Activation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
 
 /// Constants of the obstacle rows.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SchemeParams {
-    /// c of eq. (5) [m²/s]: |OC| d|OC|/dt ≥ c while a point is active.
+    /// c of eq. (5) [m²/s]: |OC| d|OC|/dt ≥ c while a point is active (step activation).
     pub c: f64,
     /// Escape speed of eq. (2) at zero clearance [m/s]; it falls linearly to 0 at the margin.
     pub escape_speed: f64,
-    /// Safety margin [m]: surface clearance below which a point is active.
+    /// Safety margin [m]: surface clearance below which eq. (5), (6) and (2) act.
     pub safety_margin: f64,
     /// Feed each obstacle's velocity vO into its rows.
     pub obstacle_velocity: bool,
+    /// How eq. (5)'s row switches on.
+    pub activation: Activation,
+    /// ξ of the damper and of smooth activation [m/s]: the approach speed allowed at the
+    /// activation distance.
+    pub damper_gain: f64,
+    /// d_s [m]: clearance at which no approach is allowed; `None`: a fifth of the
+    /// activation distance.
+    pub stop_distance: Option<f64>,
+    /// d_i of the damper [m]: clearance below which its row acts; `None`: the safety margin.
+    pub influence_distance: Option<f64>,
 }
 
 impl Default for SchemeParams {
@@ -23,15 +76,51 @@ impl Default for SchemeParams {
             escape_speed: 0.05,
             safety_margin: 0.04,
             obstacle_velocity: true,
+            activation: Activation::Smooth,
+            damper_gain: 0.5,
+            stop_distance: None,
+            influence_distance: None,
         }
     }
 }
 
 impl SchemeParams {
-    /// Whether a critical point at signed clearance `distance` [m] gets rows: inside the
-    /// safety margin. The one place the margin gates the rows.
-    pub fn is_active(&self, distance: f64) -> bool {
-        distance < self.safety_margin
+    /// The clearance below which `scheme`'s rows act [m]: the damper's influence
+    /// distance, otherwise the safety margin.
+    pub fn activation_distance(&self, scheme: Scheme) -> f64 {
+        match scheme {
+            Scheme::Damper => self.influence_distance.unwrap_or(self.safety_margin),
+            _ => self.safety_margin,
+        }
+    }
+
+    /// d_s for `scheme` [m] (see [`SchemeParams::stop_distance`]).
+    pub fn stop_distance_for(&self, scheme: Scheme) -> f64 {
+        self.stop_distance
+            .unwrap_or(0.2 * self.activation_distance(scheme))
+    }
+
+    /// Whether a critical point at signed clearance `distance` [m] gets `scheme`'s rows.
+    /// The one place the activation distance gates the rows.
+    pub fn is_active(&self, scheme: Scheme, distance: f64) -> bool {
+        distance < self.activation_distance(scheme)
+    }
+
+    /// The clearance within which distances must be measured exactly [m]: the farthest
+    /// activation distance of any scheme.
+    pub fn measuring_range(&self) -> f64 {
+        self.safety_margin
+            .max(self.activation_distance(Scheme::Damper))
+    }
+
+    /// −ξ (d − d_s)/(d_a − d_s): the least rate of change of the clearance [m/s] the
+    /// damper form allows at clearance `d`, with d_a `scheme`'s activation distance.
+    pub fn damper_rate(&self, scheme: Scheme, d: f64) -> f64 {
+        let (da, ds) = (
+            self.activation_distance(scheme),
+            self.stop_distance_for(scheme),
+        );
+        -self.damper_gain * (d - ds) / (da - ds)
     }
 
     /// vO as the rows see it: the obstacle point's velocity, or zero when the rows

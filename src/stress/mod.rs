@@ -42,6 +42,27 @@ pub struct RunRecord {
     pub infeasible_steps: usize,
     /// Steps whose solver did not converge.
     pub not_converged_steps: usize,
+    /// Steps at which the set of active obstacle rows changed.
+    #[serde(default)]
+    pub row_switches: usize,
+    /// Largest |Δθ̇_cmd|/dt over joints and steps [rad/s²].
+    #[serde(default)]
+    pub max_joint_acceleration: f64,
+    /// Steps at which some motor could not follow its command.
+    #[serde(default)]
+    pub saturated_steps: usize,
+    /// RMS of commanded − measured joint rates [rad/s].
+    #[serde(default)]
+    pub rate_error_rms: f64,
+    /// Time in each safe action [s].
+    #[serde(default)]
+    pub safe_action_time: std::collections::BTreeMap<String, f64>,
+    /// Longest stretch off the task (a safe action other than none) [s].
+    #[serde(default)]
+    pub longest_off_task: f64,
+    /// |rd − re| after the last step [m] (None for a failed run).
+    #[serde(default)]
+    pub final_tracking_error: Option<f64>,
     /// Wall time of the run [s].
     pub wall_time: f64,
 }
@@ -59,6 +80,13 @@ impl RunRecord {
             max_tracking_error: None,
             infeasible_steps: 0,
             not_converged_steps: 0,
+            row_switches: 0,
+            max_joint_acceleration: 0.0,
+            saturated_steps: 0,
+            rate_error_rms: 0.0,
+            safe_action_time: Default::default(),
+            longest_off_task: 0.0,
+            final_tracking_error: None,
             wall_time: wall,
         }
     }
@@ -90,6 +118,18 @@ pub fn run_seed(base: &World, seed: u64) -> RunRecord {
                 max_tracking_error: Some(s.max_tracking_error),
                 infeasible_steps: s.infeasible_steps,
                 not_converged_steps: s.not_converged_steps,
+                row_switches: s.hard_moments.row_switches,
+                max_joint_acceleration: s
+                    .hard_moments
+                    .max_joint_acceleration
+                    .iter()
+                    .copied()
+                    .fold(0.0, f64::max),
+                saturated_steps: s.hard_moments.saturated_steps,
+                rate_error_rms: s.hard_moments.rate_error_rms,
+                safe_action_time: s.hard_moments.safe_action_time.clone(),
+                longest_off_task: s.hard_moments.longest_off_task,
+                final_tracking_error: Some(s.final_tracking_error),
                 wall_time: start.elapsed().as_secs_f64(),
             },
         },

@@ -14,6 +14,11 @@ pub(super) struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
+    /// The whole file, for an error that belongs to no single key.
+    pub(super) fn whole(&self) -> Range<usize> {
+        0..0
+    }
+
     pub(super) fn err(&self, span: Range<usize>, message: impl Into<String>) -> WorldError {
         WorldError::at(self.file, self.text, Some(span), message.into())
     }

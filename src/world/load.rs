@@ -95,7 +95,7 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
         }
     }
     let task = build_task(ctx, &raw.task)?;
-    let controller = build_controller(ctx, &raw, &robot)?;
+    let controller = build_controller(ctx, &raw, &robot, &q0)?;
     let sim = build_sim(ctx, &raw, &task)?;
     let mut obstacles = Vec::new();
     for o in &raw.obstacle {

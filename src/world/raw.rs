@@ -78,6 +78,13 @@ pub(super) struct RawController {
     pub obstacle_velocity: Option<bool>,
     pub escape_speed: Option<S<f64>>,
     pub links: Option<S<Vec<String>>>,
+    pub activation: Option<S<String>>,
+    pub damper_gain: Option<S<f64>>,
+    pub stop_distance: Option<S<f64>>,
+    pub influence_distance: Option<S<f64>>,
+    pub max_task_speed: Option<S<f64>>,
+    /// A list of numbers, one per joint, or "auto".
+    pub max_joint_acceleration: Option<S<toml::Value>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -6,6 +6,7 @@ use super::raw::{RawTask, RawWorld, S};
 use crate::control::ControllerSpec;
 use crate::physics::SimSpec;
 use crate::robot::Robot;
+use crate::scheme::Scheme;
 use crate::trajectory::Task;
 use nalgebra::Point3;
 
@@ -81,6 +82,7 @@ pub(super) fn build_controller(
     ctx: &Ctx,
     raw: &RawWorld,
     robot: &Robot,
+    q0: &[f64],
 ) -> Result<ControllerSpec, WorldError> {
     let mut spec = ControllerSpec::for_robot(robot);
     let Some(c) = &raw.controller else {
@@ -112,7 +114,45 @@ pub(super) fn build_controller(
     if let Some(v) = c.obstacle_velocity {
         params.obstacle_velocity = v;
     }
+    if let Some(s) = &c.activation {
+        params.activation = s
+            .get_ref()
+            .parse()
+            .map_err(|e: String| ctx.err(s.span(), e))?;
+    }
+    if let Some(v) = &c.damper_gain {
+        params.damper_gain = ctx.positive(v, "damper_gain")?;
+    }
+    if let Some(v) = &c.influence_distance {
+        params.influence_distance = Some(ctx.positive(v, "influence_distance")?);
+    }
+    if let Some(v) = &c.stop_distance {
+        params.stop_distance = Some(ctx.non_negative(v, "stop_distance")?);
+    }
+    // d_s must lie below the distance at which the rows switch on.
+    for (scheme, what) in [
+        (Scheme::Inequality, "safety_margin"),
+        (Scheme::Damper, "influence_distance"),
+    ] {
+        let (ds, da) = (
+            params.stop_distance_for(scheme),
+            params.activation_distance(scheme),
+        );
+        if ds >= da {
+            let span = c.stop_distance.as_ref().map_or(ctx.whole(), |v| v.span());
+            return Err(ctx.err(
+                span,
+                format!("stop_distance = {ds} m must be below {what} = {da} m"),
+            ));
+        }
+    }
     spec.params = params;
+    if let Some(v) = &c.max_task_speed {
+        spec.max_task_speed = ctx.positive(v, "max_task_speed")?;
+    }
+    if let Some(v) = &c.max_joint_acceleration {
+        spec.max_joint_acceleration = Some(joint_accelerations(ctx, v, robot, q0)?);
+    }
     if let Some(v) = &c.epsilon {
         spec.epsilon = ctx.positive(v, "epsilon")?;
     }
@@ -140,6 +180,38 @@ pub(super) fn build_controller(
         }
     }
     Ok(spec)
+}
+
+/// `max_joint_acceleration`: one positive number per movable joint, or "auto" (from the
+/// URDF efforts and the arm's inertia at its initial joint positions).
+fn joint_accelerations(
+    ctx: &Ctx,
+    v: &S<toml::Value>,
+    robot: &Robot,
+    q0: &[f64],
+) -> Result<Vec<f64>, WorldError> {
+    let n = robot.dof();
+    let expected = format!(
+        "max_joint_acceleration must be \"auto\" or {n} numbers > 0 [rad/s² or m/s²], one per movable joint"
+    );
+    match v.get_ref() {
+        toml::Value::String(s) if s == "auto" => Ok(robot.deliverable_acceleration(q0)),
+        toml::Value::Array(items) => {
+            let values: Option<Vec<f64>> = items
+                .iter()
+                .map(|x| match x {
+                    toml::Value::Float(f) => Some(*f),
+                    toml::Value::Integer(i) => Some(*i as f64),
+                    _ => None,
+                })
+                .collect();
+            match values {
+                Some(a) if a.len() == n && a.iter().all(|x| x.is_finite() && *x > 0.0) => Ok(a),
+                _ => Err(ctx.err(v.span(), format!("{expected}; got {}", v.get_ref()))),
+            }
+        }
+        other => Err(ctx.err(v.span(), format!("{expected}; got {other}"))),
+    }
 }
 
 pub(super) fn build_sim(ctx: &Ctx, raw: &RawWorld, task: &Task) -> Result<SimSpec, WorldError> {
