@@ -15,7 +15,7 @@ pub(crate) struct CompareArgs {
     /// The world file (TOML).
     world: PathBuf,
     /// Comma-separated schemes.
-    #[arg(long, default_value = "inequality,sign,equality,none")]
+    #[arg(long, default_value = "inequality,damper,sign,equality,none")]
     schemes: String,
     /// Comma-separated engines (rapier, kinematic); every scheme runs on each
     /// (default: the world's engine only).

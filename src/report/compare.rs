@@ -77,14 +77,15 @@ impl Comparison {
     pub fn markdown(&self) -> String {
         let mut s = format!(
             "World `{}`, solver `{}`; figures from each engine's simulated bodies.\n\n\
-             | scheme | engine | collision free | min clearance [mm] | max tracking error [mm] | RMS tracking error [mm] | mean ½‖θ̇‖² | max ½‖θ̇‖² | main QP unsolved: infeasible / not converged / not built | solver iterations mean / max |\n\
-             |---|---|---|---|---|---|---|---|---|---|\n",
+             | scheme | engine | collision free | min clearance [mm] | max tracking error [mm] | RMS tracking error [mm] | mean ½‖θ̇‖² | max ½‖θ̇‖² | main QP unsolved: infeasible / not converged / not built | solver iterations mean / max | row switches [1/s] | max joint acceleration [rad/s²] | saturated steps | rate error RMS [rad/s] | longest off task [s] |\n\
+             |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
             self.world, self.solver
         );
         for r in &self.rows {
             let m = &r.summary;
+            let h = &m.hard_moments;
             s += &format!(
-                "| {} | {} | {} | {:.2} | {:.3} | {:.3} | {:.4} | {:.3} | {} / {} / {} of {} | {:.1} / {} |\n",
+                "| {} | {} | {} | {:.2} | {:.3} | {:.3} | {:.4} | {:.3} | {} / {} / {} of {} | {:.1} / {} | {:.1} | {:.0} | {} | {:.1e} | {:.2} |\n",
                 r.scheme,
                 r.engine,
                 if m.collision_free { "yes" } else { "**no**" },
@@ -98,7 +99,12 @@ impl Comparison {
                 m.not_built_steps,
                 m.steps,
                 m.mean_iterations,
-                m.max_iterations
+                m.max_iterations,
+                h.row_switches_per_second,
+                h.max_joint_acceleration.iter().copied().fold(0.0, f64::max),
+                h.saturated_steps,
+                h.rate_error_rms,
+                h.longest_off_task
             );
         }
         for c in &self.cost {
