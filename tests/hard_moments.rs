@@ -216,7 +216,8 @@ fn the_damper_row_is_the_rate_of_the_clearance_with_or_without_obstacle_velocity
     // d = 0.1 lies beyond the safety margin but within the influence distance.
     let (row, lower) = obstacle_row(Scheme::Damper, &point(0.1, v_o), &params).unwrap();
     assert_eq!(row, vec![0.5, -0.2, 0.0]);
-    let want = -1.0 * (0.1 - 0.05) / (0.3 - 0.05) + (-0.2);
+    let xi = params.damper_gain;
+    let want = -xi * (0.1 - 0.05) / (0.3 - 0.05) + (-0.2);
     assert!((lower - want).abs() < 1e-12, "{lower} vs {want}");
     assert!(obstacle_row(Scheme::Inequality, &point(0.1, v_o), &params).is_none());
     let mink = SchemeParams {
