@@ -57,7 +57,7 @@ fn write_summary(dir: &Path, records: &[RunRecord]) -> Result<stress::StressSumm
     let summary = stress::summarize(records);
     let json = serde_json::to_string_pretty(&summary).into_diagnostic()?;
     let path = dir.join("summary.json");
-    std::fs::write(&path, json + "\n")
+    clearance::run::write_atomic(&path, json + "\n")
         .into_diagnostic()
         .wrap_err_with(|| format!("cannot write {}", path.display()))?;
     Ok(summary)
@@ -86,7 +86,7 @@ pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
     if let Some(seed) = a.emit_world {
         let sc = stress::scenario(&base, &spec, seed)?;
         let path = out.join(format!("{}_seed{seed}.toml", base.name));
-        std::fs::write(&path, &sc.text)
+        clearance::run::write_atomic(&path, &sc.text)
             .into_diagnostic()
             .wrap_err_with(|| format!("cannot write {}", path.display()))?;
         println!(
@@ -126,7 +126,7 @@ pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
             ));
         }
     }
-    std::fs::write(&identity_path, identity.to_string() + "\n")
+    clearance::run::write_atomic(&identity_path, identity.to_string() + "\n")
         .into_diagnostic()
         .wrap_err_with(|| format!("cannot write {}", identity_path.display()))?;
     let done = stress::done_seeds(&runs_path).into_diagnostic()?;
@@ -178,7 +178,10 @@ pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
         b.finish();
     }
     let wall = started.elapsed().as_secs_f64();
-    let records = stress::read_records(&runs_path).into_diagnostic()?;
+    let (records, notes) = stress::read_records_noting(&runs_path).into_diagnostic()?;
+    for n in notes {
+        eprintln!("warning: {n}");
+    }
     let summary = write_summary(&out, &records)?;
     print!("{summary}");
     println!(
@@ -200,7 +203,11 @@ pub(crate) fn report(a: ReportArgs) -> Result<ExitCode> {
                 d.display()
             ));
         }
-        records.extend(stress::read_records(&path).into_diagnostic()?);
+        let (found, notes) = stress::read_records_noting(&path).into_diagnostic()?;
+        for n in notes {
+            eprintln!("warning: {n}");
+        }
+        records.extend(found);
     }
     let out = a.out.unwrap_or_else(|| a.dirs[0].clone());
     std::fs::create_dir_all(&out).into_diagnostic()?;

@@ -31,7 +31,7 @@ pub(crate) fn run(a: ViewArgs) -> Result<ExitCode> {
         )
     })?;
     let out = a.output.unwrap_or_else(|| a.dir.join("playback.html"));
-    std::fs::write(&out, clearance::report::view::html(&playback))
+    clearance::run::write_atomic(&out, clearance::report::view::html(&playback))
         .into_diagnostic()
         .wrap_err_with(|| format!("cannot write {}", out.display()))?;
     println!(

@@ -86,26 +86,43 @@ impl Measurement {
         clear
     }
 
-    /// Whether any value in the snapshot is NaN or infinite.
-    pub fn is_finite(&self) -> bool {
+    /// The first NaN or infinite value in the snapshot, named; `None` when all are finite.
+    pub fn non_finite(&self) -> Option<String> {
+        let bad = |v: &[f64]| v.iter().position(|x| !x.is_finite());
         let iso = |p: &Isometry3<f64>| {
             p.translation.vector.iter().all(|v| v.is_finite())
                 && p.rotation.coords.iter().all(|v| v.is_finite())
         };
-        self.time.is_finite()
-            && self.joint_positions.iter().all(|v| v.is_finite())
-            && self.joint_rates.iter().all(|v| v.is_finite())
-            && self.link_poses.iter().all(iso)
-            && self.obstacle_poses.iter().all(iso)
-            && self.pairs.iter().all(|p| {
-                p.proximity.distance.is_finite()
-                    && p.proximity.point1.iter().all(|v| v.is_finite())
-                    && p.proximity.point2.iter().all(|v| v.is_finite())
-                    && p.obstacle_velocity.iter().all(|v| v.is_finite())
-            })
-            && self
-                .touches
-                .iter()
-                .all(|t| t.depth.is_finite() && t.force.is_finite())
+        if !self.time.is_finite() {
+            return Some("time".into());
+        }
+        if let Some(k) = bad(&self.joint_positions) {
+            return Some(format!("joint position {k}"));
+        }
+        if let Some(k) = bad(&self.joint_rates) {
+            return Some(format!("joint rate {k}"));
+        }
+        if let Some(i) = self.link_poses.iter().position(|p| !iso(p)) {
+            return Some(format!("pose of link {i}"));
+        }
+        if let Some(j) = self.obstacle_poses.iter().position(|p| !iso(p)) {
+            return Some(format!("pose of obstacle {j}"));
+        }
+        for p in &self.pairs {
+            let pts = [p.proximity.point1, p.proximity.point2];
+            if !p.proximity.distance.is_finite()
+                || pts.iter().any(|q| !q.iter().all(|v| v.is_finite()))
+                || !p.obstacle_velocity.iter().all(|v| v.is_finite())
+            {
+                return Some(format!(
+                    "distance of link {} to obstacle {}",
+                    p.link, p.obstacle
+                ));
+            }
+        }
+        self.touches
+            .iter()
+            .find(|t| !(t.depth.is_finite() && t.force.is_finite()))
+            .map(|t| format!("contact of link {} with obstacle {}", t.link, t.obstacle))
     }
 }

@@ -6,7 +6,7 @@ use super::plot::{self, Format, PlotError, RunOutputs};
 use crate::control::SafeAction;
 use crate::physics::EngineKind;
 use crate::run::trace::col;
-use crate::run::{Summary, run_to_dir};
+use crate::run::{Summary, run_to_dir, write_atomic};
 use crate::scheme::Scheme;
 use crate::solver::SolverKind;
 use crate::world::{World, WorldError};
@@ -224,7 +224,7 @@ pub fn compare(
         files,
     };
     let md = out.join("comparison.md");
-    std::fs::write(&md, c.markdown())?;
+    write_atomic(&md, c.markdown())?;
     c.files.push(md);
     Ok(c)
 }

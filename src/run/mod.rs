@@ -1,6 +1,7 @@
 //! A whole scenario: the control loop over an engine, judged on the simulated bodies.
 //! Produces a [`Summary`], and optionally the per-step trace and the 3D playback.
 
+mod files;
 mod metrics;
 mod outputs;
 mod playback;
@@ -8,9 +9,10 @@ mod runner;
 mod summary;
 pub mod trace;
 
+pub use files::{AtomicFile, named as named_io, write_atomic};
 pub use metrics::{HardMoments, SATURATION_RATE_ERROR, StepMetrics};
 pub use outputs::{run, run_recorded, run_to_dir};
 pub use playback::{BodyView, Frame, PackedPose, Playback, ShapeView};
 pub use runner::{Runner, StepRecord};
-pub use summary::{Clearance, Contact, Expectation, Summary};
+pub use summary::{Clearance, Contact, Divergence, Expectation, Summary};
 pub use trace::{Trace, TraceError};

@@ -1,5 +1,6 @@
 //! A whole run and its files: trace.csv, summary.json and playback.json.
 
+use super::files::{AtomicFile, named, write_atomic};
 use super::{Playback, Runner, Summary, trace};
 use crate::world::World;
 use std::io::Write;
@@ -36,22 +37,17 @@ pub fn run_recorded(
 }
 
 /// Runs the world and writes `dir/trace.csv`, `dir/summary.json` and
-/// `dir/playback.json` (creating `dir`).
+/// `dir/playback.json` (creating `dir`), each whole or not at all.
 pub fn run_to_dir(w: &World, dir: &Path) -> std::io::Result<Summary> {
-    let named = |e: std::io::Error, what: &Path| {
-        std::io::Error::new(e.kind(), format!("{}: {e}", what.display()))
-    };
     std::fs::create_dir_all(dir).map_err(|e| named(e, dir))?;
     let trace_path = dir.join("trace.csv");
-    let file = std::fs::File::create(&trace_path).map_err(|e| named(e, &trace_path))?;
-    let mut trace = std::io::BufWriter::new(file);
-    let (s, playback) = run_recorded(w, Some(&mut trace), true)?;
-    trace.flush().map_err(|e| named(e, &trace_path))?;
-    let playback_path = dir.join("playback.json");
+    let mut trace = AtomicFile::create(&trace_path)?;
+    let (s, playback) =
+        run_recorded(w, Some(&mut trace), true).map_err(|e| named(e, &trace_path))?;
+    trace.commit()?;
     let json = serde_json::to_string(&playback).map_err(std::io::Error::other)?;
-    std::fs::write(&playback_path, json).map_err(|e| named(e, &playback_path))?;
+    write_atomic(&dir.join("playback.json"), json)?;
     let json = serde_json::to_string_pretty(&s).map_err(std::io::Error::other)?;
-    let summary_path = dir.join("summary.json");
-    std::fs::write(&summary_path, json + "\n").map_err(|e| named(e, &summary_path))?;
+    write_atomic(&dir.join("summary.json"), json + "\n")?;
     Ok(s)
 }

@@ -2,7 +2,7 @@
 //! that become the [`Summary`]. Every figure comes from the engine's measurement.
 
 use super::metrics::{StepMetrics, Tally};
-use super::summary::{Clearance, Contact, Summary, expectations};
+use super::summary::{COMPLETED, Clearance, Contact, DIVERGED, Divergence, Summary, expectations};
 use crate::control::{Command, Controller, FAR, Measurement, SafeAction};
 use crate::physics::{Engine, build_engine};
 use crate::solver::Status;
@@ -60,10 +60,17 @@ impl std::fmt::Debug for Runner<'_> {
 }
 
 impl<'w> Runner<'w> {
-    /// Builds the engine and controller and takes the first measurement; no step yet.
+    /// Builds the world's engine and controller and takes the first measurement; no
+    /// step yet.
     pub fn new(w: &'w World) -> Self {
-        let start = Instant::now();
         let engine = build_engine(&w.robot, &w.initial_joints, &w.obstacles, &w.sim);
+        Self::with_engine(w, engine)
+    }
+
+    /// As [`Runner::new`], on an engine of the caller's (built for `w`'s robot, initial
+    /// joints and obstacles).
+    pub fn with_engine(w: &'w World, engine: Box<dyn Engine>) -> Self {
+        let start = Instant::now();
         let ctrl = Controller::new(&w.controller, &w.robot, w.sim.dt);
         let steps = (w.sim.duration / w.sim.dt).round() as usize;
         let last = engine.measure(w.controller.params.measuring_range());
@@ -90,6 +97,8 @@ impl<'w> Runner<'w> {
                 dt: w.sim.dt,
                 safety_margin: w.controller.params.safety_margin,
                 duration: steps as f64 * w.sim.dt,
+                status: COMPLETED.into(),
+                divergence: None,
                 collision_free: true,
                 first_contact: None,
                 contact_steps: 0,
@@ -121,9 +130,9 @@ impl<'w> Runner<'w> {
         }
     }
 
-    /// True once the world's duration has been simulated.
+    /// True once the world's duration has been simulated, or the run diverged.
     pub fn finished(&self) -> bool {
-        self.done >= self.s.steps
+        self.done >= self.s.steps || self.s.divergence.is_some()
     }
 
     /// The engine (for its shapes and kind).
@@ -149,9 +158,20 @@ impl<'w> Runner<'w> {
         let (w, robot) = (self.world, &self.world.robot);
         self.engine.set_joint_rate_targets(&command.rates);
         self.engine.advance();
-        self.last = self.engine.measure(w.controller.params.measuring_range());
+        let measured = self.engine.measure(w.controller.params.measuring_range());
         self.done += 1;
         let s = &mut self.s;
+        if let Some(what) = measured.non_finite() {
+            // Keep the last finite measurement; nothing non-finite enters the figures.
+            s.status = DIVERGED.into();
+            s.collision_free = false;
+            s.divergence = Some(Divergence {
+                time: measured.time,
+                what,
+            });
+        } else {
+            self.last = measured;
+        }
         match command.report.status {
             Status::Solved => {}
             Status::Infeasible => s.infeasible_steps += 1,

@@ -44,6 +44,15 @@ pub struct Expectation {
     pub pass: bool,
 }
 
+/// Where a run stopped because the engine's state stopped being finite.
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+pub struct Divergence {
+    /// Simulated time of the first non-finite measurement [s].
+    pub time: f64,
+    /// What was not finite.
+    pub what: String,
+}
+
 /// What a run showed, measured on the simulated bodies.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
@@ -63,7 +72,12 @@ pub struct Summary {
     pub safety_margin: f64,
     /// Simulated time [s].
     pub duration: f64,
-    /// No contact at any step.
+    /// "completed", or "diverged" when the engine's state stopped being finite (the run
+    /// then stops, and is neither collision free nor passed).
+    pub status: String,
+    /// Where it diverged, if it did.
+    pub divergence: Option<Divergence>,
+    /// No contact at any step (false for a diverged run).
     pub collision_free: bool,
     /// The first contact, if any.
     pub first_contact: Option<Contact>,
@@ -115,14 +129,27 @@ pub struct Summary {
 }
 
 impl Summary {
-    /// True when every expectation held.
+    /// True when the run completed and every expectation held.
     pub fn passed(&self) -> bool {
-        self.expectations.iter().all(|e| e.pass)
+        self.divergence.is_none() && self.expectations.iter().all(|e| e.pass)
     }
 }
 
+/// The run's status words.
+pub(super) const COMPLETED: &str = "completed";
+/// See [`COMPLETED`].
+pub(super) const DIVERGED: &str = "diverged";
+
 pub(super) fn expectations(e: &Expect, s: &Summary) -> Vec<Expectation> {
     let mut out = Vec::new();
+    if s.divergence.is_some() {
+        out.push(Expectation {
+            name: "finite".into(),
+            expected: 1.0,
+            actual: 0.0,
+            pass: false,
+        });
+    }
     if let Some(cf) = e.collision_free {
         out.push(Expectation {
             name: "collision_free".into(),

@@ -7,13 +7,13 @@ mod summary;
 pub use generate::{Scenario, ScenarioParams, scenario};
 pub use summary::{Bin, Percentiles, StressSummary, summarize, wilson};
 
-use crate::run::{Contact, run};
+use crate::run::{Contact, Summary, run};
 use crate::world::World;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
-use std::fs::{File, OpenOptions};
-use std::io::{BufRead, BufReader, Read, Seek, SeekFrom, Write};
+use std::fs::OpenOptions;
+use std::io::{Read, Seek, SeekFrom, Write};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use std::sync::Mutex;
@@ -30,8 +30,11 @@ pub struct RunRecord {
     pub error: Option<String>,
     /// What was drawn (None if generation failed).
     pub params: Option<ScenarioParams>,
-    /// No arm–obstacle contact.
+    /// No arm–obstacle contact (false for a diverged run).
     pub collision_free: bool,
+    /// The engine's state stopped being finite: the run stopped there.
+    #[serde(default)]
+    pub diverged: bool,
     /// The first contact.
     pub first_contact: Option<Contact>,
     /// Smallest clearance [m] (None for a failed run).
@@ -68,6 +71,36 @@ pub struct RunRecord {
 }
 
 impl RunRecord {
+    /// The record of a run that finished (completed or diverged) with summary `s`.
+    pub fn finished(seed: u64, params: ScenarioParams, s: &Summary, wall: f64) -> Self {
+        RunRecord {
+            seed,
+            ok: true,
+            error: None,
+            params: Some(params),
+            collision_free: s.collision_free,
+            diverged: s.divergence.is_some(),
+            first_contact: s.first_contact.clone(),
+            min_clearance: Some(s.min_clearance.overall),
+            max_tracking_error: Some(s.max_tracking_error),
+            infeasible_steps: s.infeasible_steps,
+            not_converged_steps: s.not_converged_steps,
+            row_switches: s.hard_moments.row_switches,
+            max_joint_acceleration: s
+                .hard_moments
+                .max_joint_acceleration
+                .iter()
+                .copied()
+                .fold(0.0, f64::max),
+            saturated_steps: s.hard_moments.saturated_steps,
+            rate_error_rms: s.hard_moments.rate_error_rms,
+            safe_action_time: s.hard_moments.safe_action_time.clone(),
+            longest_off_task: s.hard_moments.longest_off_task,
+            final_tracking_error: Some(s.final_tracking_error),
+            wall_time: wall,
+        }
+    }
+
     fn failed(seed: u64, error: String, params: Option<ScenarioParams>, wall: f64) -> Self {
         RunRecord {
             seed,
@@ -75,6 +108,7 @@ impl RunRecord {
             error: Some(error),
             params,
             collision_free: false,
+            diverged: false,
             first_contact: None,
             min_clearance: None,
             max_tracking_error: None,
@@ -107,31 +141,7 @@ pub fn run_seed(base: &World, seed: u64) -> RunRecord {
                 Some(sc.params),
                 start.elapsed().as_secs_f64(),
             ),
-            Ok(s) => RunRecord {
-                seed,
-                ok: true,
-                error: None,
-                params: Some(sc.params),
-                collision_free: s.collision_free,
-                first_contact: s.first_contact,
-                min_clearance: Some(s.min_clearance.overall),
-                max_tracking_error: Some(s.max_tracking_error),
-                infeasible_steps: s.infeasible_steps,
-                not_converged_steps: s.not_converged_steps,
-                row_switches: s.hard_moments.row_switches,
-                max_joint_acceleration: s
-                    .hard_moments
-                    .max_joint_acceleration
-                    .iter()
-                    .copied()
-                    .fold(0.0, f64::max),
-                saturated_steps: s.hard_moments.saturated_steps,
-                rate_error_rms: s.hard_moments.rate_error_rms,
-                safe_action_time: s.hard_moments.safe_action_time.clone(),
-                longest_off_task: s.hard_moments.longest_off_task,
-                final_tracking_error: Some(s.final_tracking_error),
-                wall_time: start.elapsed().as_secs_f64(),
-            },
+            Ok(s) => RunRecord::finished(seed, sc.params, &s, start.elapsed().as_secs_f64()),
         },
     }
 }
@@ -161,20 +171,43 @@ pub fn done_seeds(path: &Path) -> std::io::Result<BTreeSet<u64>> {
     Ok(read_records(path)?.into_iter().map(|r| r.seed).collect())
 }
 
-/// The records of a `runs.jsonl` (missing file: none; unparsable lines skipped).
+/// The records of a `runs.jsonl` (missing file: none; unreadable lines skipped).
 pub fn read_records(path: &Path) -> std::io::Result<Vec<RunRecord>> {
-    let file = match File::open(path) {
-        Ok(f) => f,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(e),
+    Ok(read_records_noting(path)?.0)
+}
+
+/// The records of a `runs.jsonl`, and a `FILE:LINE: why` note for each line skipped
+/// (invalid UTF-8 or not a record; a torn last line from an interrupted sweep is skipped
+/// without a note). Each line is read on its own, so one bad line loses only itself.
+pub fn read_records_noting(path: &Path) -> std::io::Result<(Vec<RunRecord>, Vec<String>)> {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok((Vec::new(), Vec::new())),
+        Err(e) => return Err(crate::run::named_io(e, path)),
     };
-    let mut out = Vec::new();
-    for line in BufReader::new(file).lines() {
-        if let Ok(r) = serde_json::from_str::<RunRecord>(&line?) {
-            out.push(r);
+    let torn_tail = !bytes.is_empty() && !bytes.ends_with(b"\n");
+    let lines: Vec<&[u8]> = bytes.split(|b| *b == b'\n').collect();
+    let (mut out, mut notes) = (Vec::new(), Vec::new());
+    for (k, raw) in lines.iter().enumerate() {
+        if raw.iter().all(u8::is_ascii_whitespace) {
+            continue;
+        }
+        let last = k + 1 == lines.len();
+        let why = match std::str::from_utf8(raw) {
+            Err(e) => format!("not UTF-8 ({e})"),
+            Ok(text) => match serde_json::from_str::<RunRecord>(text) {
+                Ok(r) => {
+                    out.push(r);
+                    continue;
+                }
+                Err(e) => format!("not a run record ({e})"),
+            },
+        };
+        if !(last && torn_tail) {
+            notes.push(format!("{}:{}: skipped: {why}", path.display(), k + 1));
         }
     }
-    Ok(out)
+    Ok((out, notes))
 }
 
 /// Progress callback: (done, total, collisions so far).

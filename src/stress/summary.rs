@@ -98,6 +98,8 @@ pub struct StressSummary {
     pub records: usize,
     /// Runs that errored or panicked, with their seeds.
     pub failed: Vec<(u64, String)>,
+    /// Seeds of runs whose engine state stopped being finite (counted as collisions).
+    pub diverged: Vec<u64>,
     /// All finished runs.
     pub overall: Bin,
     /// By the fastest obstacle's speed (four equal-width bins over the observed range).
@@ -154,6 +156,7 @@ pub fn summarize(records: &[RunRecord]) -> StressSummary {
     StressSummary {
         records: all.len(),
         failed,
+        diverged: ok.iter().filter(|r| r.diverged).map(|r| r.seed).collect(),
         overall: bin("all".into(), &ok),
         by_speed,
         by_count,
@@ -162,7 +165,13 @@ pub fn summarize(records: &[RunRecord]) -> StressSummary {
 
 impl std::fmt::Display for StressSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        writeln!(f, "{} runs, {} failed", self.records, self.failed.len())?;
+        writeln!(
+            f,
+            "{} runs, {} failed, {} diverged",
+            self.records,
+            self.failed.len(),
+            self.diverged.len()
+        )?;
         writeln!(
             f,
             "{:<26} {:>6} {:>6} {:>18} {:>11} {:>13} {:>13}",
@@ -192,6 +201,9 @@ impl std::fmt::Display for StressSummary {
         }
         for (seed, e) in &self.failed {
             writeln!(f, "failed seed {seed}: {e}")?;
+        }
+        for seed in &self.diverged {
+            writeln!(f, "diverged seed {seed} (counted as a collision)")?;
         }
         Ok(())
     }

@@ -2,10 +2,24 @@
 //! keys a kind does not take).
 
 use super::WorldError;
-use super::raw::S;
+use super::raw::{Numbers, S};
 use nalgebra::{Point3, Vector3};
 use std::ops::Range;
 use std::path::PathBuf;
+
+/// The largest magnitude any number in a world file may have: beyond it a value is a
+/// typo or an attempt to overflow the physics, not a scenario.
+pub(crate) const MAX_MAGNITUDE: f64 = 1e6;
+
+/// Names that become folder names or CSV column names: letters, digits, `_`, `-`, `.`
+/// (not first), at most 64 characters.
+pub(super) fn is_plain_name(s: &str) -> bool {
+    !s.is_empty()
+        && s.len() <= 64
+        && !s.starts_with('.')
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
+}
 
 /// The file being read and its text, for located errors.
 pub(super) struct Ctx<'a> {
@@ -14,6 +28,19 @@ pub(super) struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
+    /// A finite number of magnitude at most [`MAX_MAGNITUDE`] (sign free).
+    pub(super) fn finite(&self, v: &S<f64>, what: &str) -> Result<f64, WorldError> {
+        let x = *v.get_ref();
+        if x.is_finite() && x.abs() <= MAX_MAGNITUDE {
+            Ok(x)
+        } else {
+            Err(self.err(
+                v.span(),
+                format!("{what} must be a finite number of magnitude ≤ {MAX_MAGNITUDE:e}, got {x}"),
+            ))
+        }
+    }
+
     /// The whole file, for an error that belongs to no single key.
     pub(super) fn whole(&self) -> Range<usize> {
         0..0
@@ -25,36 +52,40 @@ impl Ctx<'_> {
 
     pub(super) fn positive(&self, v: &S<f64>, what: &str) -> Result<f64, WorldError> {
         let x = *v.get_ref();
-        if x.is_finite() && x > 0.0 {
+        if x.is_finite() && x > 0.0 && x <= MAX_MAGNITUDE {
             Ok(x)
         } else {
             Err(self.err(
                 v.span(),
-                format!("{what} must be a finite number > 0, got {x}"),
+                format!("{what} must be a finite number > 0 and ≤ {MAX_MAGNITUDE:e}, got {x}"),
             ))
         }
     }
 
     pub(super) fn non_negative(&self, v: &S<f64>, what: &str) -> Result<f64, WorldError> {
         let x = *v.get_ref();
-        if x.is_finite() && x >= 0.0 {
+        if (0.0..=MAX_MAGNITUDE).contains(&x) {
             Ok(x)
         } else {
             Err(self.err(
                 v.span(),
-                format!("{what} must be a finite number ≥ 0, got {x}"),
+                format!("{what} must be a finite number ≥ 0 and ≤ {MAX_MAGNITUDE:e}, got {x}"),
             ))
         }
     }
 
-    pub(super) fn finite3(&self, v: &S<[f64; 3]>, what: &str) -> Result<Vector3<f64>, WorldError> {
-        let a = *v.get_ref();
-        if a.iter().all(|x| x.is_finite()) {
+    pub(super) fn finite3(
+        &self,
+        v: &S<Numbers<3>>,
+        what: &str,
+    ) -> Result<Vector3<f64>, WorldError> {
+        let a = v.get_ref().0;
+        if a.iter().all(|x| x.is_finite() && x.abs() <= MAX_MAGNITUDE) {
             Ok(Vector3::from(a))
         } else {
             Err(self.err(
                 v.span(),
-                format!("{what} must be three finite numbers, got {a:?}"),
+                format!("{what} must be three finite numbers of magnitude ≤ {MAX_MAGNITUDE:e}, got {a:?}"),
             ))
         }
     }
@@ -98,16 +129,16 @@ impl Ctx<'_> {
 
     pub(super) fn timed_points(
         &self,
-        v: &S<Vec<[f64; 4]>>,
+        v: &S<Vec<Numbers<4>>>,
         what: &str,
     ) -> Result<Vec<(f64, Point3<f64>)>, WorldError> {
         let mut last = 0.0;
         let mut out = Vec::new();
-        for p in v.get_ref() {
-            if !p.iter().all(|x| x.is_finite()) || !(p[0] > last) {
+        for p in v.get_ref().iter().map(|p| p.0) {
+            if !p.iter().all(|x| x.is_finite() && x.abs() <= MAX_MAGNITUDE) || !(p[0] > last) {
                 return Err(self.err(
                     v.span(),
-                    format!("{what}: each point is [t, x, y, z] with finite values and t increasing from > 0; got {p:?}"),
+                    format!("{what}: each point is [t, x, y, z] with finite values (magnitude ≤ {MAX_MAGNITUDE:e}) and t increasing from > 0; got {p:?}"),
                 ));
             }
             last = p[0];

@@ -1,9 +1,9 @@
 //! Reading a world file: overrides, parsing, every table's checks, and the check that
 //! no obstacle starts inside the arm.
 
-use super::ctx::Ctx;
+use super::ctx::{Ctx, is_plain_name};
 use super::obstacles::build_obstacle;
-use super::overrides::apply_overrides;
+use super::overrides::{apply_overrides, blame};
 use super::raw::RawWorld;
 use super::tables::{build_controller, build_sim, build_task};
 use super::{Expect, World, WorldError, stress};
@@ -40,10 +40,10 @@ impl World {
                 PathBuf::from(format!("{} (with --set)", file.display())),
             )
         };
-        let raw: RawWorld = toml::from_str(text)
-            .map_err(|e| WorldError::at(&label, text, e.span(), e.message().trim().to_string()))?;
-        let ctx = Ctx { file: &label, text };
-        build(&ctx, &file, raw)
+        let parsed = toml::from_str::<RawWorld>(text)
+            .map_err(|e| WorldError::at(&label, text, e.span(), e.message().trim().to_string()))
+            .and_then(|raw| build(&Ctx { file: &label, text }, &file, raw));
+        parsed.map_err(|e| blame(text, sets, e))
     }
 }
 
@@ -126,11 +126,31 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
             ));
         }
     }
-    let expect = raw.expect.map_or_else(Expect::default, |e| Expect {
-        collision_free: e.collision_free,
-        max_tracking_error: e.max_tracking_error,
-        min_clearance: e.min_clearance,
-    });
+    let expect = match &raw.expect {
+        None => Expect::default(),
+        Some(e) => Expect {
+            collision_free: e.collision_free,
+            max_tracking_error: e
+                .max_tracking_error
+                .as_ref()
+                .map(|v| ctx.non_negative(v, "expect.max_tracking_error"))
+                .transpose()?,
+            min_clearance: e
+                .min_clearance
+                .as_ref()
+                .map(|v| ctx.finite(v, "expect.min_clearance"))
+                .transpose()?,
+        },
+    };
+    if !is_plain_name(raw.name.get_ref()) {
+        return Err(ctx.err(
+            raw.name.span(),
+            format!(
+                "name '{}' names the output folder; expected 1 to 64 letters, digits, '_', '-' or '.' (not first)",
+                raw.name.get_ref().escape_debug()
+            ),
+        ));
+    }
     Ok(World {
         name: raw.name.into_inner(),
         description: raw.description,

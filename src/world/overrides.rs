@@ -72,3 +72,57 @@ pub(super) fn apply_overrides(
     };
     Ok(toml::to_string(&table).expect("a parsed table serializes"))
 }
+
+/// The byte range of the value at `path` (table keys, array indexes) in TOML `text`.
+fn value_span(text: &str, path: &[&str]) -> Option<std::ops::Range<usize>> {
+    use toml::de::{DeTable, DeValue};
+    let root = DeTable::parse(text).ok()?;
+    let mut table: &DeTable = root.get_ref();
+    let mut value: Option<&toml::Spanned<DeValue>> = None;
+    for part in path {
+        let next = match value.map(|v| v.get_ref()) {
+            None => table
+                .iter()
+                .find(|(k, _)| k.get_ref() == part)
+                .map(|(_, v)| v),
+            Some(DeValue::Table(t)) => t.iter().find(|(k, _)| k.get_ref() == part).map(|(_, v)| v),
+            Some(DeValue::Array(a)) => part.parse::<usize>().ok().and_then(|i| a.get(i)),
+            Some(_) => None,
+        }?;
+        if let DeValue::Table(t) = next.get_ref() {
+            table = t;
+        }
+        value = Some(next);
+    }
+    value.map(|v| v.span())
+}
+
+/// An error found after `sets` were applied, told against the `--set` argument whose
+/// value it points into (its key and the argument, not a place in rewritten text); any
+/// other error as it is.
+pub(super) fn blame(text: &str, sets: &[String], e: WorldError) -> WorldError {
+    let Some(span) = e.span else {
+        return e;
+    };
+    let (start, end) = (span.offset(), span.offset() + span.len());
+    for set in sets {
+        let Some((key, value)) = set.split_once('=') else {
+            continue;
+        };
+        let path: Vec<&str> = key.trim().split('.').collect();
+        if let Some(r) = value_span(text, &path)
+            && r.start <= start
+            && end <= r.end
+        {
+            let at = key.len() + 1 + (value.len() - value.trim_start().len());
+            let shown = value.trim();
+            return WorldError {
+                location: format!("--set '{set}'"),
+                message: format!("{}: {}", key.trim(), e.message),
+                source_code: miette::NamedSource::new("--set", set.clone()),
+                span: Some(miette::SourceSpan::from(at..at + shown.len())),
+            };
+        }
+    }
+    e
+}

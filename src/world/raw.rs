@@ -8,6 +8,21 @@ use toml::Spanned;
 
 pub(super) type S<T> = Spanned<T>;
 
+/// Exactly N numbers: serde's fixed-size arrays would silently take extra entries.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Numbers<const N: usize>(pub [f64; N]);
+
+impl<'de, const N: usize> Deserialize<'de> for Numbers<N> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = Vec::<f64>::deserialize(d)?;
+        <[f64; N]>::try_from(v.as_slice())
+            .map(Numbers)
+            .map_err(|_| {
+                serde::de::Error::invalid_length(v.len(), &format!("exactly {N} numbers").as_str())
+            })
+    }
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawWorld {
@@ -33,14 +48,14 @@ pub(super) struct RawWorld {
 pub(super) struct RawStress {
     pub seed: Option<S<i64>>,
     pub obstacles: S<[i64; 2]>,
-    pub radius: S<[f64; 2]>,
-    pub speed: S<[f64; 2]>,
+    pub radius: S<Numbers<2>>,
+    pub speed: S<Numbers<2>>,
     pub motions: S<Vec<S<String>>>,
     #[serde(default)]
     pub shapes: Option<S<Vec<S<String>>>>,
-    pub spawn: S<[f64; 2]>,
+    pub spawn: S<Numbers<2>>,
     #[serde(default)]
-    pub mass: Option<S<[f64; 2]>>,
+    pub mass: Option<S<Numbers<2>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -62,8 +77,8 @@ pub(super) struct RawTask {
     pub radius: Option<S<f64>>,
     pub tilt_x: Option<S<f64>>,
     pub duration: Option<S<f64>>,
-    pub to: Option<S<[f64; 3]>>,
-    pub points: Option<S<Vec<[f64; 4]>>>,
+    pub to: Option<S<Numbers<3>>>,
+    pub points: Option<S<Vec<Numbers<4>>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -93,7 +108,7 @@ pub(super) struct RawSim {
     pub engine: Option<S<String>>,
     pub dt: Option<S<f64>>,
     pub substeps: Option<S<i64>>,
-    pub gravity: Option<S<[f64; 3]>>,
+    pub gravity: Option<S<Numbers<3>>>,
     pub duration: Option<S<f64>>,
 }
 
@@ -103,7 +118,7 @@ pub(super) struct RawShape {
     #[serde(rename = "type")]
     pub kind: S<String>,
     pub radius: Option<S<f64>>,
-    pub half_extents: Option<S<[f64; 3]>>,
+    pub half_extents: Option<S<Numbers<3>>>,
     pub half_height: Option<S<f64>>,
 }
 
@@ -112,13 +127,13 @@ pub(super) struct RawShape {
 pub(super) struct RawMotion {
     #[serde(rename = "type")]
     pub kind: S<String>,
-    pub velocity: Option<S<[f64; 3]>>,
-    pub center: Option<S<[f64; 3]>>,
+    pub velocity: Option<S<Numbers<3>>>,
+    pub center: Option<S<Numbers<3>>>,
     pub radius: Option<S<f64>>,
     pub period: Option<S<f64>>,
-    pub axis: Option<S<[f64; 3]>>,
-    pub amplitude: Option<S<[f64; 3]>>,
-    pub points: Option<S<Vec<[f64; 4]>>>,
+    pub axis: Option<S<Numbers<3>>>,
+    pub amplitude: Option<S<Numbers<3>>>,
+    pub points: Option<S<Vec<Numbers<4>>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -126,19 +141,19 @@ pub(super) struct RawMotion {
 pub(super) struct RawObstacle {
     pub name: S<String>,
     pub shape: S<RawShape>,
-    pub position: S<[f64; 3]>,
+    pub position: S<Numbers<3>>,
     #[serde(default)]
     pub body: Option<S<String>>,
     #[serde(default)]
     pub motion: Option<S<RawMotion>>,
     pub mass: Option<S<f64>>,
-    pub velocity: Option<S<[f64; 3]>>,
+    pub velocity: Option<S<Numbers<3>>>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawExpect {
     pub collision_free: Option<bool>,
-    pub max_tracking_error: Option<f64>,
-    pub min_clearance: Option<f64>,
+    pub max_tracking_error: Option<S<f64>>,
+    pub min_clearance: Option<S<f64>>,
 }

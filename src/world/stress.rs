@@ -2,7 +2,7 @@
 
 use super::WorldError;
 use super::ctx::Ctx;
-use super::raw::{RawStress, S};
+use super::raw::{Numbers, RawStress, S};
 
 /// How a generated obstacle moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -49,9 +49,18 @@ pub struct StressSpec {
     pub mass: (f64, f64),
 }
 
-fn range(ctx: &Ctx, v: &S<[f64; 2]>, what: &str, positive: bool) -> Result<(f64, f64), WorldError> {
-    let [lo, hi] = *v.get_ref();
-    let ok = lo.is_finite() && hi.is_finite() && lo <= hi && (lo > 0.0 || (!positive && lo >= 0.0));
+fn range(
+    ctx: &Ctx,
+    v: &S<Numbers<2>>,
+    what: &str,
+    positive: bool,
+) -> Result<(f64, f64), WorldError> {
+    let [lo, hi] = v.get_ref().0;
+    let ok = lo.is_finite()
+        && hi.is_finite()
+        && hi <= super::ctx::MAX_MAGNITUDE
+        && lo <= hi
+        && (lo > 0.0 || (!positive && lo >= 0.0));
     if ok {
         Ok((lo, hi))
     } else {

@@ -49,10 +49,7 @@ pub(super) fn build_task(ctx: &Ctx, t: &S<RawTask>) -> Result<Task, WorldError> 
             )?,
             tilt_x: {
                 let v = ctx.required(&t.tilt_x, span.clone(), "tilt_x", &what)?;
-                if !v.get_ref().is_finite() {
-                    return Err(ctx.err(v.span(), "tilt_x must be finite [rad]"));
-                }
-                *v.get_ref()
+                ctx.finite(v, "tilt_x [rad]")?
             },
             duration: ctx.positive(
                 ctx.required(&t.duration, span, "duration", &what)?,
@@ -245,10 +242,37 @@ pub(super) fn build_sim(ctx: &Ctx, raw: &RawWorld, task: &Task) -> Result<SimSpe
         }
         if let Some(v) = &s.gravity {
             sim.gravity = ctx.finite3(v, "gravity")?;
+            let g = sim.gravity.norm();
+            if g > MAX_GRAVITY {
+                return Err(ctx.err(
+                    v.span(),
+                    format!("gravity of {g} m/s² is beyond any planet's; expected at most {MAX_GRAVITY} m/s²"),
+                ));
+            }
         }
         if let Some(v) = &s.duration {
             sim.duration = ctx.positive(v, "duration")?;
         }
     }
+    let steps = (sim.duration / sim.dt).round();
+    if !(1.0..=MAX_STEPS as f64).contains(&steps) {
+        let span = raw
+            .sim
+            .as_ref()
+            .and_then(|s| s.get_ref().duration.as_ref().map(|v| v.span()))
+            .unwrap_or_else(|| raw.task.span());
+        return Err(ctx.err(
+            span,
+            format!(
+                "duration {} s at dt {} s is {steps} steps; expected 1 to {MAX_STEPS}",
+                sim.duration, sim.dt
+            ),
+        ));
+    }
     Ok(sim)
 }
+
+/// Largest gravity a world may have [m/s²] (Jupiter's is 24.8).
+const MAX_GRAVITY: f64 = 100.0;
+/// Most steps a run may take: a bound on its time and on the size of its trace.
+pub(crate) const MAX_STEPS: usize = 1_000_000;
