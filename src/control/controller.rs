@@ -119,6 +119,8 @@ impl Controller {
     pub fn new(spec: &ControllerSpec, robot: &Robot, dt: f64) -> Self {
         let settings = NetworkSettings {
             max_iterations: ((dt / spec.epsilon).ceil() as usize).clamp(50, 100_000),
+            polish: spec.polish,
+            accelerate: spec.momentum,
             ..NetworkSettings::default()
         };
         Controller {

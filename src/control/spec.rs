@@ -13,8 +13,13 @@ pub struct ControllerSpec {
     pub solver: SolverKind,
     /// Scheme constants (c, margin, escape speed, obstacle velocity).
     pub params: SchemeParams,
-    /// ε of eq. (8) [s]: the network gets dt/ε units of network time per step.
+    /// ε of eq. (8) [s]: the network gets at most dt/ε Euler steps per control period.
     pub epsilon: f64,
+    /// The networks' polish step (exact equilibrium of a settled clipping pattern).
+    pub polish: bool,
+    /// Nesterov momentum on the networks' Euler steps. With `polish` and `momentum` both
+    /// off the SDNN is eq. (8) integrated by explicit Euler.
+    pub momentum: bool,
     /// K of ṙe = ṙd + K(rd − re) [1/s].
     pub feedback_gain: f64,
     /// Links checked for critical points (chain indices).
@@ -58,6 +63,8 @@ impl ControllerSpec {
             solver: SolverKind::Sdnn,
             params: SchemeParams::default(),
             epsilon: 1e-6,
+            polish: true,
+            momentum: true,
             feedback_gain: 20.0,
             links: (0..robot.links.len())
                 .filter(|&i| i > 0 && !robot.links[i].shapes.is_empty())

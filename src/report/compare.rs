@@ -88,7 +88,13 @@ impl Comparison {
                 "| {} | {} | {} | {:.2} | {:.3} | {:.3} | {:.4} | {:.3} | {} / {} / {} of {} | {:.1} / {} | {:.1} | {:.0} | {} | {:.1e} | {:.2} |\n",
                 r.scheme,
                 r.engine,
-                if m.collision_free { "yes" } else { "**no**" },
+                if m.divergence.is_some() {
+                    "**diverged**"
+                } else if m.collision_free {
+                    "yes"
+                } else {
+                    "**no**"
+                },
                 1e3 * m.min_clearance.overall,
                 1e3 * m.max_tracking_error,
                 1e3 * m.rms_tracking_error,

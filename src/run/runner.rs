@@ -43,6 +43,7 @@ pub struct Runner<'w> {
     per_obstacle: Vec<f64>,
     sum_sq: f64,
     fallback_iterations: usize,
+    iterations: Vec<usize>,
     tally: Tally,
     done: usize,
     start: Instant,
@@ -85,6 +86,7 @@ impl<'w> Runner<'w> {
             per_obstacle: vec![FAR; w.obstacles.len()],
             sum_sq: 0.0,
             fallback_iterations: 0,
+            iterations: Vec::with_capacity(steps),
             tally,
             done: 0,
             start,
@@ -119,6 +121,7 @@ impl<'w> Runner<'w> {
                 max_objective: 0.0,
                 mean_objective: 0.0,
                 mean_iterations: 0.0,
+                p99_iterations: 0,
                 max_iterations: 0,
                 fallback_steps: 0,
                 fallback_mean_iterations: 0.0,
@@ -192,6 +195,7 @@ impl<'w> Runner<'w> {
         s.mean_objective += command.objective;
         s.mean_iterations += command.report.iterations as f64;
         s.max_iterations = s.max_iterations.max(command.report.iterations);
+        self.iterations.push(command.report.iterations);
         let m = &self.last;
         let time = m.time;
         let actual = m.tool_position(robot);
@@ -249,6 +253,11 @@ impl<'w> Runner<'w> {
         s.rms_tracking_error = (self.sum_sq / n).sqrt();
         s.mean_objective /= n;
         s.mean_iterations /= n;
+        let mut its = self.iterations;
+        its.sort_unstable();
+        if let Some(last) = its.len().checked_sub(1) {
+            s.p99_iterations = its[(0.99 * last as f64).round() as usize];
+        }
         if s.fallback_steps > 0 {
             s.fallback_mean_iterations = self.fallback_iterations as f64 / s.fallback_steps as f64;
         }

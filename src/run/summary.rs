@@ -111,6 +111,8 @@ pub struct Summary {
     pub mean_objective: f64,
     /// Mean solver iterations per step.
     pub mean_iterations: f64,
+    /// 99th percentile of the solver iterations per step.
+    pub p99_iterations: usize,
     /// Most solver iterations in one step.
     pub max_iterations: usize,
     /// Steps that ran the fallback (avoid-only) QP because the main one was not solved.

@@ -94,6 +94,8 @@ pub(super) struct RawController {
     pub escape_speed: Option<S<f64>>,
     pub links: Option<S<Vec<String>>>,
     pub activation: Option<S<String>>,
+    pub polish: Option<bool>,
+    pub momentum: Option<bool>,
     pub damper_gain: Option<S<f64>>,
     pub stop_distance: Option<S<f64>>,
     pub influence_distance: Option<S<f64>>,

@@ -150,6 +150,12 @@ pub(super) fn build_controller(
     if let Some(v) = &c.max_joint_acceleration {
         spec.max_joint_acceleration = Some(joint_accelerations(ctx, v, robot, q0)?);
     }
+    if let Some(v) = c.polish {
+        spec.polish = v;
+    }
+    if let Some(v) = c.momentum {
+        spec.momentum = v;
+    }
     if let Some(v) = &c.epsilon {
         spec.epsilon = ctx.positive(v, "epsilon")?;
     }
