@@ -1,5 +1,6 @@
 //! Stress-run throughput: 8 seeds of `stress_moving` (5 s simulated each) per iteration,
-//! on 1 job and on all cores. Runs per second = 8 / the reported time.
+//! on 1 job and on all cores (runs per second = 8 / the reported time); and drawing the
+//! 8 scenarios alone.
 
 use clearance::stress;
 use clearance::world::World;
@@ -33,6 +34,17 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    g.finish();
+    let spec = w.stress.clone().expect("a [stress] table");
+    let mut g = c.benchmark_group("stress_generate");
+    g.sample_size(20);
+    g.bench_function("8_scenarios", |b| {
+        b.iter(|| {
+            for &s in &seeds {
+                std::hint::black_box(stress::scenario(&w, &spec, s).expect("draws"));
+            }
+        })
+    });
     g.finish();
 }
 

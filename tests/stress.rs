@@ -148,3 +148,22 @@ fn wilson_interval_brackets_the_rate() {
     let (lo, hi) = stress::wilson(50, 100);
     assert!(lo < 0.5 && hi > 0.5 && (hi - lo - 0.19).abs() < 0.01);
 }
+
+#[test]
+fn a_drawn_scenario_is_exactly_its_emitted_world() {
+    // Scenarios are built from the parsed base world without re-parsing; the text they
+    // carry must load back into the very same world.
+    for name in ["stress_moving", "stress_fast"] {
+        let w = base(name);
+        let spec = w.stress.clone().unwrap();
+        for seed in spec.seed..spec.seed + 40 {
+            let sc = stress::scenario(&w, &spec, seed).unwrap();
+            let back = World::from_str_with(&sc.text, &w.file, &[]).unwrap();
+            assert_eq!(back.name, sc.world.name, "{name} seed {seed}");
+            assert_eq!(back.obstacles, sc.world.obstacles, "{name} seed {seed}");
+            assert!(back.stress.is_none() && sc.world.stress.is_none());
+            assert_eq!(back.controller, sc.world.controller);
+            assert_eq!(back.sim, sc.world.sim);
+        }
+    }
+}

@@ -1,11 +1,14 @@
 //! One seed → one scenario: the base world plus obstacles drawn from its `[stress]`
-//! table, as world-file text (so it can be written out and re-run alone).
+//! table, built from the parsed base world (no re-parsing per draw), and its world-file
+//! text (so it can be written out and re-run alone).
 
 // World errors carry their source snippet; they are built once per failure.
 #![allow(clippy::result_large_err)]
 
+use crate::physics::{Body, Obstacle, ObstacleShape};
+use crate::trajectory::Motion;
 use crate::world::{StressMotion, StressShape, StressSpec, World, WorldError};
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Point3, Unit, Vector3};
 use rand::seq::IndexedRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -95,7 +98,10 @@ fn arm_point(base: &World, rng: &mut ChaCha8Rng) -> Point3<f64> {
 
 /// One drawn obstacle: its world-file table and what was drawn for it.
 struct Drawn {
+    /// As a world-file `[[obstacle]]` table.
     table: toml::Value,
+    /// As the engines take it.
+    obstacle: Obstacle,
     speed: f64,
     size: f64,
     kind: StressMotion,
@@ -109,22 +115,39 @@ fn obstacle(base: &World, spec: &StressSpec, rng: &mut ChaCha8Rng, k: usize) -> 
             .vector,
     );
     let size = draw(rng, spec.radius);
-    let shape = match spec
+    let (shape, typed_shape) = match spec
         .shapes
         .choose(rng)
         .copied()
         .unwrap_or(StressShape::Ball)
     {
-        StressShape::Ball => table(vec![("type", "ball".into()), ("radius", size.into())]),
-        StressShape::Capsule => table(vec![
-            ("type", "capsule".into()),
-            ("radius", size.into()),
-            ("half_height", (size * rng.random_range(1.0..2.0)).into()),
-        ]),
-        StressShape::Cuboid => table(vec![
-            ("type", "cuboid".into()),
-            ("half_extents", arr(&Vector3::repeat(size))),
-        ]),
+        StressShape::Ball => (
+            table(vec![("type", "ball".into()), ("radius", size.into())]),
+            ObstacleShape::Ball { radius: size },
+        ),
+        StressShape::Capsule => {
+            let half_height = size * rng.random_range(1.0..2.0);
+            (
+                table(vec![
+                    ("type", "capsule".into()),
+                    ("radius", size.into()),
+                    ("half_height", half_height.into()),
+                ]),
+                ObstacleShape::Capsule {
+                    half_height,
+                    radius: size,
+                },
+            )
+        }
+        StressShape::Cuboid => (
+            table(vec![
+                ("type", "cuboid".into()),
+                ("half_extents", arr(&Vector3::repeat(size))),
+            ]),
+            ObstacleShape::Cuboid {
+                half_extents: Vector3::repeat(size),
+            },
+        ),
     };
     let speed = draw(rng, spec.speed);
     let kind = *spec.motions.choose(rng).expect("validated non-empty");
@@ -134,8 +157,9 @@ fn obstacle(base: &World, spec: &StressSpec, rng: &mut ChaCha8Rng, k: usize) -> 
         d.z = d.z.abs();
         shoulder + d * draw(rng, spec.spawn)
     };
-    let mut o: Vec<(&str, toml::Value)> = vec![("name", format!("s{k}").into()), ("shape", shape)];
-    match kind {
+    let name = format!("s{k}");
+    let mut o: Vec<(&str, toml::Value)> = vec![("name", name.clone().into()), ("shape", shape)];
+    let (position, body) = match kind {
         StressMotion::Crossing => {
             let target = arm_point(base, rng);
             let dir = unit(rng);
@@ -150,6 +174,12 @@ fn obstacle(base: &World, spec: &StressSpec, rng: &mut ChaCha8Rng, k: usize) -> 
                     ("velocity", arr(&(dir * speed))),
                 ]),
             ));
+            (
+                start,
+                Body::Kinematic(Motion::Linear {
+                    velocity: dir * speed,
+                }),
+            )
         }
         StressMotion::Orbit => {
             let radius = draw(rng, spec.spawn);
@@ -158,6 +188,8 @@ fn obstacle(base: &World, spec: &StressSpec, rng: &mut ChaCha8Rng, k: usize) -> 
             let center = Vector3::new(0.0, 0.0, height);
             let start = center + Vector3::new(phi.cos(), phi.sin(), 0.0) * radius;
             let sense = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+            let period = TAU * radius / speed;
+            let axis = Vector3::new(0.0, 0.0, sense);
             o.push(("position", arr(&start)));
             o.push(("body", "kinematic".into()));
             o.push((
@@ -166,38 +198,64 @@ fn obstacle(base: &World, spec: &StressSpec, rng: &mut ChaCha8Rng, k: usize) -> 
                     ("type", "circle".into()),
                     ("center", arr(&center)),
                     ("radius", radius.into()),
-                    ("period", (TAU * radius / speed).into()),
-                    ("axis", arr(&Vector3::new(0.0, 0.0, sense))),
+                    ("period", period.into()),
+                    ("axis", arr(&axis)),
                 ]),
             ));
+            let start = Point3::from(start);
+            let motion = Motion::orbit(
+                Point3::from(center),
+                radius,
+                period,
+                Unit::new_normalize(axis),
+                &start,
+            );
+            (start, Body::Kinematic(motion))
         }
         StressMotion::Oscillation => {
             let start = spawn(rng);
             let amplitude = rng.random_range(0.05..0.2);
+            let swing = unit(rng) * amplitude;
+            let period = TAU * amplitude / speed;
             o.push(("position", arr(&start.coords)));
             o.push(("body", "kinematic".into()));
             o.push((
                 "motion",
                 table(vec![
                     ("type", "sine".into()),
-                    ("amplitude", arr(&(unit(rng) * amplitude))),
-                    ("period", (TAU * amplitude / speed).into()),
+                    ("amplitude", arr(&swing)),
+                    ("period", period.into()),
                 ]),
             ));
+            (
+                start,
+                Body::Kinematic(Motion::Sine {
+                    amplitude: swing,
+                    period,
+                }),
+            )
         }
         StressMotion::Thrown => {
             let start = spawn(rng);
             let target = arm_point(base, rng);
             let flight = ((target - start).norm() / speed).max(0.05);
             let v = (target - start) / flight - base.sim.gravity * (0.5 * flight);
+            let mass = draw(rng, spec.mass);
             o.push(("position", arr(&start.coords)));
             o.push(("body", "dynamic".into()));
-            o.push(("mass", draw(rng, spec.mass).into()));
+            o.push(("mass", mass.into()));
             o.push(("velocity", arr(&v)));
+            (start, Body::Dynamic { mass, velocity: v })
         }
-    }
+    };
     Drawn {
         table: table(o),
+        obstacle: Obstacle {
+            name,
+            shape: typed_shape,
+            position,
+            body,
+        },
         speed,
         size,
         kind,
@@ -208,13 +266,11 @@ fn obstacle(base: &World, spec: &StressSpec, rng: &mut ChaCha8Rng, k: usize) -> 
 /// of an obstacle's way [m].
 pub(crate) const COLUMN_CLEARANCE: f64 = 0.15;
 
-/// True when obstacle `j`'s prescribed path (kinematic) or ballistic flight (dynamic,
+/// True when obstacle `o`'s prescribed path (kinematic) or ballistic flight (dynamic,
 /// ignoring contacts) stays [`COLUMN_CLEARANCE`] + its size away from the base column.
-fn clears_column(w: &World, j: usize, size: f64) -> bool {
-    use crate::physics::Body;
+fn clears_column(w: &World, o: &Obstacle, size: f64) -> bool {
     let f = w.robot.forward(&w.initial_joints);
     let top = f.links[2].translation.vector;
-    let o = &w.obstacles[j];
     (0..=100).all(|k| {
         let t = w.sim.duration * k as f64 / 100.0;
         let p = match &o.body {
@@ -230,12 +286,12 @@ fn clears_column(w: &World, j: usize, size: f64) -> bool {
     })
 }
 
-/// True when the newest obstacle starts farther from the arm than the safety margin
-/// (the scheme cannot act on a point that is already too close when the run starts).
-fn starts_outside_margin(w: &World) -> bool {
+/// True when `o` starts farther from the arm than the safety margin (the scheme cannot
+/// act on a point that is already too close when the run starts; farther than the
+/// margin is also outside the arm, which the world loader requires).
+fn starts_outside_margin(w: &World, o: &Obstacle) -> bool {
     let margin = w.controller.params.safety_margin;
-    w.start_clearance(w.obstacles.len() - 1)
-        .is_none_or(|(d, _)| d > margin)
+    w.clearance_at_start(o).is_none_or(|(d, _)| d > margin)
 }
 
 /// The scenario of `seed`. Errors only if the base world cannot be extended (an
@@ -268,20 +324,15 @@ pub fn scenario(base: &World, spec: &StressSpec, seed: u64) -> Result<Scenario, 
         max_radius: 0.0,
         motions: Vec::new(),
     };
+    let mut obstacles = base.obstacles.clone();
     for k in 0..count {
         let mut placed = false;
         for _ in 0..TRIES {
             let d = obstacle(base, spec, &mut rng, k);
-            let mut trial = root.clone();
-            let mut l = list.clone();
-            l.push(d.table.clone());
-            trial.insert("obstacle".into(), toml::Value::Array(l));
-            let text = toml::to_string(&trial).expect("a table serializes");
-            let Ok(w) = World::from_str_with(&text, &base.file, &[]) else {
-                continue;
-            };
-            if clears_column(&w, w.obstacles.len() - 1, d.size) && starts_outside_margin(&w) {
+            if clears_column(base, &d.obstacle, d.size) && starts_outside_margin(base, &d.obstacle)
+            {
                 list.push(d.table);
+                obstacles.push(d.obstacle);
                 params.max_speed = params.max_speed.max(d.speed);
                 params.max_radius = params.max_radius.max(d.size);
                 params.motions.push(format!("{:?}", d.kind).to_lowercase());
@@ -297,7 +348,11 @@ pub fn scenario(base: &World, spec: &StressSpec, seed: u64) -> Result<Scenario, 
     }
     root.insert("obstacle".into(), toml::Value::Array(list));
     let text = toml::to_string(&root).expect("a table serializes");
-    let world = World::from_str_with(&text, &base.file, &[])?;
+    let mut world = base.clone();
+    world.name = format!("{}_seed{seed}", base.name);
+    world.obstacles = obstacles;
+    world.stress = None;
+    world.source = text.clone();
     Ok(Scenario {
         world,
         text,

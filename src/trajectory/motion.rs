@@ -41,6 +41,35 @@ pub enum Motion {
 }
 
 impl Motion {
+    /// An orbit of `radius` about `center` in the plane ⟂ `axis`, one turn per `period`,
+    /// starting in the direction of `p0` from the centre (any in-plane direction when
+    /// `p0` lies on the axis).
+    pub fn orbit(
+        center: Point3<f64>,
+        radius: f64,
+        period: f64,
+        axis: Unit<Vector3<f64>>,
+        p0: &Point3<f64>,
+    ) -> Motion {
+        let d = p0 - center;
+        let inplane = d - axis.into_inner() * axis.dot(&d);
+        let start = Unit::try_new(inplane, 1e-9).unwrap_or_else(|| {
+            let any = if axis.x.abs() < 0.9 {
+                Vector3::x()
+            } else {
+                Vector3::y()
+            };
+            Unit::new_normalize(axis.cross(&any))
+        });
+        Motion::Circle {
+            center,
+            radius,
+            period,
+            axis,
+            start,
+        }
+    }
+
     /// Position and velocity at time `t` for an obstacle that starts at `p0`.
     pub fn at(&self, p0: &Point3<f64>, t: f64) -> (Point3<f64>, Vector3<f64>) {
         match self {

@@ -196,7 +196,13 @@ impl World {
     /// Clearance [m] of obstacle `j` from the arm at the initial joint positions, with
     /// the link it is measured to (None for an arm without shapes).
     pub fn start_clearance(&self, j: usize) -> Option<(f64, usize)> {
+        self.clearance_at_start(&self.obstacles[j])
+    }
+
+    /// Clearance [m] of obstacle `o` (at its start) from the arm at the initial joint
+    /// positions, with the link it is measured to (None for an arm without shapes).
+    pub fn clearance_at_start(&self, o: &Obstacle) -> Option<(f64, usize)> {
         let frames = self.robot.forward(&self.initial_joints);
-        clearance(&self.robot, &frames, &self.obstacles[j])
+        clearance(&self.robot, &frames, o)
     }
 }

@@ -118,23 +118,7 @@ fn build_motion(ctx: &Ctx, m: &S<RawMotion>, p0: &Point3<f64>) -> Result<Motion,
             let Some(axis) = Unit::try_new(axis, 1e-12) else {
                 return Err(ctx.err(axis_s.span(), "axis must be a non-zero vector"));
             };
-            let d = p0 - center;
-            let inplane = d - axis.into_inner() * axis.dot(&d);
-            let start = Unit::try_new(inplane, 1e-9).unwrap_or_else(|| {
-                let any = if axis.x.abs() < 0.9 {
-                    Vector3::x()
-                } else {
-                    Vector3::y()
-                };
-                Unit::new_normalize(axis.cross(&any))
-            });
-            Motion::Circle {
-                center,
-                radius,
-                period,
-                axis,
-                start,
-            }
+            Motion::orbit(center, radius, period, axis, p0)
         }
         "sine" => Motion::Sine {
             amplitude: ctx.finite3(
