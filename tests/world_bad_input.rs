@@ -409,3 +409,22 @@ fn mutated_worlds_load_clean_or_fail_with_a_located_message() {
         "accepted {accepted}, refused {refused}"
     );
 }
+
+#[test]
+fn a_sweep_has_a_bounded_number_of_runs() {
+    for runs in ["0", "99999999999"] {
+        let dir = tempfile::tempdir().unwrap();
+        let o = clearance(&[
+            "stress",
+            "worlds/stress_moving.toml",
+            "--runs",
+            runs,
+            "--out",
+            dir.path().to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(&format!("--runs {runs}: expected 1 to 10000000")), "{err}");
+        assert!(!dir.path().join("runs.jsonl").exists());
+    }
+}

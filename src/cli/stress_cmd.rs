@@ -96,11 +96,7 @@ pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
         );
         return Ok(ExitCode::SUCCESS);
     }
-    let plan = SeedPlan {
-        first: spec.seed,
-        runs: a.runs,
-        shard,
-    };
+    let plan = SeedPlan::new(spec.seed, a.runs, shard).map_err(|e| miette!("{e}"))?;
     let runs_path = out.join("runs.jsonl");
     if !a.resume && runs_path.exists() {
         return Err(miette!(

@@ -157,7 +157,23 @@ pub struct SeedPlan {
     pub shard: (u64, u64),
 }
 
+/// Most runs one sweep may plan (before sharding): a bound on its time and on the size
+/// of runs.jsonl.
+pub const MAX_RUNS: u64 = 10_000_000;
+
 impl SeedPlan {
+    /// A plan of `runs` seeds from `first`, sharded as `shard` (index, count); refused
+    /// beyond [`MAX_RUNS`] or past the largest seed.
+    pub fn new(first: u64, runs: u64, shard: (u64, u64)) -> Result<Self, String> {
+        if runs == 0 || runs > MAX_RUNS {
+            return Err(format!("--runs {runs}: expected 1 to {MAX_RUNS}"));
+        }
+        if first.checked_add(runs).is_none() {
+            return Err(format!("stress.seed {first} + --runs {runs} passes the largest seed"));
+        }
+        Ok(SeedPlan { first, runs, shard })
+    }
+
     /// The seeds of this shard, in order.
     pub fn seeds(&self) -> Vec<u64> {
         (self.first..self.first + self.runs)
