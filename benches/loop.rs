@@ -1,6 +1,7 @@
-//! The control loop's cost: one control step (signed-distance queries + QP + solve) and
-//! one full simulated step (control + Rapier step + judging on the bodies), on the paper's
-//! circle task among 2, 10 and 50 moving balls. Time only: the accuracy of these runs
+//! The control loop's cost: one control step (signed-distance queries + QP + solve, with
+//! smooth activation and acceleration bounds) and one full simulated step (control +
+//! Rapier step + judging on the bodies), on the paper's circle task among 2, 10 and 50
+//! moving balls. Time only: the accuracy of these runs
 //! is what the tests check.
 
 use clearance::run::Runner;
@@ -33,6 +34,8 @@ scheme = "inequality"
 solver = "sdnn"
 safety_margin = 0.05
 feedback_gain = 50.0
+activation = "smooth"
+max_joint_acceleration = "auto"
 [sim]
 dt = 0.005
 "#,

@@ -1,5 +1,6 @@
-//! The PA10-7C URDF and the kinematics: forward kinematics against the positions in
-//! shared/README.md §2, Jacobians against finite differences, and URDF errors.
+//! The PA10-7C URDF and the kinematics: forward kinematics against the elbow, wrist and
+//! tool positions of the chain the paper's data fits, Jacobians against finite
+//! differences, and URDF errors.
 
 use clearance::robot::{Robot, RobotError};
 use nalgebra::{Point3, Vector3};
