@@ -2,4 +2,4 @@
 
 mod problem;
 
-pub use problem::{Qp, QpError};
+pub use problem::{MAX_MAGNITUDE, MAX_ROWS, MAX_VARIABLES, Qp, QpError};

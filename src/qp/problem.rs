@@ -3,6 +3,19 @@
 
 use nalgebra::{DMatrix, DVector};
 
+/// Most variables a [`Qp`] may have: the solvers allocate n×n matrices (and Clarabel a
+/// KKT system of that order), so a larger n is refused before any of them is built.
+pub const MAX_VARIABLES: usize = 1000;
+
+/// Most rows each of A and F may have: the networks allocate p×p (FMFᵀ), Clarabel 2p
+/// constraint rows.
+pub const MAX_ROWS: usize = 10_000;
+
+/// Largest magnitude of any finite entry (A, b, F, finite bounds, Q, q). Products of two
+/// entries stay finite (1e300), so the solvers' arithmetic cannot overflow to ±∞ or NaN
+/// on the data alone; beyond it a row norm or a Gram entry already overflows.
+pub const MAX_MAGNITUDE: f64 = 1e150;
+
 /// A validated convex QP. Build it with [`Qp::new`]; `Q = I` and `q = 0` unless set.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Qp {
@@ -67,15 +80,54 @@ pub enum QpError {
     /// Q not symmetric positive definite.
     #[error("cost matrix Q is not symmetric positive definite")]
     NotPositiveDefinite,
+    /// No variables at all (n = 0): there is nothing to solve.
+    #[error("the QP has no variables (n = 0)")]
+    NoVariables,
+    /// A dimension beyond [`MAX_VARIABLES`] or [`MAX_ROWS`].
+    #[error("{what}: {got}, more than the limit of {limit}")]
+    TooLarge {
+        /// Which dimension.
+        what: &'static str,
+        /// Its size.
+        got: usize,
+        /// The largest size accepted.
+        limit: usize,
+    },
+    /// A finite entry of magnitude above [`MAX_MAGNITUDE`].
+    #[error(
+        "{what}: entry {index} is {value:e}; expected magnitude at most {:e}",
+        MAX_MAGNITUDE
+    )]
+    OutOfRange {
+        /// Which part.
+        what: &'static str,
+        /// Where in it (row-major for matrices).
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
 }
 
-fn finite_all(what: &'static str, v: impl Iterator<Item = f64>) -> Result<(), QpError> {
+/// Every entry finite and of magnitude at most [`MAX_MAGNITUDE`]; with `bounds`, ±∞
+/// is allowed too (an unbounded side; which side may be infinite is checked later).
+fn in_range(what: &'static str, v: impl Iterator<Item = f64>, bounds: bool) -> Result<(), QpError> {
     for (index, value) in v.enumerate() {
-        if !value.is_finite() {
+        if value.is_nan() || (value.is_infinite() && !bounds) {
             return Err(QpError::NotFinite { what, index, value });
+        }
+        if value.is_finite() && value.abs() > MAX_MAGNITUDE {
+            return Err(QpError::OutOfRange { what, index, value });
         }
     }
     Ok(())
+}
+
+fn at_most(what: &'static str, got: usize, limit: usize) -> Result<(), QpError> {
+    if got > limit {
+        Err(QpError::TooLarge { what, got, limit })
+    } else {
+        Ok(())
+    }
 }
 
 fn shape(what: &'static str, expected: String, got: String) -> Result<(), QpError> {
@@ -140,6 +192,12 @@ impl Qp {
     fn validated(self) -> Result<Qp, QpError> {
         let n = self.a.ncols();
         let m = self.a.nrows();
+        if n == 0 {
+            return Err(QpError::NoVariables);
+        }
+        at_most("variables", n, MAX_VARIABLES)?;
+        at_most("rows of A", m, MAX_ROWS)?;
+        at_most("rows of F", self.f.nrows(), MAX_ROWS)?;
         shape(
             "b",
             format!("{m} entries"),
@@ -161,22 +219,24 @@ impl Qp {
             format!("{p} entries"),
             format!("{} entries", self.upper.len()),
         )?;
-        finite_all("A", self.a.transpose().iter().copied())?;
-        finite_all("b", self.b.iter().copied())?;
-        finite_all("F", self.f.transpose().iter().copied())?;
+        in_range("A", self.a.transpose().iter().copied(), false)?;
+        in_range("b", self.b.iter().copied(), false)?;
+        in_range("F", self.f.transpose().iter().copied(), false)?;
         for row in 0..p {
             let (lower, upper) = (self.lower[row], self.upper[row]);
             if !(lower <= upper) || lower == f64::INFINITY || upper == f64::NEG_INFINITY {
                 return Err(QpError::Bounds { row, lower, upper });
             }
         }
+        in_range("lower", self.lower.iter().copied(), true)?;
+        in_range("upper", self.upper.iter().copied(), true)?;
         if let Some(q) = &self.cost {
             shape(
                 "Q",
                 format!("{n}×{n}"),
                 format!("{}×{}", q.nrows(), q.ncols()),
             )?;
-            finite_all("Q", q.transpose().iter().copied())?;
+            in_range("Q", q.transpose().iter().copied(), false)?;
             let asym = (q - q.transpose()).abs().max();
             if asym > 1e-12 * q.abs().max().max(1.0) || q.clone().cholesky().is_none() {
                 return Err(QpError::NotPositiveDefinite);
@@ -184,7 +244,7 @@ impl Qp {
         }
         if let Some(q) = &self.linear {
             shape("q", format!("{n} entries"), format!("{} entries", q.len()))?;
-            finite_all("q", q.iter().copied())?;
+            in_range("q", q.iter().copied(), false)?;
         }
         if m > 0 {
             let rank_ok = m <= n && {
