@@ -1,4 +1,14 @@
 //! Argument parsing and the exit-code contract: 0 ok, 1 an expectation failed, 2 bad input.
+//! Standard output goes through [`outln!`]: a reader that closes the pipe
+//! early (`clearance run … | head`) ends the output, never the command or its exit code.
+
+/// `println!` to standard output through [`write_stdout`]: a closed pipe stops the
+/// output quietly; evaluates to `miette::Result<()>` (another write error is an error).
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::cli::write_stdout(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
 
 mod compare_cmd;
 mod plot_cmd;
@@ -9,7 +19,36 @@ mod stress_cmd;
 mod view_cmd;
 
 use clap::{Parser, Subcommand};
+use std::fmt;
+use std::io::{ErrorKind, Write};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Set once a write to standard output found the pipe closed by its reader.
+static STDOUT_CLOSED: AtomicBool = AtomicBool::new(false);
+
+/// Writes to the locked standard output. Once the reader has closed the pipe, this and
+/// every later write is dropped quietly (the reader chose to stop reading; the command
+/// goes on and ends with the exit status it would have had). Any other write error
+/// (a full disk behind a redirection) is an error, so no output is lost silently.
+pub(crate) fn write_stdout(args: fmt::Arguments<'_>) -> miette::Result<()> {
+    if STDOUT_CLOSED.load(Ordering::Relaxed) {
+        return Ok(());
+    }
+    match std::io::stdout().lock().write_fmt(args) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == ErrorKind::BrokenPipe => {
+            STDOUT_CLOSED.store(true, Ordering::Relaxed);
+            Ok(())
+        }
+        Err(e) => Err(miette::miette!("cannot write to standard output: {e}")),
+    }
+}
+
+/// Whether standard output has been closed by its reader (see [`write_stdout`]).
+pub(crate) fn stdout_closed() -> bool {
+    STDOUT_CLOSED.load(Ordering::Relaxed)
+}
 
 /// Obstacle-avoiding control of redundant arms, checked in physics.
 #[derive(Parser)]

@@ -1,9 +1,15 @@
 //! The JSON Lines form of a [`Qp`] and of a solver's answer (`clearance qp`).
 
-use super::{Solution, Status};
-use crate::qp::Qp;
+use super::{Solution, Solver, Status};
+use crate::qp::{MAX_MAGNITUDE, MAX_ROWS, MAX_VARIABLES, Qp};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+/// Longest problem line accepted, in bytes without its newline (16 MiB). It bounds what
+/// one line can make the reader allocate; the solvers' own sizes are bounded by
+/// [`MAX_VARIABLES`] and [`MAX_ROWS`].
+pub const MAX_LINE_BYTES: usize = 16 << 20;
 
 /// One problem line: `A` and `F` as lists of rows; `null` in `lower`/`upper` is unbounded.
 #[derive(Debug, Deserialize)]
@@ -59,17 +65,104 @@ fn matrix(rows: &[Vec<f64>], n: usize, what: &str) -> Result<DMatrix<f64>, Strin
     Ok(DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]))
 }
 
+/// One number of the line: finite and of magnitude at most [`MAX_MAGNITUDE`]; `at`
+/// names it (`F[0][1]`) and is only formatted for the message.
+fn number(value: f64, at: impl FnOnce() -> String) -> Result<(), String> {
+    if !value.is_finite() {
+        Err(format!("{} is {value}; expected a finite number", at()))
+    } else if value.abs() > MAX_MAGNITUDE {
+        Err(format!(
+            "{} is {value:e}; expected a number of magnitude at most {MAX_MAGNITUDE:e}",
+            at()
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+fn rows_in_range(what: &str, rows: &[Vec<f64>]) -> Result<(), String> {
+    for (i, r) in rows.iter().enumerate() {
+        for (j, &v) in r.iter().enumerate() {
+            number(v, || format!("{what}[{i}][{j}]"))?;
+        }
+    }
+    Ok(())
+}
+
 impl QpJson {
-    /// Checks sizes and builds the validated [`Qp`].
+    /// Parses one line. A syntax or type error names where it is, e.g.
+    /// `b[0]: number out of range at line 1 column 23` for `1e999`.
+    pub fn parse(line: &str) -> Result<QpJson, String> {
+        let mut de = serde_json::Deserializer::from_str(line);
+        let parsed: QpJson = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+            let known = e
+                .path()
+                .iter()
+                .any(|s| !matches!(s, serde_path_to_error::Segment::Unknown));
+            if known {
+                format!("{}: {}", e.path(), e.inner())
+            } else {
+                e.into_inner().to_string()
+            }
+        })?;
+        de.end().map_err(|e| e.to_string())?;
+        Ok(parsed)
+    }
+
+    /// The number of variables, after checking every size against the limits and every
+    /// number for range, all before any matrix is allocated.
+    fn checked_n(&self) -> Result<usize, String> {
+        let cost = self.cost.as_deref().unwrap_or_default();
+        let (n, from) = if let Some(r) = self.a.first() {
+            (r.len(), "A[0]")
+        } else if let Some(r) = self.f.first() {
+            (r.len(), "F[0]")
+        } else if let Some(r) = cost.first() {
+            (r.len(), "Q[0]")
+        } else if let Some(q) = &self.q {
+            (q.len(), "q")
+        } else {
+            return Err("cannot tell the number of variables: A, F, Q and q are all empty".into());
+        };
+        if n == 0 {
+            return Err(format!("{from} is empty: a QP needs at least one variable"));
+        }
+        if n > MAX_VARIABLES {
+            return Err(format!(
+                "{from} has {n} entries: at most {MAX_VARIABLES} variables are supported"
+            ));
+        }
+        for (what, rows) in [("A", &self.a), ("F", &self.f)] {
+            if rows.len() > MAX_ROWS {
+                return Err(format!(
+                    "{what} has {} rows: at most {MAX_ROWS} are supported",
+                    rows.len()
+                ));
+            }
+        }
+        rows_in_range("A", &self.a)?;
+        rows_in_range("F", &self.f)?;
+        rows_in_range("Q", cost)?;
+        for (i, &v) in self.b.iter().enumerate() {
+            number(v, || format!("b[{i}]"))?;
+        }
+        for (i, &v) in self.q.as_deref().unwrap_or_default().iter().enumerate() {
+            number(v, || format!("q[{i}]"))?;
+        }
+        for (what, bounds) in [("lower", &self.lower), ("upper", &self.upper)] {
+            for (i, v) in bounds.iter().enumerate() {
+                if let Some(v) = *v {
+                    number(v, || format!("{what}[{i}]"))?;
+                }
+            }
+        }
+        Ok(n)
+    }
+
+    /// Checks sizes (against [`MAX_VARIABLES`] and [`MAX_ROWS`] first) and numbers, then
+    /// builds the validated [`Qp`].
     pub fn to_qp(&self) -> Result<Qp, String> {
-        let n = self
-            .a
-            .first()
-            .or(self.f.first())
-            .or(self.cost.as_ref().and_then(|c| c.first()))
-            .map(|r| r.len())
-            .or(self.q.as_ref().map(|q| q.len()))
-            .ok_or("cannot tell the number of variables: A, F, Q and q are all empty")?;
+        let n = self.checked_n()?;
         let a = matrix(&self.a, n, "A")?;
         let f = matrix(&self.f, n, "F")?;
         let lower = DVector::from_iterator(
@@ -91,14 +184,56 @@ impl QpJson {
     }
 }
 
-impl From<&Solution> for ResultJson {
-    fn from(s: &Solution) -> Self {
+impl ResultJson {
+    /// The result line of `sol`, a solve of `qp`, holding only finite numbers (JSON has
+    /// no NaN or ∞; serde would write `null`). If the solver's x, objective or residual
+    /// is not finite, the line reports x = 0 with its objective and residual, and
+    /// `not_converged` in place of `solved` (an `infeasible` verdict rests on a
+    /// certificate, not on x, and is kept).
+    pub fn new(qp: &Qp, sol: &Solution) -> Self {
+        let finite = sol.x.iter().all(|v| v.is_finite())
+            && sol.report.objective.is_finite()
+            && sol.report.residual.is_finite();
+        if finite {
+            return ResultJson {
+                status: sol.report.status,
+                x: sol.x.iter().copied().collect(),
+                objective: sol.report.objective,
+                iterations: sol.report.iterations,
+                residual: sol.report.residual,
+            };
+        }
+        let x = DVector::zeros(qp.n());
+        let status = match sol.report.status {
+            Status::Solved => Status::NotConverged,
+            other => other,
+        };
+        let or_max = |v: f64| if v.is_finite() { v } else { f64::MAX };
         ResultJson {
-            status: s.report.status,
-            x: s.x.iter().copied().collect(),
-            objective: s.report.objective,
-            iterations: s.report.iterations,
-            residual: s.report.residual,
+            status,
+            objective: or_max(qp.objective(&x)),
+            residual: or_max(qp.violation(&x)),
+            x: x.iter().copied().collect(),
+            iterations: sol.report.iterations,
+        }
+    }
+
+    /// Solves `qp` with `solver` and returns the result line ([`ResultJson::new`]). A
+    /// panic inside the solver is caught and returned as the error (naming the solver
+    /// and the panic's message), and the solver is reset so that no state from the
+    /// broken solve carries into the next call.
+    pub fn solve(solver: &mut dyn Solver, qp: &Qp) -> Result<Self, String> {
+        match catch_unwind(AssertUnwindSafe(|| solver.solve(qp))) {
+            Ok(sol) => Ok(ResultJson::new(qp, &sol)),
+            Err(payload) => {
+                solver.reset();
+                let message = payload
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| payload.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "(no message)".into());
+                Err(format!("solver {} panicked: {message}", solver.name()))
+            }
         }
     }
 }

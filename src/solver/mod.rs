@@ -13,7 +13,7 @@ mod solution;
 
 pub use clarabel::ClarabelSolver;
 pub use dnn::Dnn;
-pub use json::{QpJson, ResultJson};
+pub use json::{MAX_LINE_BYTES, QpJson, ResultJson};
 pub use kind::{Solver, SolverKind};
 pub use network::NetworkSettings;
 pub use sdnn::Sdnn;
