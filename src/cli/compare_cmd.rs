@@ -78,9 +78,9 @@ pub(crate) fn run(a: CompareArgs) -> Result<ExitCode> {
         compare::CompareError::World(w) => miette::Report::new(*w),
         other => miette!("{other}"),
     })?;
-    print!("{}", c.markdown());
+    out!("{}", c.markdown())?;
     for f in &c.files {
-        println!("wrote {}", f.display());
+        outln!("wrote {}", f.display())?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -1,9 +1,16 @@
 //! Argument parsing and the exit-code contract: 0 ok, 1 an expectation failed, 2 bad input.
-//! Standard output goes through [`outln!`]: a reader that closes the pipe
+//! Standard output goes through [`out!`] / [`outln!`]: a reader that closes the pipe
 //! early (`clearance run … | head`) ends the output, never the command or its exit code.
 
-/// `println!` to standard output through [`write_stdout`]: a closed pipe stops the
-/// output quietly; evaluates to `miette::Result<()>` (another write error is an error).
+/// `print!` to standard output through [`write_stdout`]: a closed pipe stops the output
+/// quietly; evaluates to `miette::Result<()>` (another write error is an error).
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::cli::write_stdout(format_args!($($arg)*))
+    };
+}
+
+/// `println!` to standard output through [`write_stdout`] (see [`out!`]).
 macro_rules! outln {
     ($($arg:tt)*) => {
         $crate::cli::write_stdout(format_args!("{}\n", format_args!($($arg)*)))

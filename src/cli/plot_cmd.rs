@@ -17,7 +17,7 @@ pub(crate) struct PlotArgs {
 pub(crate) fn run(a: PlotArgs) -> Result<ExitCode> {
     let files = plot::plot_run(&a.dir, a.format).map_err(|e| miette::miette!("{e}"))?;
     for f in files {
-        println!("wrote {}", f.display());
+        outln!("wrote {}", f.display())?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -25,22 +25,30 @@ pub(crate) fn run(a: Args) -> Result<ExitCode> {
         Robot::from_urdf_file(&a.urdf, a.base.as_deref(), a.tip.as_deref()).into_diagnostic()?;
     let q = a.joints.unwrap_or_else(|| vec![0.0; robot.dof()]);
     robot.check_joint_vector(&q).into_diagnostic()?;
-    println!("robot '{}': {} movable joints", robot.name, robot.dof());
-    println!(
+    outln!("robot '{}': {} movable joints", robot.name, robot.dof())?;
+    outln!(
         "{:<12} {:>10} {:>10} {:>10} {:>10}",
-        "joint", "lower", "upper", "velocity", "effort"
-    );
+        "joint",
+        "lower",
+        "upper",
+        "velocity",
+        "effort"
+    )?;
     for (j, l) in robot.movable_joints().zip(robot.limits()) {
-        println!(
+        outln!(
             "{:<12} {:>10.4} {:>10.4} {:>10.4} {:>10.2}",
-            j.name, l.lower, l.upper, l.velocity, l.effort
-        );
+            j.name,
+            l.lower,
+            l.upper,
+            l.velocity,
+            l.effort
+        )?;
     }
     let f = robot.forward(&q);
-    println!("link positions at q = {q:?} [m]:");
+    outln!("link positions at q = {q:?} [m]:")?;
     for (i, l) in robot.links.iter().enumerate() {
         let p = f.link_origin(i);
-        println!("{:<12} ({:>8.4}, {:>8.4}, {:>8.4})", l.name, p.x, p.y, p.z);
+        outln!("{:<12} ({:>8.4}, {:>8.4}, {:>8.4})", l.name, p.x, p.y, p.z)?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -28,7 +28,7 @@ pub(crate) struct CheckArgs {
 
 pub(crate) fn check(a: CheckArgs) -> Result<ExitCode> {
     let w = World::load_with(&a.world, &a.sets)?;
-    println!(
+    outln!(
         "{}: ok ({}: {} joints, {} obstacles, {} s at dt {} s, scheme {}, solver {}, engine {})",
         a.world.display(),
         w.name,
@@ -39,7 +39,7 @@ pub(crate) fn check(a: CheckArgs) -> Result<ExitCode> {
         w.controller.scheme,
         w.controller.solver,
         w.sim.engine
-    );
+    )?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -49,52 +49,71 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
     let s = clearance::run::run_to_dir(&w, &out)
         .into_diagnostic()
         .wrap_err_with(|| format!("while writing {}", out.display()))?;
-    println!(
+    outln!(
         "world {} — scheme {}, solver {}, engine {}",
-        s.world, s.scheme, s.solver, s.engine
-    );
-    println!(
+        s.world,
+        s.scheme,
+        s.solver,
+        s.engine
+    )?;
+    outln!(
         "  steps {} ({:.3} s simulated, {:.2} s wall, {:.1}× real time)",
-        s.steps, s.duration, s.wall_time, s.realtime_factor
-    );
+        s.steps,
+        s.duration,
+        s.wall_time,
+        s.realtime_factor
+    )?;
     match &s.first_contact {
-        None => println!(
+        None => outln!(
             "  collision free; min clearance {:.4} m",
             s.min_clearance.overall
-        ),
-        Some(c) => println!(
+        )?,
+        Some(c) => outln!(
             "  CONTACT at t = {:.3} s: link {} – obstacle {} (depth {:.4} m, force {:.2} N); {} steps in contact",
-            c.time, c.link, c.obstacle, c.depth, c.force, s.contact_steps
-        ),
+            c.time,
+            c.link,
+            c.obstacle,
+            c.depth,
+            c.force,
+            s.contact_steps
+        )?,
     }
     for (name, v) in &s.min_clearance.per_obstacle {
-        println!("    clearance to {name}: {v:.4} m");
+        outln!("    clearance to {name}: {v:.4} m")?;
     }
-    println!(
+    outln!(
         "  tracking error max {:.3e} m, rms {:.3e} m",
-        s.max_tracking_error, s.rms_tracking_error
-    );
-    println!(
+        s.max_tracking_error,
+        s.rms_tracking_error
+    )?;
+    outln!(
         "  ½‖θ̇‖² max {:.3e}, mean {:.3e}; iterations mean {:.1}, max {}",
-        s.max_objective, s.mean_objective, s.mean_iterations, s.max_iterations
-    );
-    println!(
+        s.max_objective,
+        s.mean_objective,
+        s.mean_iterations,
+        s.max_iterations
+    )?;
+    outln!(
         "  infeasible steps {}, not converged {}, not built {}, safe actions: avoid {}, hold {}",
-        s.infeasible_steps, s.not_converged_steps, s.not_built_steps, s.avoid_steps, s.hold_steps
-    );
+        s.infeasible_steps,
+        s.not_converged_steps,
+        s.not_built_steps,
+        s.avoid_steps,
+        s.hold_steps
+    )?;
     for e in &s.expectations {
-        println!(
+        outln!(
             "  expect {}: {} (expected {}, got {})",
             e.name,
             if e.pass { "pass" } else { "FAIL" },
             e.expected,
             e.actual
-        );
+        )?;
     }
-    println!(
+    outln!(
         "  wrote {}/summary.json, trace.csv and playback.json",
         out.display()
-    );
+    )?;
     Ok(if s.passed() {
         ExitCode::SUCCESS
     } else {

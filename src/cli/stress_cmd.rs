@@ -89,11 +89,11 @@ pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
         std::fs::write(&path, &sc.text)
             .into_diagnostic()
             .wrap_err_with(|| format!("cannot write {}", path.display()))?;
-        println!(
+        outln!(
             "wrote {} ({} obstacles)",
             path.display(),
             sc.params.obstacles
-        );
+        )?;
         return Ok(ExitCode::SUCCESS);
     }
     let plan = SeedPlan {
@@ -180,13 +180,13 @@ pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
     let wall = started.elapsed().as_secs_f64();
     let records = stress::read_records(&runs_path).into_diagnostic()?;
     let summary = write_summary(&out, &records)?;
-    print!("{summary}");
-    println!(
+    out!("{summary}")?;
+    outln!(
         "{} runs in {wall:.1} s wall ({:.1} runs/s); wrote {}/summary.json",
         seeds.len(),
         seeds.len() as f64 / wall.max(1e-9),
         out.display()
-    );
+    )?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -205,7 +205,7 @@ pub(crate) fn report(a: ReportArgs) -> Result<ExitCode> {
     let out = a.out.unwrap_or_else(|| a.dirs[0].clone());
     std::fs::create_dir_all(&out).into_diagnostic()?;
     let summary = write_summary(&out, &records)?;
-    print!("{summary}");
-    println!("wrote {}/summary.json", out.display());
+    out!("{summary}")?;
+    outln!("wrote {}/summary.json", out.display())?;
     Ok(ExitCode::SUCCESS)
 }

@@ -34,11 +34,11 @@ pub(crate) fn run(a: ViewArgs) -> Result<ExitCode> {
     std::fs::write(&out, clearance::report::view::html(&playback))
         .into_diagnostic()
         .wrap_err_with(|| format!("cannot write {}", out.display()))?;
-    println!(
+    outln!(
         "wrote {} ({} frames of {})",
         out.display(),
         playback.frames.len(),
         playback.world
-    );
+    )?;
     Ok(ExitCode::SUCCESS)
 }
