@@ -89,11 +89,11 @@ pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
         clearance::run::write_atomic(&path, &sc.text)
             .into_diagnostic()
             .wrap_err_with(|| format!("cannot write {}", path.display()))?;
-        println!(
+        outln!(
             "wrote {} ({} obstacles)",
             path.display(),
             sc.params.obstacles
-        );
+        )?;
         return Ok(ExitCode::SUCCESS);
     }
     let plan = SeedPlan::new(spec.seed, a.runs, shard).map_err(|e| miette!("{e}"))?;
@@ -179,13 +179,13 @@ pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
         eprintln!("warning: {n}");
     }
     let summary = write_summary(&out, &records)?;
-    print!("{summary}");
-    println!(
+    out!("{summary}")?;
+    outln!(
         "{} runs in {wall:.1} s wall ({:.1} runs/s); wrote {}/summary.json",
         seeds.len(),
         seeds.len() as f64 / wall.max(1e-9),
         out.display()
-    );
+    )?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -208,7 +208,7 @@ pub(crate) fn report(a: ReportArgs) -> Result<ExitCode> {
     let out = a.out.unwrap_or_else(|| a.dirs[0].clone());
     std::fs::create_dir_all(&out).into_diagnostic()?;
     let summary = write_summary(&out, &records)?;
-    print!("{summary}");
-    println!("wrote {}/summary.json", out.display());
+    out!("{summary}")?;
+    outln!("wrote {}/summary.json", out.display())?;
     Ok(ExitCode::SUCCESS)
 }
