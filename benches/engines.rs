@@ -1,5 +1,6 @@
-//! The two engines on the paper world (10 s simulated at dt 5 ms): one whole run per
-//! iteration, no trace. Real-time factor = 10 s / the reported time.
+//! The two engines on the paper world (10 s simulated at dt 5 ms), and the network proper
+//! (`paper_circle_network`, Rapier): one whole run per iteration, no trace. Real-time
+//! factor = 10 s / the reported time.
 
 use clearance::run::run;
 use clearance::world::World;

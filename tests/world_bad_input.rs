@@ -424,7 +424,10 @@ fn a_sweep_has_a_bounded_number_of_runs() {
         ]);
         assert_eq!(o.status.code(), Some(2));
         let err = String::from_utf8_lossy(&o.stderr);
-        assert!(err.contains(&format!("--runs {runs}: expected 1 to 10000000")), "{err}");
+        assert!(
+            err.contains(&format!("--runs {runs}: expected 1 to 10000000")),
+            "{err}"
+        );
         assert!(!dir.path().join("runs.jsonl").exists());
     }
 }

@@ -63,7 +63,18 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
         s.wall_time,
         s.realtime_factor
     )?;
+    if let Some(d) = &s.divergence {
+        outln!(
+            "  DIVERGED at t = {:.3} s: {} is not finite; the run stopped there (not collision free)",
+            d.time,
+            d.what
+        )?;
+    }
     match &s.first_contact {
+        None if s.divergence.is_some() => {}
+        None if s.min_clearance.per_obstacle.is_empty() => {
+            outln!("  collision free; no obstacles")?
+        }
         None => outln!(
             "  collision free; min clearance {:.4} m",
             s.min_clearance.overall

@@ -169,7 +169,9 @@ impl SeedPlan {
             return Err(format!("--runs {runs}: expected 1 to {MAX_RUNS}"));
         }
         if first.checked_add(runs).is_none() {
-            return Err(format!("stress.seed {first} + --runs {runs} passes the largest seed"));
+            return Err(format!(
+                "stress.seed {first} + --runs {runs} passes the largest seed"
+            ));
         }
         Ok(SeedPlan { first, runs, shard })
     }
