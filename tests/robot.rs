@@ -192,7 +192,7 @@ fn unknown_link_lists_the_links() {
 }
 
 #[test]
-fn mesh_collision_is_refused() {
+fn a_missing_collision_mesh_is_named_with_its_link() {
     let text = two_link("fixed", "").replace(
         r#"<link name="c"/>"#,
         r#"<link name="c"><collision><geometry><mesh filename="hand.stl"/></geometry></collision></link>"#,
@@ -200,7 +200,11 @@ fn mesh_collision_is_refused() {
     let e = load(&text, None, None).unwrap_err();
     let msg = e.to_string();
     assert!(
-        msg.contains("link 'c'") && msg.contains("mesh") && msg.contains("hand.stl"),
+        msg.contains("test.urdf")
+            && msg.contains("link 'c'")
+            && msg.contains("mesh")
+            && msg.contains("hand.stl")
+            && msg.contains("not found"),
         "{msg}"
     );
 }

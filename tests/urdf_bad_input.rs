@@ -796,17 +796,25 @@ fn check_finite(r: &Robot) -> Result<(), String> {
                 format!("link {} shape rotation", l.name),
                 s.origin.rotation.coords.as_slice(),
             )?;
-            let sizes: Vec<f64> = match s.geometry {
-                Geometry::Sphere { radius } => vec![radius],
+            let sizes: Vec<f64> = match &s.geometry {
+                Geometry::Sphere { radius } => vec![*radius],
                 Geometry::Box { half_extents } => half_extents.as_slice().to_vec(),
                 Geometry::Cylinder {
                     radius,
                     half_length,
-                } => vec![radius, half_length],
+                } => vec![*radius, *half_length],
                 Geometry::Capsule {
                     radius,
                     half_length,
-                } => vec![radius, half_length + 1.0],
+                } => vec![*radius, half_length + 1.0],
+                Geometry::Mesh { vertices, .. } => {
+                    let c: Vec<f64> = vertices
+                        .iter()
+                        .flat_map(|p| p.coords.iter().copied())
+                        .collect();
+                    finite(format!("link {} mesh vertex", l.name), &c)?;
+                    vec![vertices.len() as f64]
+                }
             };
             finite(format!("link {} shape size", l.name), &sizes)?;
             if !sizes.iter().all(|&v| v > 0.0) {

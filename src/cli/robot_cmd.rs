@@ -1,6 +1,6 @@
 //! `clearance robot URDF`: inspect a chain.
 
-use clearance::robot::Robot;
+use clearance::robot::{PackagePaths, Robot, UrdfOptions};
 use miette::{IntoDiagnostic, Result};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -15,14 +15,22 @@ pub(crate) struct Args {
     /// Tip link (default: the single leaf below the base).
     #[arg(long)]
     tip: Option<String>,
+    /// A folder holding ROS packages, for `package://` meshes (repeatable; searched
+    /// before ROS_PACKAGE_PATH).
+    #[arg(long = "package-path")]
+    package_paths: Vec<PathBuf>,
     /// Joint positions [rad or m], comma separated (default: all zero).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     joints: Option<Vec<f64>>,
 }
 
 pub(crate) fn run(a: Args) -> Result<ExitCode> {
-    let robot =
-        Robot::from_urdf_file(&a.urdf, a.base.as_deref(), a.tip.as_deref()).into_diagnostic()?;
+    let options = UrdfOptions {
+        base: a.base,
+        tip: a.tip,
+        packages: PackagePaths::with_env(a.package_paths),
+    };
+    let robot = Robot::from_urdf_file_with(&a.urdf, &options).into_diagnostic()?;
     let q = a.joints.unwrap_or_else(|| vec![0.0; robot.dof()]);
     robot.check_joint_vector(&q).into_diagnostic()?;
     println!("robot '{}': {} movable joints", robot.name, robot.dof());
@@ -41,6 +49,15 @@ pub(crate) fn run(a: Args) -> Result<ExitCode> {
     for (i, l) in robot.links.iter().enumerate() {
         let p = f.link_origin(i);
         println!("{:<12} ({:>8.4}, {:>8.4}, {:>8.4})", l.name, p.x, p.y, p.z);
+    }
+    let meshes: usize = robot
+        .links
+        .iter()
+        .flat_map(|l| &l.shapes)
+        .filter(|s| matches!(s.geometry, clearance::robot::Geometry::Mesh { .. }))
+        .count();
+    if meshes > 0 {
+        println!("{meshes} collision meshes (collided with as convex hulls)");
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -15,7 +15,9 @@ pub use engine::{Engine, build_engine};
 pub use kinematic::KinematicEngine;
 pub use obstacle::{Body, Obstacle, ObstacleShape, POINT_RADIUS};
 pub use rapier::RapierEngine;
-pub use shapes::{BodyShape, PlacedShape, SceneShapes, link_radius, link_shape, obstacle_shape};
+pub use shapes::{
+    BodyShape, PlacedShape, SceneShapes, convexify_meshes, link_radius, link_shape, obstacle_shape,
+};
 pub use spec::{EngineKind, SimSpec};
 
 pub(crate) use convert::from_vec;

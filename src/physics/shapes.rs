@@ -4,10 +4,16 @@
 
 use super::convert::{from_vec, to_vec};
 use super::{Obstacle, ObstacleShape, POINT_RADIUS};
-use crate::robot::{Geometry, Robot};
+use crate::robot::{Geometry, LinkShape, Robot};
 use nalgebra::{Isometry3, Point3, Vector3};
-use rapier3d_f64::parry::shape::{Ball, Capsule, Cuboid, Cylinder, SharedShape};
+use rapier3d_f64::math::Vector;
+use rapier3d_f64::parry::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, SharedShape};
+use rapier3d_f64::parry::transformation::{
+    try_convex_hull,
+    vhacd::{VHACD, VHACDParameters},
+};
 use std::f64::consts::FRAC_PI_2;
+use std::sync::Arc;
 
 /// A parry shape for a URDF geometry, and the local pose that puts parry's y-axis
 /// cylinders onto URDF's z axis.
@@ -32,16 +38,101 @@ pub fn link_shape(g: &Geometry) -> (SharedShape, Isometry3<f64>) {
             SharedShape::new(Cylinder::new(half_length, radius)),
             Isometry3::rotation(Vector3::x() * FRAC_PI_2),
         ),
+        Geometry::Mesh { ref vertices, .. } => (hull(vertices), Isometry3::identity()),
     }
 }
 
-/// The radius used for |OC| of eq. (5): the shape's inscribed radius about its axis.
+/// The convex hull of a mesh's vertices. The loader refuses meshes whose vertices span no
+/// volume, so the hull exists.
+fn hull(vertices: &[Point3<f64>]) -> SharedShape {
+    let points: Vec<Vector> = vertices.iter().map(|p| to_vec(&p.coords)).collect();
+    SharedShape::convex_hull(&points)
+        .expect("a mesh the loader accepted spans a volume, so it has a convex hull")
+}
+
+/// The radius used for |OC| of eq. (5): the shape's inscribed radius about its axis
+/// (sphere, capsule, cylinder: its radius; box: its smallest half extent). For a mesh,
+/// the radius of the largest ball centred at its hull's centroid that fits inside the
+/// hull (the centroid's distance to the nearest hull face): a capsule-like link gets its
+/// capsule radius, a box-like one its smallest half extent, as the primitives do.
 pub fn link_radius(g: &Geometry) -> f64 {
     match *g {
         Geometry::Sphere { radius }
         | Geometry::Capsule { radius, .. }
         | Geometry::Cylinder { radius, .. } => radius,
         Geometry::Box { half_extents } => half_extents.min(),
+        Geometry::Mesh { ref vertices, .. } => hull(vertices)
+            .as_convex_polyhedron()
+            .map_or(0.0, inscribed_radius),
+    }
+}
+
+/// Distance from the hull's centroid to its nearest face [m] (0 for a degenerate hull).
+fn inscribed_radius(c: &ConvexPolyhedron) -> f64 {
+    use rapier3d_f64::parry::shape::Shape;
+    let com = c.mass_properties(1.0).local_com;
+    let points = c.points();
+    let mut best = f64::INFINITY;
+    for f in c.faces() {
+        let n = f.normal;
+        // any vertex of the face lies on its plane
+        let v = c.vertices_adj_to_face()[f.first_vertex_or_edge as usize];
+        let d = n.dot(points[v as usize] - com).abs();
+        best = best.min(d);
+    }
+    if best.is_finite() { best } else { 0.0 }
+}
+
+/// Replaces each mesh shape of `robot` by its convex hull's vertices and triangles, or,
+/// with `decompose`, by the convex parts of a V-HACD decomposition (parry's, default
+/// parameters: voxel resolution 64, concavity 0.01), one [`Geometry::Mesh`] per part.
+/// Collisions and distances are the same before and after without `decompose` (a mesh
+/// is always collided with as its hull); this keeps only the hull's vertices, so that
+/// later shape building is cheap.
+pub fn convexify_meshes(robot: &mut Robot, decompose: bool) {
+    for link in &mut robot.links {
+        let mut shapes = Vec::with_capacity(link.shapes.len());
+        for s in link.shapes.drain(..) {
+            let Geometry::Mesh {
+                vertices,
+                triangles,
+                source,
+            } = &s.geometry
+            else {
+                shapes.push(s);
+                continue;
+            };
+            let points: Vec<Vector> = vertices.iter().map(|p| to_vec(&p.coords)).collect();
+            let mut parts: Vec<(Vec<Vector>, Vec<[u32; 3]>)> = Vec::new();
+            if decompose {
+                let d = VHACD::decompose(&VHACDParameters::default(), &points, triangles, true);
+                parts = d
+                    .compute_exact_convex_hulls(&points, triangles)
+                    .into_iter()
+                    .filter(|(v, t)| v.len() >= 4 && !t.is_empty())
+                    .collect();
+            }
+            if parts.is_empty() {
+                match try_convex_hull(&points) {
+                    Ok(h) => parts.push(h),
+                    Err(_) => {
+                        shapes.push(s);
+                        continue;
+                    }
+                }
+            }
+            for (v, t) in parts {
+                shapes.push(LinkShape {
+                    origin: s.origin,
+                    geometry: Geometry::Mesh {
+                        vertices: v.iter().map(|p| Point3::from(from_vec(*p))).collect(),
+                        triangles: Arc::from(t),
+                        source: source.clone(),
+                    },
+                });
+            }
+        }
+        link.shapes = shapes;
     }
 }
 
@@ -130,11 +221,15 @@ impl SceneShapes {
                         let (shape, fix) = link_shape(&s.geometry);
                         let local = s.origin * fix;
                         let (c, r) = bounding_sphere(&shape);
+                        let radius = match shape.as_convex_polyhedron() {
+                            Some(h) => inscribed_radius(h),
+                            None => link_radius(&s.geometry),
+                        };
                         PlacedShape {
                             bound: (local * c, r),
                             shape,
                             local,
-                            radius: link_radius(&s.geometry),
+                            radius,
                         }
                     })
                     .collect()

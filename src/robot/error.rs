@@ -130,12 +130,22 @@ pub enum RobotError {
         link: String,
         problem: String,
     },
-    /// A mesh used as collision geometry.
-    #[error("{}: link '{link}': mesh collision geometry ('{filename}') is not supported; use box, cylinder, sphere or capsule", file.display())]
-    MeshCollision {
+    /// A collision mesh file that is nowhere it was looked for.
+    #[error("{}: link '{link}': collision mesh '{filename}' not found; looked in: {looked}", file.display())]
+    MeshNotFound {
         file: PathBuf,
         link: String,
         filename: String,
+        looked: String,
+    },
+    /// A collision mesh file that exists but cannot be read or used.
+    #[error("{}: link '{link}': cannot use collision mesh '{filename}' ({}): {message}", file.display(), path.display())]
+    MeshRead {
+        file: PathBuf,
+        link: String,
+        filename: String,
+        path: PathBuf,
+        message: String,
     },
     /// A shape with non-positive or non-finite size.
     #[error("{}: link '{link}': collision {shape} has an invalid size: {problem}", file.display())]

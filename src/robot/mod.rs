@@ -6,14 +6,17 @@
 mod dynamics;
 mod error;
 mod kinematics;
+mod mesh;
 mod urdf;
 
 pub use error::RobotError;
 pub use kinematics::Frames;
+pub use mesh::{MAX_MESH_BYTES, PackagePaths};
 pub use urdf::{MAX_URDF_BYTES, MAX_XML_DEPTH};
 
 use nalgebra::{Isometry3, Matrix3, Point3, Unit, Vector3};
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// How a joint moves its child link.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -63,8 +66,10 @@ pub struct Joint {
     pub limits: Option<JointLimits>,
 }
 
-/// A primitive collision shape, centred at its origin; cylinders and capsules lie along z.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A collision shape. Primitives are centred at their origin, cylinders and capsules
+/// along z; a mesh's vertices are already in the link frame (its [`LinkShape::origin`] is
+/// the identity).
+#[derive(Debug, Clone, PartialEq)]
 pub enum Geometry {
     /// A ball of `radius` [m].
     Sphere {
@@ -90,10 +95,22 @@ pub enum Geometry {
         /// Half length along z [m].
         half_length: f64,
     },
+    /// A URDF `<mesh>`, collided with as the convex hull of its vertices. As loaded, the
+    /// vertices and triangles are the file's (scaled, in the link frame);
+    /// [`crate::physics::convexify_meshes`] replaces them by the hull's own (or by the
+    /// parts of a convex decomposition, one `Mesh` each).
+    Mesh {
+        /// Vertices in the link frame, after `<mesh scale>` [m].
+        vertices: Arc<[Point3<f64>]>,
+        /// Triangles as indices into `vertices`.
+        triangles: Arc<[[u32; 3]]>,
+        /// The URDF `filename` it came from.
+        source: Arc<str>,
+    },
 }
 
 /// A collision shape placed in its link frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct LinkShape {
     /// Pose of the shape in the link frame.
     pub origin: Isometry3<f64>,
@@ -204,23 +221,65 @@ impl Robot {
         Ok(())
     }
 
-    /// Loads the chain from a URDF file. `base` and `tip` default to the URDF's
-    /// root link and the single leaf below the base.
+    /// Loads the chain from a URDF file. `base` and `tip` default to the URDF's root link
+    /// and the single leaf below the base; `package://` meshes are looked for through
+    /// `ROS_PACKAGE_PATH` (see [`PackagePaths`]).
     pub fn from_urdf_file(
         path: impl Into<PathBuf>,
         base: Option<&str>,
         tip: Option<&str>,
     ) -> Result<Robot, RobotError> {
-        urdf::load_file(path.into(), base, tip)
+        urdf::load_file(path.into(), &UrdfOptions::new(base, tip))
     }
 
-    /// Loads the chain from URDF text; `source` names it in errors.
+    /// Loads the chain from URDF text; `source` names it in errors (and its folder anchors
+    /// relative mesh paths).
     pub fn from_urdf_str(
         text: &str,
         source: impl Into<PathBuf>,
         base: Option<&str>,
         tip: Option<&str>,
     ) -> Result<Robot, RobotError> {
-        urdf::load_str(text, source.into(), base, tip)
+        urdf::load_str(text, source.into(), &UrdfOptions::new(base, tip))
+    }
+
+    /// Loads the chain from a URDF file with every option.
+    pub fn from_urdf_file_with(
+        path: impl Into<PathBuf>,
+        options: &UrdfOptions,
+    ) -> Result<Robot, RobotError> {
+        urdf::load_file(path.into(), options)
+    }
+
+    /// Loads the chain from URDF text with every option; `source` names it in errors and
+    /// its folder anchors relative mesh paths.
+    pub fn from_urdf_str_with(
+        text: &str,
+        source: impl Into<PathBuf>,
+        options: &UrdfOptions,
+    ) -> Result<Robot, RobotError> {
+        urdf::load_str(text, source.into(), options)
+    }
+}
+
+/// How to load a URDF: the chain's ends and where `package://` meshes are.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct UrdfOptions {
+    /// Base link (default: the URDF's root).
+    pub base: Option<String>,
+    /// Tip link (default: the single leaf below the base).
+    pub tip: Option<String>,
+    /// Where `package://` paths are looked for.
+    pub packages: PackagePaths,
+}
+
+impl UrdfOptions {
+    /// These ends, with `ROS_PACKAGE_PATH` from the environment as the only package path.
+    pub fn new(base: Option<&str>, tip: Option<&str>) -> Self {
+        UrdfOptions {
+            base: base.map(str::to_string),
+            tip: tip.map(str::to_string),
+            packages: PackagePaths::with_env(Vec::new()),
+        }
     }
 }

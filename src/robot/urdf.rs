@@ -1,13 +1,16 @@
 //! URDF → [`Robot`]: picks the serial chain from a base to a tip link and checks
 //! everything the controller and the simulator rely on.
 
+use super::mesh::{self, MeshProblem, PackagePaths};
 use super::{
     Geometry, Inertial, Joint, JointKind, JointLimits, Link, LinkShape, Robot, RobotError,
+    UrdfOptions,
 };
 use nalgebra::{Isometry3, Matrix3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::{HashMap, HashSet};
 use std::io::Read;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Largest URDF file read [bytes]: far above any real robot description, and a bound
 /// on the memory a wrong path (a log, a disk image) can take.
@@ -21,35 +24,50 @@ pub const MAX_XML_DEPTH: usize = 256;
 /// moments were rounded when written down (e.g. 0.0833 + 0.0833 vs 0.1667) still loads.
 const TRIANGLE_TOLERANCE: f64 = 1e-3;
 
-pub(super) fn load_file(
-    file: PathBuf,
-    base: Option<&str>,
-    tip: Option<&str>,
-) -> Result<Robot, RobotError> {
-    let text = read_text(&file)?;
-    load_str(&text, file, base, tip)
+pub(super) fn load_file(file: PathBuf, options: &UrdfOptions) -> Result<Robot, RobotError> {
+    let bytes = read_capped(&file, MAX_URDF_BYTES).map_err(|e| match e {
+        ReadError::Io(message) => RobotError::Io {
+            file: file.clone(),
+            message,
+        },
+        ReadError::NotAFile(kind) => RobotError::NotAFile {
+            file: file.clone(),
+            kind: kind.into(),
+        },
+        ReadError::TooLarge(size) => RobotError::TooLarge {
+            file: file.clone(),
+            size,
+            max: MAX_URDF_BYTES,
+        },
+    })?;
+    let text = String::from_utf8(bytes).map_err(|e| RobotError::Io {
+        file: file.clone(),
+        message: format!("not UTF-8 text: {e}"),
+    })?;
+    load_str(&text, file, options)
 }
 
-/// Reads a regular file of at most [`MAX_URDF_BYTES`]. Directories, devices (`/dev/zero`
-/// never ends) and FIFOs (opening one blocks) are refused from their metadata, unopened.
-fn read_text(file: &Path) -> Result<String, RobotError> {
-    let io = |e: std::io::Error| RobotError::Io {
-        file: file.to_path_buf(),
-        message: e.to_string(),
-    };
-    let regular = |meta: &std::fs::Metadata| -> Result<(), RobotError> {
+/// Why a file could not be read whole.
+#[derive(Debug)]
+pub(super) enum ReadError {
+    /// The operating system's message.
+    Io(String),
+    /// What the path is instead of a regular file.
+    NotAFile(&'static str),
+    /// Its size in bytes, over the cap.
+    TooLarge(u64),
+}
+
+/// Reads a regular file of at most `max` bytes. Directories, devices (`/dev/zero` never
+/// ends) and FIFOs (opening one blocks) are refused from their metadata, unopened.
+pub(super) fn read_capped(file: &Path, max: u64) -> Result<Vec<u8>, ReadError> {
+    let io = |e: std::io::Error| ReadError::Io(e.to_string());
+    let regular = |meta: &std::fs::Metadata| -> Result<(), ReadError> {
         if !meta.is_file() {
-            return Err(RobotError::NotAFile {
-                file: file.to_path_buf(),
-                kind: file_kind(&meta.file_type()).into(),
-            });
+            return Err(ReadError::NotAFile(file_kind(&meta.file_type())));
         }
-        if meta.len() > MAX_URDF_BYTES {
-            return Err(RobotError::TooLarge {
-                file: file.to_path_buf(),
-                size: meta.len(),
-                max: MAX_URDF_BYTES,
-            });
+        if meta.len() > max {
+            return Err(ReadError::TooLarge(meta.len()));
         }
         Ok(())
     };
@@ -60,21 +78,11 @@ fn read_text(file: &Path) -> Result<String, RobotError> {
     let meta = handle.metadata().map_err(io)?;
     regular(&meta)?;
     let mut bytes = Vec::with_capacity(meta.len() as usize);
-    handle
-        .take(MAX_URDF_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(io)?;
-    if bytes.len() as u64 > MAX_URDF_BYTES {
-        return Err(RobotError::TooLarge {
-            file: file.to_path_buf(),
-            size: bytes.len() as u64,
-            max: MAX_URDF_BYTES,
-        });
+    handle.take(max + 1).read_to_end(&mut bytes).map_err(io)?;
+    if bytes.len() as u64 > max {
+        return Err(ReadError::TooLarge(bytes.len() as u64));
     }
-    String::from_utf8(bytes).map_err(|e| RobotError::Io {
-        file: file.to_path_buf(),
-        message: format!("not UTF-8 text: {e}"),
-    })
+    Ok(bytes)
 }
 
 /// What a non-regular file is, for the error message.
@@ -105,8 +113,7 @@ fn file_kind(t: &std::fs::FileType) -> &'static str {
 pub(super) fn load_str(
     text: &str,
     file: PathBuf,
-    base: Option<&str>,
-    tip: Option<&str>,
+    options: &UrdfOptions,
 ) -> Result<Robot, RobotError> {
     if let Some(line) = too_deep(text, MAX_XML_DEPTH) {
         return Err(RobotError::TooDeep {
@@ -119,7 +126,12 @@ pub(super) fn load_str(
         file: file.clone(),
         message: e.to_string(),
     })?;
-    Loader { file, urdf: &urdf }.chain(base, tip)
+    Loader {
+        file,
+        urdf: &urdf,
+        packages: &options.packages,
+    }
+    .chain(options.base.as_deref(), options.tip.as_deref())
 }
 
 /// The line where element nesting first exceeds `max`, if it does: one linear pass
@@ -191,6 +203,7 @@ fn too_deep(text: &str, max: usize) -> Option<usize> {
 struct Loader<'a> {
     file: PathBuf,
     urdf: &'a urdf_rs::Robot,
+    packages: &'a PackagePaths,
 }
 
 /// URDF `<origin xyz rpy>`: rpy are fixed-axis roll (x), pitch (y), yaw (z).
@@ -609,6 +622,41 @@ impl Loader<'_> {
         })
     }
 
+    /// The folder relative mesh paths start from: the URDF's.
+    fn urdf_dir(&self) -> &Path {
+        match self.file.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        }
+    }
+
+    /// Finds and reads a collision mesh of link `l`, in the link frame.
+    fn mesh(
+        &self,
+        l: &urdf_rs::Link,
+        filename: &str,
+        scale: Vector3<f64>,
+        origin: &Isometry3<f64>,
+    ) -> Result<mesh::MeshData, RobotError> {
+        let problem = |p: MeshProblem| match p {
+            MeshProblem::NotFound { looked } => RobotError::MeshNotFound {
+                file: self.file.clone(),
+                link: l.name.clone(),
+                filename: filename.into(),
+                looked: looked.join("; "),
+            },
+            MeshProblem::Unreadable { path, message } => RobotError::MeshRead {
+                file: self.file.clone(),
+                link: l.name.clone(),
+                filename: filename.into(),
+                path,
+                message,
+            },
+        };
+        let path = mesh::resolve(filename, self.urdf_dir(), self.packages).map_err(problem)?;
+        mesh::read(&path, scale, origin).map_err(problem)
+    }
+
     fn link(&self, l: &urdf_rs::Link) -> Result<Link, RobotError> {
         let inertial = self.inertial(l)?;
         let mut shapes = Vec::new();
@@ -621,12 +669,35 @@ impl Loader<'_> {
             };
             let positive = |v: f64| v.is_finite() && v > 0.0;
             let geometry = match &c.geometry {
-                urdf_rs::Geometry::Mesh { filename, .. } => {
-                    return Err(RobotError::MeshCollision {
-                        file: self.file.clone(),
-                        link: l.name.clone(),
-                        filename: filename.clone(),
+                urdf_rs::Geometry::Mesh { filename, scale } => {
+                    if let Some((name, got)) = non_finite_origin(&c.origin) {
+                        return Err(RobotError::NonFiniteLink {
+                            file: self.file.clone(),
+                            link: l.name.clone(),
+                            field: format!("<collision><origin {name}>"),
+                            got,
+                        });
+                    }
+                    let scale = Vector3::from(scale.as_ref().map_or([1.0; 3], |s| s.0));
+                    if !scale.iter().all(|v| v.is_finite() && *v != 0.0) {
+                        return Err(bad(
+                            "mesh",
+                            format!(
+                                "expected a finite, non-zero <mesh scale>, got {}",
+                                vector(scale.as_slice())
+                            ),
+                        ));
+                    }
+                    let m = self.mesh(l, filename, scale, &pose(&c.origin))?;
+                    shapes.push(LinkShape {
+                        origin: Isometry3::identity(),
+                        geometry: Geometry::Mesh {
+                            vertices: m.vertices.into(),
+                            triangles: m.triangles.into(),
+                            source: Arc::from(filename.as_str()),
+                        },
                     });
+                    continue;
                 }
                 urdf_rs::Geometry::Sphere { radius } => {
                     if !positive(*radius) {

@@ -18,10 +18,11 @@ fn pose(iso: &Isometry3<f64>) -> PackedPose {
     [t.x, t.y, t.z, q.x, q.y, q.z, q.w].map(|v| v as f32)
 }
 
-/// A shape as three.js builds it: capsules and cylinders along their local y axis.
+/// A shape as three.js builds it: capsules and cylinders along their local y axis; a
+/// hull as its triangles.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ShapeView {
-    /// "ball", "capsule", "cylinder" or "cuboid".
+    /// "ball", "capsule", "cylinder", "cuboid" or "hull".
     pub kind: String,
     /// Radius [m] (ball, capsule, cylinder).
     pub radius: f32,
@@ -31,6 +32,12 @@ pub struct ShapeView {
     pub half_extents: [f32; 3],
     /// PackedPose in the body frame.
     pub pose: PackedPose,
+    /// Vertices [m] in the shape's frame (hull).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub vertices: Vec<[f32; 3]>,
+    /// Triangles as indices into `vertices`, counter-clockwise seen from outside (hull).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub triangles: Vec<[u32; 3]>,
 }
 
 /// A body's name and shapes.
@@ -95,6 +102,8 @@ fn shape_view(shape: &SharedShape, local: &Isometry3<f64>) -> ShapeView {
         half_height: 0.0,
         half_extents: [0.0; 3],
         pose: pose(local),
+        vertices: Vec::new(),
+        triangles: Vec::new(),
     };
     if let Some(b) = shape.as_ball() {
         v.radius = b.radius as f32;
@@ -116,6 +125,14 @@ fn shape_view(shape: &SharedShape, local: &Isometry3<f64>) -> ShapeView {
         v.kind = "cuboid".into();
         let h = from_vec(c.half_extents);
         v.half_extents = [h.x as f32, h.y as f32, h.z as f32];
+    } else if let Some(c) = shape.as_convex_polyhedron() {
+        v.kind = "hull".into();
+        let (points, triangles) = c.to_trimesh();
+        v.vertices = points
+            .iter()
+            .map(|p| [p.x as f32, p.y as f32, p.z as f32])
+            .collect();
+        v.triangles = triangles;
     }
     v
 }

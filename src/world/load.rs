@@ -8,8 +8,8 @@ use super::raw::RawWorld;
 use super::tables::{build_controller, build_sim, build_task};
 use super::{Expect, World, WorldError, stress};
 use crate::control::FAR;
-use crate::physics::{Obstacle, link_shape, obstacle_shape, proximity};
-use crate::robot::{Frames, Robot};
+use crate::physics::{Obstacle, convexify_meshes, link_shape, obstacle_shape, proximity};
+use crate::robot::{Frames, PackagePaths, Robot, UrdfOptions};
 use std::path::{Path, PathBuf};
 
 impl World {
@@ -51,12 +51,28 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
     let dir = file.parent().unwrap_or(Path::new("."));
     let r = raw.robot.get_ref();
     let urdf_path = dir.join(r.urdf.get_ref());
-    let robot = Robot::from_urdf_file(
-        &urdf_path,
-        r.base_link.as_ref().map(|s| s.get_ref().as_str()),
-        r.tip_link.as_ref().map(|s| s.get_ref().as_str()),
-    )
-    .map_err(|e| {
+    let folders: Vec<PathBuf> = r
+        .package_paths
+        .as_ref()
+        .map(|p| p.get_ref().iter().map(|f| dir.join(f)).collect())
+        .unwrap_or_default();
+    if let Some(p) = &r.package_paths
+        && let Some(missing) = folders.iter().find(|f| !f.is_dir())
+    {
+        return Err(ctx.err(
+            p.span(),
+            format!(
+                "package path '{}' is not a folder (package_paths are relative to the world file)",
+                missing.display()
+            ),
+        ));
+    }
+    let options = UrdfOptions {
+        base: r.base_link.as_ref().map(|s| s.get_ref().clone()),
+        tip: r.tip_link.as_ref().map(|s| s.get_ref().clone()),
+        packages: PackagePaths::with_env(folders),
+    };
+    let mut robot = Robot::from_urdf_file_with(&urdf_path, &options).map_err(|e| {
         let span = match &e {
             crate::robot::RobotError::UnknownLink { name, .. } => [&r.base_link, &r.tip_link]
                 .into_iter()
@@ -67,6 +83,7 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
         };
         ctx.err(span, e.to_string())
     })?;
+    convexify_meshes(&mut robot, r.convex_decomposition.unwrap_or(false));
     let q0 = r.initial_joints.get_ref().clone();
     if q0.len() != robot.dof() {
         return Err(ctx.err(

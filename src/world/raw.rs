@@ -67,6 +67,12 @@ pub(super) struct RawRobot {
     #[serde(default)]
     pub tip_link: Option<S<String>>,
     pub initial_joints: S<Vec<f64>>,
+    /// Folders holding ROS packages, relative to the world file, for `package://` meshes.
+    #[serde(default)]
+    pub package_paths: Option<S<Vec<String>>>,
+    /// Split each collision mesh into convex parts (V-HACD) instead of one hull.
+    #[serde(default)]
+    pub convex_decomposition: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]
