@@ -102,7 +102,13 @@ fn paper_world_without_avoidance_collides() {
 fn moving_obstacle_worlds_need_avoidance() {
     // Each bundled moving-obstacle world is collision free with its scheme (checked
     // above) and is touched without one: the obstacle really crosses the arm's way.
-    for name in ["crossing", "orbit", "thrown"] {
+    for name in [
+        "crossing",
+        "orbit",
+        "thrown",
+        "panda_crossing",
+        "iiwa_crossing",
+    ] {
         let s = run(&world(name, &["controller.scheme=none"]), None).unwrap();
         let c = s
             .first_contact

@@ -181,3 +181,39 @@ fn a_contact_is_drawn_red() {
         red(&before)
     );
 }
+
+#[test]
+fn mesh_hulls_are_drawn() {
+    let Some(chrome) = chromium() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let (page, playback) = page_for("panda_crossing", &["sim.duration=0.2"], dir.path());
+    assert!(
+        playback
+            .links
+            .iter()
+            .flat_map(|l| &l.shapes)
+            .all(|s| s.kind == "hull")
+    );
+    let dom = browser(
+        &chrome,
+        &["--dump-dom"],
+        &format!("file://{}", page.display()),
+    );
+    let dom = String::from_utf8_lossy(&dom.stdout);
+    let body = dom
+        .lines()
+        .find(|l| l.contains("<body"))
+        .unwrap_or_default();
+    assert!(
+        body.contains("data-status=\"ready\""),
+        "page not ready: {body}"
+    );
+    let (w, h, px) = screenshot(&chrome, &page, "0", &dir.path().join("panda.png"));
+    let filled = drawn(&px, w, h).iter().filter(|v| **v).count() as f64 / (w * (h - 70)) as f64;
+    // the hulls of nine links fill part of the view (a shape drawn as a point would not)
+    assert!(
+        filled > 0.02,
+        "only {:.1} % of the view is drawn",
+        100.0 * filled
+    );
+}
