@@ -1,7 +1,8 @@
 //! The control loop's cost: one control step (signed-distance queries + QP + solve) and
 //! one full simulated step (control + Rapier step + judging on the bodies), on the paper's
-//! circle task among 2, 10 and 50 moving balls. Time only: the accuracy of these runs
-//! is what the tests check.
+//! circle task among 2, 10 and 50 moving balls, and the Franka Panda with its mesh
+//! hulls in `worlds/panda_crossing.toml` (case `panda_meshes`). Time only: the accuracy
+//! of these runs is what the tests check.
 
 use clearance::run::Runner;
 use clearance::world::World;
@@ -107,6 +108,13 @@ fn time_steps(w: &World, iters: u64, control_only: bool) -> Duration {
     total
 }
 
+/// The Franka Panda with its mesh collision hulls (11 hulls on 9 links), in its bundled
+/// world: one ball crossing above the forearm.
+fn panda_world() -> World {
+    World::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/panda_crossing.toml"))
+        .expect("the bundled Panda world loads")
+}
+
 fn bench(c: &mut Criterion) {
     for (group, control_only) in [("control_step", true), ("sim_step", false)] {
         let mut g = c.benchmark_group(group);
@@ -116,6 +124,10 @@ fn bench(c: &mut Criterion) {
                 b.iter_custom(|iters| time_steps(&w, iters, control_only))
             });
         }
+        let panda = panda_world();
+        g.bench_function(BenchmarkId::from_parameter("panda_meshes"), |b| {
+            b.iter_custom(|iters| time_steps(&panda, iters, control_only))
+        });
         g.finish();
     }
 }
