@@ -1,0 +1,170 @@
+//! Just enough of the figures' SVG (as plotters writes it) to check what a reader
+//! sees: the numbered ticks on each axis, the lines (polylines) with their colour and
+//! points, and pixels mapped back to data through the tick labels.
+
+/// One `<polyline>`.
+#[derive(Debug, Clone)]
+pub struct Line {
+    pub stroke: String,
+    pub width: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// A figure's ticks and lines.
+#[derive(Debug)]
+pub struct Figure {
+    /// (value, pixel x) of the numbered x ticks.
+    pub x_ticks: Vec<(f64, f64)>,
+    /// (value, pixel y) of the numbered y ticks.
+    pub y_ticks: Vec<(f64, f64)>,
+    pub lines: Vec<Line>,
+}
+
+fn attr(tag: &str, name: &str) -> Option<String> {
+    let key = format!(" {name}=\"");
+    let start = tag.find(&key)? + key.len();
+    let len = tag[start..].find('"')?;
+    Some(tag[start..start + len].to_string())
+}
+
+/// Parses the SVG text of one figure.
+pub fn parse(svg: &str) -> Figure {
+    let mut x_ticks = Vec::new();
+    let mut y_ticks = Vec::new();
+    let mut lines = Vec::new();
+    let mut rest = svg;
+    while let Some(i) = rest.find('<') {
+        rest = &rest[i..];
+        let end = rest.find('>').expect("an unterminated tag");
+        let tag = &rest[..=end];
+        if tag.starts_with("<polyline") {
+            let points = attr(tag, "points")
+                .unwrap_or_default()
+                .split_whitespace()
+                .map(|p| {
+                    let (x, y) = p.split_once(',').expect("a point x,y");
+                    (x.parse().unwrap(), y.parse().unwrap())
+                })
+                .collect();
+            lines.push(Line {
+                stroke: attr(tag, "stroke").unwrap_or_default(),
+                width: attr(tag, "stroke-width").unwrap_or_default(),
+                points,
+            });
+        } else if tag.starts_with("<text") {
+            let body_end = rest.find("</text>").expect("an unterminated text");
+            let body = rest[end + 1..body_end].trim();
+            if let Ok(v) = body.parse::<f64>() {
+                let x: f64 = attr(tag, "x").unwrap().parse().unwrap();
+                let y: f64 = attr(tag, "y").unwrap().parse().unwrap();
+                match attr(tag, "text-anchor").as_deref() {
+                    Some("end") => y_ticks.push((v, y)),
+                    Some("middle") => x_ticks.push((v, x)),
+                    _ => {}
+                }
+            }
+        }
+        rest = &rest[end + 1..];
+    }
+    Figure {
+        x_ticks,
+        y_ticks,
+        lines,
+    }
+}
+
+/// Least-squares line value = a + b·pixel through the ticks.
+fn fit(ticks: &[(f64, f64)]) -> (f64, f64) {
+    assert!(ticks.len() >= 2, "fewer than two numbered ticks: {ticks:?}");
+    let n = ticks.len() as f64;
+    let mp = ticks.iter().map(|t| t.1).sum::<f64>() / n;
+    let mv = ticks.iter().map(|t| t.0).sum::<f64>() / n;
+    let spp: f64 = ticks.iter().map(|t| (t.1 - mp).powi(2)).sum();
+    let spv: f64 = ticks.iter().map(|t| (t.1 - mp) * (t.0 - mv)).sum();
+    let b = spv / spp;
+    (mv - b * mp, b)
+}
+
+impl Figure {
+    /// Data x of pixel x.
+    pub fn x(&self, px: f64) -> f64 {
+        let (a, b) = fit(&self.x_ticks);
+        a + b * px
+    }
+
+    /// Data y of pixel y.
+    pub fn y(&self, py: f64) -> f64 {
+        let (a, b) = fit(&self.y_ticks);
+        a + b * py
+    }
+
+    /// Data per pixel along x and y (the resolution of a mapped-back value).
+    pub fn per_pixel(&self) -> (f64, f64) {
+        (fit(&self.x_ticks).1.abs(), fit(&self.y_ticks).1.abs())
+    }
+
+    /// The lines drawn in `stroke` with `width`.
+    pub fn lines_in(&self, stroke: &str, width: &str) -> Vec<&Line> {
+        self.lines
+            .iter()
+            .filter(|l| l.stroke == stroke && l.width == width)
+            .collect()
+    }
+
+    /// The longest black straight lines: the axes' pixel extent (x0, x1) and (y0, y1).
+    pub fn plot_area(&self) -> ((f64, f64), (f64, f64)) {
+        let black = self.lines_in("#000000", "1");
+        let longest = |horizontal: bool| {
+            black
+                .iter()
+                .filter(|l| l.points.len() == 2)
+                .filter(|l| (l.points[0].1 == l.points[1].1) == horizontal)
+                .max_by(|a, b| span(a, horizontal).total_cmp(&span(b, horizontal)))
+                .map(|l| {
+                    let (p, q) = (l.points[0], l.points[1]);
+                    if horizontal {
+                        (p.0.min(q.0), p.0.max(q.0))
+                    } else {
+                        (p.1.min(q.1), p.1.max(q.1))
+                    }
+                })
+                .expect("an axis line")
+        };
+        (longest(true), longest(false))
+    }
+
+    /// Dashed horizontal lines: pixel y of each row of at least ten short black
+    /// horizontal dashes, with the x extent they cover.
+    pub fn dashed_hlines(&self) -> Vec<(f64, f64, f64)> {
+        let mut rows: Vec<(f64, f64, f64, usize)> = Vec::new();
+        for l in self.lines_in("#000000", "1") {
+            let &[p, q] = &l.points[..] else {
+                continue;
+            };
+            if p.1 != q.1 || (q.0 - p.0).abs() > 10.0 {
+                continue;
+            }
+            match rows.iter_mut().find(|r| r.0 == p.1) {
+                Some(r) => {
+                    r.1 = r.1.min(p.0.min(q.0));
+                    r.2 = r.2.max(p.0.max(q.0));
+                    r.3 += 1;
+                }
+                None => rows.push((p.1, p.0.min(q.0), p.0.max(q.0), 1)),
+            }
+        }
+        rows.into_iter()
+            .filter(|r| r.3 >= 10)
+            .map(|r| (r.0, r.1, r.2))
+            .collect()
+    }
+}
+
+fn span(l: &Line, horizontal: bool) -> f64 {
+    let (p, q) = (l.points[0], l.points[1]);
+    if horizontal {
+        (p.0 - q.0).abs()
+    } else {
+        (p.1 - q.1).abs()
+    }
+}
