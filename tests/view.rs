@@ -1,5 +1,18 @@
 //! The playback page in headless Chromium (Debian's `chromium`; `.ci/run` installs it):
 //! it loads without errors, draws the arm, the slider moves it, and a contact is red.
+//!
+//! The two browser tests are `#[ignore]`d, so that on a machine without Chromium the
+//! runner counts them as ignored instead of passing them silently. Run them with
+//!
+//! ```sh
+//! cargo test --release --test view -- --ignored      # just these
+//! cargo test --release -- --include-ignored          # everything, as CI must
+//! ```
+//!
+//! (`CHROMIUM=/path/to/chromium` picks another browser.) Asked for, they fail when the
+//! browser is missing. Two tests that are not ignored guard the setup: under CI (`CI`
+//! set, and not `false` or `0`) or with `CLEARANCE_REQUIRE_BROWSER=1`, the browser must be
+//! present, and under CI the run must include the ignored tests.
 
 use clearance::run::Playback;
 use clearance::run::run_to_dir;
@@ -7,23 +20,57 @@ use clearance::world::World;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The browser, or None (then the test says so; under CI it must be there).
-fn chromium() -> Option<PathBuf> {
-    let path =
-        PathBuf::from(std::env::var_os("CHROMIUM").unwrap_or_else(|| "/usr/bin/chromium".into()));
-    if path.exists() {
-        return Some(path);
-    }
+/// The browser's path (`CHROMIUM`, else Debian's).
+fn chromium_path() -> PathBuf {
+    PathBuf::from(std::env::var_os("CHROMIUM").unwrap_or_else(|| "/usr/bin/chromium".into()))
+}
+
+/// The browser, for the (ignored) browser tests: these were asked for, so a missing
+/// browser is a failure.
+fn chromium() -> PathBuf {
+    let path = chromium_path();
     assert!(
-        std::env::var_os("CI").is_none(),
-        "{} not found: CI must install Debian's chromium (see .ci/run)",
+        path.exists(),
+        "{} not found: install Debian's chromium (apt-get install chromium) or set CHROMIUM",
         path.display()
     );
-    eprintln!(
-        "skipped: {} not found (apt-get install chromium)",
-        path.display()
+    path
+}
+
+fn under_ci() -> bool {
+    matches!(std::env::var("CI"), Ok(v) if !v.is_empty() && v != "false" && v != "0")
+}
+
+fn browser_required() -> bool {
+    under_ci() || std::env::var("CLEARANCE_REQUIRE_BROWSER").is_ok_and(|v| v == "1")
+}
+
+#[test]
+fn the_browser_is_present_where_required() {
+    let path = chromium_path();
+    if browser_required() {
+        assert!(
+            path.exists(),
+            "{} not found, and CI or CLEARANCE_REQUIRE_BROWSER=1 asks for the browser \
+             tests: install Debian's chromium (see .ci/run) or set CHROMIUM",
+            path.display()
+        );
+    } else if !path.exists() {
+        eprintln!(
+            "note: {} not found; the browser tests of tests/view.rs are ignored and need it",
+            path.display()
+        );
+    }
+}
+
+#[test]
+fn under_ci_the_browser_tests_are_run() {
+    // the harness gets `--ignored` / `--include-ignored` after cargo's `--`
+    let asked = std::env::args().any(|a| a == "--ignored" || a == "--include-ignored");
+    assert!(
+        !under_ci() || asked,
+        "under CI the ignored browser tests must run too: cargo test --release -- --include-ignored"
     );
-    None
 }
 
 fn browser(chrome: &Path, args: &[&str], url: &str) -> std::process::Output {
@@ -105,8 +152,9 @@ fn drawn(px: &[[u8; 3]], w: usize, h: usize) -> Vec<bool> {
 }
 
 #[test]
+#[ignore = "needs chromium: cargo test --release --test view -- --ignored"]
 fn the_page_loads_draws_the_arm_and_the_slider_moves_it() {
-    let Some(chrome) = chromium() else { return };
+    let chrome = chromium();
     let dir = tempfile::tempdir().unwrap();
     let (page, playback) = page_for("paper_circle", &[], dir.path());
     let html = std::fs::read_to_string(&page).unwrap();
@@ -149,8 +197,9 @@ fn the_page_loads_draws_the_arm_and_the_slider_moves_it() {
 }
 
 #[test]
+#[ignore = "needs chromium: cargo test --release --test view -- --ignored"]
 fn a_contact_is_drawn_red() {
-    let Some(chrome) = chromium() else { return };
+    let chrome = chromium();
     let dir = tempfile::tempdir().unwrap();
     let (page, playback) = page_for("paper_circle", &["controller.scheme=none"], dir.path());
     let k = playback
