@@ -134,14 +134,16 @@ impl Figure {
     }
 
     /// Dashed horizontal lines: pixel y of each row of at least ten short black
-    /// horizontal dashes, with the x extent they cover.
+    /// horizontal dashes inside the plot area (not the y axis' tick marks left of it),
+    /// with the x extent they cover.
     pub fn dashed_hlines(&self) -> Vec<(f64, f64, f64)> {
+        let ((x0, _), _) = self.plot_area();
         let mut rows: Vec<(f64, f64, f64, usize)> = Vec::new();
         for l in self.lines_in("#000000", "1") {
             let &[p, q] = &l.points[..] else {
                 continue;
             };
-            if p.1 != q.1 || (q.0 - p.0).abs() > 10.0 {
+            if p.1 != q.1 || (q.0 - p.0).abs() > 10.0 || p.0.min(q.0) < x0 {
                 continue;
             }
             match rows.iter_mut().find(|r| r.0 == p.1) {
