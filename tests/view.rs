@@ -12,7 +12,7 @@
 //! (`CHROMIUM=/path/to/chromium` picks another browser.) Asked for, they fail when the
 //! browser is missing. Two tests that are not ignored guard the setup: under CI (`CI`
 //! set, and not `false` or `0`) or with `CLEARANCE_REQUIRE_BROWSER=1`, the browser must be
-//! present, and under CI the run must include the ignored tests.
+//! present and the run must include the ignored tests.
 
 use clearance::run::Playback;
 use clearance::run::run_to_dir;
@@ -64,12 +64,13 @@ fn the_browser_is_present_where_required() {
 }
 
 #[test]
-fn under_ci_the_browser_tests_are_run() {
+fn where_required_the_browser_tests_are_run() {
     // the harness gets `--ignored` / `--include-ignored` after cargo's `--`
     let asked = std::env::args().any(|a| a == "--ignored" || a == "--include-ignored");
     assert!(
-        !under_ci() || asked,
-        "under CI the ignored browser tests must run too: cargo test --release -- --include-ignored"
+        !browser_required() || asked,
+        "CI or CLEARANCE_REQUIRE_BROWSER=1 asks for the browser tests, but they are \
+         ignored in this run: cargo test --release -- --include-ignored"
     );
 }
 
