@@ -1,7 +1,7 @@
 //! The rows each scheme adds for one critical point, checked entry by entry against
 //! values worked out by hand (never read back from the code): eq. (5) `inequality`,
 //! eq. (6) `sign`, eq. (2) `equality`; the safety-margin gate, `obstacle_velocity`,
-//! `track`; the |OC| offset ρ n; and the joint-rate bounds from position limits.
+//! `Tracking::Off`; the |OC| offset ρ n; and the joint-rate bounds from position limits.
 
 // Indexing by row k reads like the equations.
 #![allow(clippy::needless_range_loop)]
@@ -9,7 +9,7 @@
 use clearance::qp::Qp;
 use clearance::robot::JointLimits;
 use clearance::scheme::{
-    CriticalPoint, JointRateBounds, Scheme, SchemeParams, StepInput, build_qp,
+    Activation, CriticalPoint, JointRateBounds, Scheme, SchemeParams, StepInput, Tracking, build_qp,
 };
 use nalgebra::{Matrix3xX, Point3, Unit, Vector3};
 
@@ -58,12 +58,15 @@ fn point(normal: [f64; 3], distance: f64) -> CriticalPoint {
     }
 }
 
+/// The paper's form of eq. (5): c at full strength inside the margin.
 fn params(obstacle_velocity: bool) -> SchemeParams {
     SchemeParams {
         c: 5e-4,
         escape_speed: 0.05,
         safety_margin: 0.05,
         obstacle_velocity,
+        activation: Activation::Step,
+        ..SchemeParams::default()
     }
 }
 
@@ -81,7 +84,11 @@ fn qp(scheme: Scheme, points: &[CriticalPoint], track: bool, p: &SchemeParams) -
         re_dot: Vector3::from(RE_DOT),
         points,
         bounds: &b,
-        track,
+        tracking: if track {
+            Tracking::Exact
+        } else {
+            Tracking::Off
+        },
     };
     build_qp(scheme, &input, p).unwrap_or_else(|e| panic!("{scheme}: {e}"))
 }
