@@ -4,20 +4,20 @@
 
 /// One `<polyline>`.
 #[derive(Debug, Clone)]
-pub struct Line {
-    pub stroke: String,
-    pub width: String,
-    pub points: Vec<(f64, f64)>,
+pub(crate) struct Line {
+    pub(crate) stroke: String,
+    pub(crate) width: String,
+    pub(crate) points: Vec<(f64, f64)>,
 }
 
 /// A figure's ticks and lines.
 #[derive(Debug)]
-pub struct Figure {
+pub(crate) struct Figure {
     /// (value, pixel x) of the numbered x ticks.
-    pub x_ticks: Vec<(f64, f64)>,
+    pub(crate) x_ticks: Vec<(f64, f64)>,
     /// (value, pixel y) of the numbered y ticks.
-    pub y_ticks: Vec<(f64, f64)>,
-    pub lines: Vec<Line>,
+    pub(crate) y_ticks: Vec<(f64, f64)>,
+    pub(crate) lines: Vec<Line>,
 }
 
 fn attr(tag: &str, name: &str) -> Option<String> {
@@ -28,7 +28,7 @@ fn attr(tag: &str, name: &str) -> Option<String> {
 }
 
 /// Parses the SVG text of one figure.
-pub fn parse(svg: &str) -> Figure {
+pub(crate) fn parse(svg: &str) -> Figure {
     let mut x_ticks = Vec::new();
     let mut y_ticks = Vec::new();
     let mut lines = Vec::new();
@@ -87,24 +87,24 @@ fn fit(ticks: &[(f64, f64)]) -> (f64, f64) {
 
 impl Figure {
     /// Data x of pixel x.
-    pub fn x(&self, px: f64) -> f64 {
+    pub(crate) fn x(&self, px: f64) -> f64 {
         let (a, b) = fit(&self.x_ticks);
         a + b * px
     }
 
     /// Data y of pixel y.
-    pub fn y(&self, py: f64) -> f64 {
+    pub(crate) fn y(&self, py: f64) -> f64 {
         let (a, b) = fit(&self.y_ticks);
         a + b * py
     }
 
     /// Data per pixel along x and y (the resolution of a mapped-back value).
-    pub fn per_pixel(&self) -> (f64, f64) {
+    pub(crate) fn per_pixel(&self) -> (f64, f64) {
         (fit(&self.x_ticks).1.abs(), fit(&self.y_ticks).1.abs())
     }
 
     /// The lines drawn in `stroke` with `width`.
-    pub fn lines_in(&self, stroke: &str, width: &str) -> Vec<&Line> {
+    pub(crate) fn lines_in(&self, stroke: &str, width: &str) -> Vec<&Line> {
         self.lines
             .iter()
             .filter(|l| l.stroke == stroke && l.width == width)
@@ -112,7 +112,7 @@ impl Figure {
     }
 
     /// The longest black straight lines: the axes' pixel extent (x0, x1) and (y0, y1).
-    pub fn plot_area(&self) -> ((f64, f64), (f64, f64)) {
+    pub(crate) fn plot_area(&self) -> ((f64, f64), (f64, f64)) {
         let black = self.lines_in("#000000", "1");
         let longest = |horizontal: bool| {
             black
@@ -136,7 +136,7 @@ impl Figure {
     /// Dashed horizontal lines: pixel y of each row of at least ten short black
     /// horizontal dashes inside the plot area (not the y axis' tick marks left of it),
     /// with the x extent they cover.
-    pub fn dashed_hlines(&self) -> Vec<(f64, f64, f64)> {
+    pub(crate) fn dashed_hlines(&self) -> Vec<(f64, f64, f64)> {
         let ((x0, _), _) = self.plot_area();
         let mut rows: Vec<(f64, f64, f64, usize)> = Vec::new();
         for l in self.lines_in("#000000", "1") {
