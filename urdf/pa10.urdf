@@ -5,9 +5,7 @@
   Liu, Hu & Wang 2007's obstacle data: 0.317 / 0.45 / 0.48 / 0.07 m).
   Inertias: solid cylinders of the link's mass, radius and length (plausible, not measured).
   Collision: capsules along each link (upper arm r 0.06, forearm r 0.05, hand r 0.04),
-  base cylinder r 0.115, h 0.2, and the S2, E1 and W1 joint housings as the cylinders
-  they are drawn as (r 0.075, 0.06, 0.045 across the arm). Visuals: cylinders and spheres
-  any URDF viewer can show.
+  base cylinder r 0.115, h 0.2. Visuals: cylinders and spheres any URDF viewer can show.
 -->
 <robot name="pa10_7c">
   <material name="pa10_white"><color rgba="0.92 0.92 0.90 1"/></material>
@@ -60,10 +58,6 @@
       <geometry><cylinder radius="0.075" length="0.16"/></geometry>
       <material name="pa10_blue"/>
     </visual>
-    <collision>
-      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
-      <geometry><cylinder radius="0.075" length="0.16"/></geometry>
-    </collision>
   </link>
 
   <!-- moved by S3: the upper arm, shoulder to elbow (0.45 m) -->
@@ -96,10 +90,6 @@
       <geometry><cylinder radius="0.06" length="0.13"/></geometry>
       <material name="pa10_blue"/>
     </visual>
-    <collision>
-      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
-      <geometry><cylinder radius="0.06" length="0.13"/></geometry>
-    </collision>
   </link>
 
   <!-- moved by E2: the forearm, elbow to wrist (0.48 m) -->
@@ -132,10 +122,6 @@
       <geometry><cylinder radius="0.045" length="0.1"/></geometry>
       <material name="pa10_blue"/>
     </visual>
-    <collision>
-      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
-      <geometry><cylinder radius="0.045" length="0.1"/></geometry>
-    </collision>
   </link>
 
   <!-- moved by W2: the hand, wrist to tool point (0.07 m) -->
