@@ -1,18 +1,18 @@
 //! The playback page in headless Chromium (Debian's `chromium`; `.ci/run` installs it):
 //! it loads without errors, draws the arm, the slider moves it, and a contact is red.
 //!
-//! The two browser tests are `#[ignore]`d, so that on a machine without Chromium the
+//! The three browser tests are `#[ignore]`d, so that on a machine without Chromium the
 //! runner counts them as ignored instead of passing them silently. Run them with
 //!
 //! ```sh
-//! cargo test --release --test view -- --ignored      # just these
-//! cargo test --release -- --include-ignored          # everything, as CI must
+//! cargo test --release --test view -- --ignored      # just these (.ci/run does, with
+//!                                                    # CLEARANCE_REQUIRE_BROWSER=1)
 //! ```
 //!
 //! (`CHROMIUM=/path/to/chromium` picks another browser.) Asked for, they fail when the
 //! browser is missing. Two tests that are not ignored guard the setup: under CI (`CI`
-//! set, and not `false` or `0`) or with `CLEARANCE_REQUIRE_BROWSER=1`, the browser must be
-//! present and the run must include the ignored tests.
+//! set, and not `false` or `0`) or with `CLEARANCE_REQUIRE_BROWSER=1` the browser must be
+//! present, and with `CLEARANCE_REQUIRE_BROWSER=1` the run must include the ignored tests.
 
 use clearance::run::Playback;
 use clearance::run::run_to_dir;
@@ -67,10 +67,11 @@ fn the_browser_is_present_where_required() {
 fn where_required_the_browser_tests_are_run() {
     // the harness gets `--ignored` / `--include-ignored` after cargo's `--`
     let asked = std::env::args().any(|a| a == "--ignored" || a == "--include-ignored");
+    let demanded = std::env::var("CLEARANCE_REQUIRE_BROWSER").is_ok_and(|v| v == "1");
     assert!(
-        !browser_required() || asked,
-        "CI or CLEARANCE_REQUIRE_BROWSER=1 asks for the browser tests, but they are \
-         ignored in this run: cargo test --release -- --include-ignored"
+        !demanded || asked,
+        "CLEARANCE_REQUIRE_BROWSER=1 asks for the browser tests, but they are ignored in \
+         this run: cargo test --release --test view -- --include-ignored"
     );
 }
 
@@ -233,8 +234,9 @@ fn a_contact_is_drawn_red() {
 }
 
 #[test]
+#[ignore = "needs chromium: cargo test --release --test view -- --ignored"]
 fn mesh_hulls_are_drawn() {
-    let Some(chrome) = chromium() else { return };
+    let chrome = chromium();
     let dir = tempfile::tempdir().unwrap();
     let (page, playback) = page_for("panda_crossing", &["sim.duration=0.2"], dir.path());
     assert!(
