@@ -317,10 +317,10 @@ fn compare_on_the_paper_world_gives_the_table() {
         (b - before).abs() < 1e-12 && (t - t_fallback).abs() < 1e-9,
         "compare reports {b} before t = {t}, the traces give {before} before t = {t_fallback}"
     );
-    // the README's figures (Fig. 9 paragraph): 18.6 % of all steps, 25.3 % before the
-    // fallback at t = 7.335 s
+    // the README's figures (Fig. 9 paragraph): 36.4 % of all steps (after the fallback
+    // eq. 6's arm tracks at its best effort), 25.3 % before the fallback at t = 7.335 s
     assert!(
-        (100.0 * all - 18.6).abs() < 0.1,
+        (100.0 * all - 36.4).abs() < 0.1,
         "share over all steps {:.2} %",
         100.0 * all
     );
