@@ -11,10 +11,18 @@ fn bench(c: &mut Criterion) {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/paper_circle.toml");
     let mut g = c.benchmark_group("paper_world_run");
     g.sample_size(10);
-    for engine in ["rapier", "kinematic"] {
+    let network = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/paper_circle_network.toml"
+    );
+    for (name, file, engine) in [
+        ("rapier", path, "rapier"),
+        ("kinematic", path, "kinematic"),
+        ("network_proper_rapier", network, "rapier"),
+    ] {
         let w =
-            World::load_with(path, &[format!("sim.engine={engine}")]).expect("bundled world loads");
-        g.bench_function(BenchmarkId::from_parameter(engine), |b| {
+            World::load_with(file, &[format!("sim.engine={engine}")]).expect("bundled world loads");
+        g.bench_function(BenchmarkId::from_parameter(name), |b| {
             b.iter(|| black_box(run(&w, None).expect("runs without a trace")))
         });
     }
