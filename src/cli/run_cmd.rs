@@ -105,18 +105,20 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
         s.max_iterations
     )?;
     outln!(
-        "  infeasible steps {}, not converged {}, not built {}, safe actions: avoid {}, hold {}",
+        "  infeasible steps {}, not converged {}, not built {}, safe actions: track {}, avoid {}, hold {}",
         s.infeasible_steps,
         s.not_converged_steps,
         s.not_built_steps,
+        s.track_steps,
         s.avoid_steps,
         s.hold_steps
     )?;
     for e in &s.expectations {
         outln!(
-            "  expect {}: {} (expected {}, got {})",
+            "  expect {}: {} (expected {} {}, got {})",
             e.name,
             if e.pass { "pass" } else { "FAIL" },
+            e.relation,
             e.expected,
             e.actual
         )?;

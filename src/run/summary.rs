@@ -36,6 +36,8 @@ pub struct Clearance {
 pub struct Expectation {
     /// Which expectation.
     pub name: String,
+    /// How the run's figure must compare with `expected`: "=", "≤" or "≥".
+    pub relation: String,
     /// The bound or value expected.
     pub expected: f64,
     /// What the run showed.
@@ -147,6 +149,7 @@ pub(super) fn expectations(e: &Expect, s: &Summary) -> Vec<Expectation> {
     if s.divergence.is_some() {
         out.push(Expectation {
             name: "finite".into(),
+            relation: "=".into(),
             expected: 1.0,
             actual: 0.0,
             pass: false,
@@ -155,6 +158,7 @@ pub(super) fn expectations(e: &Expect, s: &Summary) -> Vec<Expectation> {
     if let Some(cf) = e.collision_free {
         out.push(Expectation {
             name: "collision_free".into(),
+            relation: "=".into(),
             expected: f64::from(u8::from(cf)),
             actual: f64::from(u8::from(s.collision_free)),
             pass: cf == s.collision_free,
@@ -163,6 +167,7 @@ pub(super) fn expectations(e: &Expect, s: &Summary) -> Vec<Expectation> {
     if let Some(m) = e.max_tracking_error {
         out.push(Expectation {
             name: "max_tracking_error".into(),
+            relation: "≤".into(),
             expected: m,
             actual: s.max_tracking_error,
             pass: s.max_tracking_error <= m,
@@ -171,6 +176,7 @@ pub(super) fn expectations(e: &Expect, s: &Summary) -> Vec<Expectation> {
     if let Some(m) = e.min_clearance {
         out.push(Expectation {
             name: "min_clearance".into(),
+            relation: "≥".into(),
             expected: m,
             actual: s.min_clearance.overall,
             pass: s.min_clearance.overall >= m,
