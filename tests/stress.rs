@@ -167,3 +167,31 @@ fn a_drawn_scenario_is_exactly_its_emitted_world() {
         }
     }
 }
+
+#[test]
+fn drawn_obstacles_and_names_never_clash_with_the_base_world() {
+    // A base obstacle already named like the generator's, and a 64-character world
+    // name: the scenarios still carry unique obstacle names and a plain world name, and
+    // their text loads back.
+    let path = format!("{}/worlds/stress_moving.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let long = "a".repeat(64);
+    let text = text.replacen("name = \"stress_moving\"", &format!("name = \"{long}\""), 1)
+        + "\n[[obstacle]]\nname = \"s0\"\nshape = { type = \"ball\", radius = 0.02 }\nposition = [2.0, 2.0, 2.0]\nbody = \"fixed\"\n";
+    let w = World::from_str_with(&text, std::path::Path::new(&path), &[]).unwrap();
+    let spec = w.stress.clone().unwrap();
+    for seed in spec.seed..spec.seed + 20 {
+        let sc = stress::scenario(&w, &spec, seed).unwrap();
+        let names: std::collections::BTreeSet<&str> =
+            sc.world.obstacles.iter().map(|o| o.name.as_str()).collect();
+        assert_eq!(
+            names.len(),
+            sc.world.obstacles.len(),
+            "seed {seed}: {names:?}"
+        );
+        assert!(sc.world.name.len() <= 64 && sc.world.name.ends_with(&format!("_seed{seed}")));
+        let back = World::from_str_with(&sc.text, &w.file, &[]).unwrap();
+        assert_eq!(back.obstacles, sc.world.obstacles);
+        assert_eq!(back.name, sc.world.name);
+    }
+}

@@ -48,11 +48,15 @@ impl AtomicFile {
     pub fn commit(mut self) -> std::io::Result<()> {
         let target = self.target.clone();
         let out = self.out.take().expect("not yet committed");
-        let file = out
+        let done = out
             .into_inner()
-            .map_err(|e| named(e.into_error(), &target))?;
-        file.sync_all().map_err(|e| named(e, &target))?;
-        std::fs::rename(&self.tmp, &target).map_err(|e| named(e, &target))
+            .map_err(|e| e.into_error())
+            .and_then(|file| file.sync_all())
+            .and_then(|()| std::fs::rename(&self.tmp, &target));
+        if done.is_err() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        done.map_err(|e| named(e, &target))
     }
 }
 

@@ -25,6 +25,9 @@ pub fn run_recorded(
     let mut line = String::new();
     while !runner.finished() {
         let r = runner.step();
+        if runner.diverged() {
+            break;
+        }
         if let Some(tr) = trace.as_mut() {
             trace::row(&mut line, &r, runner.measurement());
             writeln!(tr, "{line}")?;

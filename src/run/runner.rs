@@ -135,7 +135,12 @@ impl<'w> Runner<'w> {
 
     /// True once the world's duration has been simulated, or the run diverged.
     pub fn finished(&self) -> bool {
-        self.done >= self.s.steps || self.s.divergence.is_some()
+        self.done >= self.s.steps || self.diverged()
+    }
+
+    /// True once a measurement was not finite: the run stopped there.
+    pub fn diverged(&self) -> bool {
+        self.s.divergence.is_some()
     }
 
     /// The engine (for its shapes and kind).
@@ -162,19 +167,37 @@ impl<'w> Runner<'w> {
         self.engine.set_joint_rate_targets(&command.rates);
         self.engine.advance();
         let measured = self.engine.measure(w.controller.params.measuring_range());
-        self.done += 1;
-        let s = &mut self.s;
         if let Some(what) = measured.non_finite() {
-            // Keep the last finite measurement; nothing non-finite enters the figures.
-            s.status = DIVERGED.into();
-            s.collision_free = false;
-            s.divergence = Some(Divergence {
+            // The run stops here; the step is not counted, and nothing non-finite
+            // enters the figures (the record repeats the last finite state).
+            self.s.status = DIVERGED.into();
+            self.s.collision_free = false;
+            self.s.divergence = Some(Divergence {
                 time: measured.time,
                 what,
             });
-        } else {
-            self.last = measured;
+            let m = &self.last;
+            let actual = m.tool_position(robot);
+            let (desired, _) = w.task.desired(&self.r0, m.time);
+            return StepRecord {
+                time: m.time,
+                command,
+                desired,
+                actual,
+                tracking_error: (desired - actual).norm(),
+                clearance: m.clearances(),
+                contacts: Vec::new(),
+                metrics: StepMetrics {
+                    row_switch: false,
+                    joint_acceleration: 0.0,
+                    rate_error: 0.0,
+                    saturated: false,
+                },
+            };
         }
+        self.last = measured;
+        self.done += 1;
+        let s = &mut self.s;
         match command.report.status {
             Status::Solved => {}
             Status::Infeasible => s.infeasible_steps += 1,

@@ -107,13 +107,27 @@ struct Drawn {
     kind: StressMotion,
 }
 
+/// `name_seedN`, the base name shortened so the whole stays a plain name (≤ 64
+/// characters; world names are ASCII).
+fn seeded_name(name: &str, seed: u64) -> String {
+    let suffix = format!("_seed{seed}");
+    let keep = name.len().min(64 - suffix.len());
+    format!("{}{suffix}", &name[..keep])
+}
+
+/// The shoulder: the origin of link 2 (the base column's top), or the chain's last link
+/// for a shorter chain.
+fn shoulder_of(links: &[nalgebra::Isometry3<f64>]) -> Point3<f64> {
+    let l = links
+        .get(2)
+        .or(links.last())
+        .expect("a chain has a base link");
+    Point3::from(l.translation.vector)
+}
+
 /// Draws obstacle `k`.
 fn obstacle(base: &World, spec: &StressSpec, rng: &mut ChaCha8Rng, k: usize) -> Drawn {
-    let shoulder = Point3::from(
-        base.robot.forward(&base.initial_joints).links[2]
-            .translation
-            .vector,
-    );
+    let shoulder = shoulder_of(&base.robot.forward(&base.initial_joints).links);
     let size = draw(rng, spec.radius);
     let (shape, typed_shape) = match spec
         .shapes
@@ -157,7 +171,17 @@ fn obstacle(base: &World, spec: &StressSpec, rng: &mut ChaCha8Rng, k: usize) -> 
         d.z = d.z.abs();
         shoulder + d * draw(rng, spec.spawn)
     };
-    let name = format!("s{k}");
+    // A name the base world's own obstacles do not use.
+    let name = (0..)
+        .map(|n| {
+            if n == 0 {
+                format!("s{k}")
+            } else {
+                format!("s{k}_{n}")
+            }
+        })
+        .find(|c| base.obstacles.iter().all(|o| &o.name != c))
+        .expect("a free name");
     let mut o: Vec<(&str, toml::Value)> = vec![("name", name.clone().into()), ("shape", shape)];
     let (position, body) = match kind {
         StressMotion::Crossing => {
@@ -270,7 +294,7 @@ pub(crate) const COLUMN_CLEARANCE: f64 = 0.15;
 /// ignoring contacts) stays [`COLUMN_CLEARANCE`] + its size away from the base column.
 fn clears_column(w: &World, o: &Obstacle, size: f64) -> bool {
     let f = w.robot.forward(&w.initial_joints);
-    let top = f.links[2].translation.vector;
+    let top = shoulder_of(&f.links).coords;
     (0..=100).all(|k| {
         let t = w.sim.duration * k as f64 / 100.0;
         let p = match &o.body {
@@ -280,7 +304,7 @@ fn clears_column(w: &World, o: &Obstacle, size: f64) -> bool {
                 o.position + velocity * t + w.sim.gravity * (0.5 * t * t)
             }
         };
-        let h = p.z.clamp(0.0, top.z);
+        let h = p.z.clamp(top.z.min(0.0), top.z.max(0.0));
         let closest = Vector3::new(top.x * h / top.z.max(1e-9), top.y * h / top.z.max(1e-9), h);
         (p.coords - closest).norm() > COLUMN_CLEARANCE + 2.0 * size
     })
@@ -310,7 +334,7 @@ pub fn scenario(base: &World, spec: &StressSpec, seed: u64) -> Result<Scenario, 
         robot.insert("urdf".into(), abs.display().to_string().into());
     }
     if let Some(toml::Value::String(n)) = root.get("name") {
-        let n = format!("{n}_seed{seed}");
+        let n = seeded_name(n, seed);
         root.insert("name".into(), n.into());
     }
     let count = rng.random_range(spec.obstacles.0..=spec.obstacles.1);
@@ -349,7 +373,7 @@ pub fn scenario(base: &World, spec: &StressSpec, seed: u64) -> Result<Scenario, 
     root.insert("obstacle".into(), toml::Value::Array(list));
     let text = toml::to_string(&root).expect("a table serializes");
     let mut world = base.clone();
-    world.name = format!("{}_seed{seed}", base.name);
+    world.name = seeded_name(&base.name, seed);
     world.obstacles = obstacles;
     world.stress = None;
     world.source = text.clone();
