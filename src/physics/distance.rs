@@ -3,7 +3,7 @@
 
 use super::SceneShapes;
 use super::convert::{from_vec, to_pose};
-use crate::control::{FAR, PairDistance, Proximity};
+use crate::control::{FAR, PairDistance, Proximity, Touch};
 use nalgebra::{Isometry3, Point3, Vector3};
 use rapier3d_f64::parry::query;
 use rapier3d_f64::parry::shape::SharedShape;
@@ -88,4 +88,19 @@ pub fn measure_pairs(
         }
     }
     out
+}
+
+/// The touches the distances show: every pair at signed distance ≤ 0, in pair order,
+/// with its depth (no force: an engine adds the forces it measured).
+pub fn touches_of(pairs: &[PairDistance]) -> Vec<Touch> {
+    pairs
+        .iter()
+        .filter(|pd| pd.proximity.distance <= 0.0)
+        .map(|pd| Touch {
+            link: pd.link,
+            obstacle: pd.obstacle,
+            depth: -pd.proximity.distance,
+            force: 0.0,
+        })
+        .collect()
 }

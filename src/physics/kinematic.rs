@@ -3,8 +3,8 @@
 //! ballistically under the world's gravity — and pass through the arm. A touch is a
 //! signed distance ≤ 0 on the same parry shapes Rapier uses.
 
-use super::{Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, measure_pairs};
-use crate::control::{Measurement, Touch};
+use super::{Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, measure_pairs, touches_of};
+use crate::control::Measurement;
 use crate::robot::Robot;
 use nalgebra::{Isometry3, Point3, Vector3};
 
@@ -79,16 +79,7 @@ impl Engine for KinematicEngine {
         let pairs = measure_pairs(&self.shapes, &link_poses, &obstacle_poses, range, |j, _| {
             states[j].1
         });
-        let touches = pairs
-            .iter()
-            .filter(|pd| pd.proximity.distance <= 0.0)
-            .map(|pd| Touch {
-                link: pd.link,
-                obstacle: pd.obstacle,
-                depth: -pd.proximity.distance,
-                force: 0.0,
-            })
-            .collect();
+        let touches = touches_of(&pairs);
         Measurement {
             time: self.time,
             joint_positions: self.q.clone(),

@@ -10,7 +10,7 @@ mod rapier;
 mod shapes;
 mod spec;
 
-pub use distance::{measure_pairs, proximity};
+pub use distance::{measure_pairs, proximity, touches_of};
 pub use engine::{Engine, build_engine};
 pub use kinematic::KinematicEngine;
 pub use obstacle::{Body, Obstacle, ObstacleShape, POINT_RADIUS};

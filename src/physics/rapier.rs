@@ -3,7 +3,7 @@
 //! signed distances and the contacts that carried force, all from the simulated bodies.
 
 use super::convert::{from_pose, from_vec, to_pose, to_vec};
-use super::{Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, measure_pairs};
+use super::{Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, measure_pairs, touches_of};
 use crate::control::{Measurement, Touch};
 use crate::robot::{JointKind, Robot};
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
@@ -331,16 +331,7 @@ impl Engine for RapierEngine {
         });
         // A touch: signed distance ≤ 0, or a contact that carried force; one entry per
         // (link, obstacle).
-        let mut touches: Vec<Touch> = pairs
-            .iter()
-            .filter(|pd| pd.proximity.distance <= 0.0)
-            .map(|pd| Touch {
-                link: pd.link,
-                obstacle: pd.obstacle,
-                depth: -pd.proximity.distance,
-                force: 0.0,
-            })
-            .collect();
+        let mut touches: Vec<Touch> = touches_of(&pairs);
         for f in self.contact_forces() {
             match touches
                 .iter_mut()

@@ -1,8 +1,8 @@
 //! A run's outputs read back for drawing: trace.csv and summary.json.
 
 use super::PlotError;
-use crate::run::Trace;
 use crate::run::trace::col;
+use crate::run::{Trace, TraceError};
 use std::path::{Path, PathBuf};
 
 /// A run's outputs, read back.
@@ -19,11 +19,11 @@ impl RunOutputs {
     pub fn read(dir: &Path) -> Result<RunOutputs, PlotError> {
         let trace = Trace::read(&dir.join("trace.csv"))?;
         let path = dir.join("summary.json");
-        let text = std::fs::read_to_string(&path).map_err(|e| PlotError::Io {
+        let text = std::fs::read_to_string(&path).map_err(|e| TraceError::Io {
             path: path.clone(),
             message: format!("cannot read: {e}"),
         })?;
-        let summary = serde_json::from_str(&text).map_err(|e| PlotError::Format {
+        let summary = serde_json::from_str(&text).map_err(|e| TraceError::Format {
             path: path.clone(),
             line: e.line(),
             message: format!("{e}; expected the summary.json of `clearance run`"),
@@ -37,10 +37,13 @@ impl RunOutputs {
     }
 
     pub(super) fn col(&self, name: &str) -> Result<&[f64], PlotError> {
-        self.trace.column(name).ok_or_else(|| PlotError::Format {
-            path: PathBuf::from("trace.csv"),
-            line: 1,
-            message: format!("no column '{name}'; expected the trace.csv of `clearance run`"),
+        self.trace.column(name).ok_or_else(|| {
+            TraceError::Format {
+                path: PathBuf::from("trace.csv"),
+                line: 1,
+                message: format!("no column '{name}'; expected the trace.csv of `clearance run`"),
+            }
+            .into()
         })
     }
 
