@@ -8,6 +8,7 @@ use clearance::run::{Summary, run};
 use clearance::scheme::{
     Activation, CriticalPoint, JointRateBounds, Scheme, SchemeParams, StepInput, Tracking, build_qp,
 };
+use clearance::trajectory::Goal;
 use clearance::world::World;
 use nalgebra::{Matrix3xX, Point3, Unit, Vector3};
 
@@ -148,7 +149,7 @@ fn obstacle_row(
     cp: &CriticalPoint,
     params: &SchemeParams,
 ) -> Option<(Vec<f64>, f64)> {
-    let je = Matrix3xX::from_fn(3, |i, j| if i == j { 1.0 } else { 0.0 });
+    let je = nalgebra::DMatrix::identity(3, 3);
     let bounds = JointRateBounds {
         lower: vec![-1.0; 3],
         upper: vec![1.0; 3],
@@ -156,7 +157,7 @@ fn obstacle_row(
     let points = [cp.clone()];
     let input = StepInput {
         je: &je,
-        re_dot: Vector3::zeros(),
+        re_dot: nalgebra::DVector::zeros(3),
         points: &points,
         bounds: &bounds,
         tracking: Tracking::Off,
@@ -327,7 +328,7 @@ fn the_task_feedback_is_capped_so_a_far_target_asks_for_a_reachable_speed() {
     };
     // 0.3 m off: K·0.3 = 15 m/s uncapped; the tool may be asked for 0.05 m/s.
     let target = tool + Vector3::new(0.0, 0.3, 0.0);
-    let cmd = c.step(&m, (target, Vector3::zeros()));
+    let cmd = c.step(&m, &Goal::position(target, Vector3::zeros()));
     let je = frames.point_jacobian(w.robot.tip(), &tool);
     let v = je * nalgebra::DVector::from_vec(cmd.rates.clone());
     assert!((v.norm() - 0.05).abs() < 1e-6, "tool speed {}", v.norm());

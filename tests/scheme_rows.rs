@@ -11,18 +11,22 @@ use clearance::robot::JointLimits;
 use clearance::scheme::{
     Activation, CriticalPoint, JointRateBounds, Scheme, SchemeParams, StepInput, Tracking, build_qp,
 };
-use nalgebra::{Matrix3xX, Point3, Unit, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3xX, Point3, Unit, Vector3};
 
 const N: usize = 7;
 const TOL: f64 = 1e-12;
 
 /// Je: a 3×7 end-effector Jacobian.
-fn je() -> Matrix3xX<f64> {
-    Matrix3xX::from_row_slice(&[
-        1.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.1, //
-        0.0, 1.0, 0.0, 0.0, 0.5, 0.0, 0.2, //
-        0.0, 0.0, 1.0, 0.0, 0.0, 0.5, 0.3,
-    ])
+fn je() -> DMatrix<f64> {
+    DMatrix::from_row_slice(
+        3,
+        N,
+        &[
+            1.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.1, //
+            0.0, 1.0, 0.0, 0.0, 0.5, 0.0, 0.2, //
+            0.0, 0.0, 1.0, 0.0, 0.0, 0.5, 0.3,
+        ],
+    )
 }
 
 /// Jc rows, written out so the expected rows below can be read off them.
@@ -81,7 +85,7 @@ fn qp(scheme: Scheme, points: &[CriticalPoint], track: bool, p: &SchemeParams) -
     let (je, b) = (je(), bounds());
     let input = StepInput {
         je: &je,
-        re_dot: Vector3::from(RE_DOT),
+        re_dot: DVector::from_column_slice(&RE_DOT),
         points,
         bounds: &b,
         tracking: if track {

@@ -97,6 +97,9 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
         s.max_tracking_error,
         s.rms_tracking_error
     )?;
+    if let Some(e) = s.max_orientation_error {
+        outln!("  orientation error max {e:.3e} rad")?;
+    }
     outln!(
         "  ½‖θ̇‖² max {:.3e}, mean {:.3e}; iterations mean {:.1}, max {}",
         s.max_objective,

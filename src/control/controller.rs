@@ -5,7 +5,8 @@ use super::{ControllerSpec, Measurement};
 use crate::robot::{JointLimits, Robot};
 use crate::scheme::{CriticalPoint, JointRateBounds, Scheme, StepInput, Tracking, build_qp};
 use crate::solver::{NetworkSettings, SolveReport, Solver, Status};
-use nalgebra::{DVector, Point3, Unit, Vector3};
+use crate::trajectory::{Goal, rotation_error};
+use nalgebra::{DMatrix, DVector, Unit};
 use serde::Serialize;
 
 /// What the arm was told to do when the QP was not solved.
@@ -134,23 +135,40 @@ impl Controller {
         }
     }
 
-    /// Joint rates from one measurement and the desired tool position and velocity
-    /// (ṙe = ṙd + K(rd − re), the feedback capped at `max_task_speed`); the critical
-    /// points are the measured pairs within the scheme's activation distance on the
-    /// checked links. Safe actions, in order: best-effort tracking, avoidance only, hold.
-    pub fn step(&mut self, m: &Measurement, desired: (Point3<f64>, Vector3<f64>)) -> Command {
+    /// Joint rates from one measurement and the goal: ṙe = ṙd + K(rd − re), the feedback
+    /// capped at `max_task_speed`, and with an orientation goal ω = ω_d + K·log(R_d R_eᵀ)
+    /// (m = 6); the critical points are the measured pairs within the scheme's activation
+    /// distance on the checked links. Safe actions, in order: best-effort tracking,
+    /// avoidance only, hold.
+    pub fn step(&mut self, m: &Measurement, goal: &Goal) -> Command {
         let robot = &self.robot;
         let q = &m.joint_positions;
         let frames = robot.forward(q);
         let tip = robot.tip();
-        let je = frames.point_jacobian(tip, &frames.link_origin(tip));
+        let jp = frames.point_jacobian(tip, &frames.link_origin(tip));
         let re = m.tool_position(robot);
-        let mut feedback = (desired.0 - re) * self.spec.feedback_gain;
+        let k = self.spec.feedback_gain;
+        let mut feedback = (goal.position - re) * k;
         let speed = feedback.norm();
         if speed > self.spec.max_task_speed {
             feedback *= self.spec.max_task_speed / speed;
         }
-        let re_dot = desired.1 + feedback;
+        let linear = goal.velocity + feedback;
+        let n = robot.dof();
+        let (je, re_dot) = match &goal.orientation {
+            None => (
+                DMatrix::from_fn(3, n, |i, j| jp[(i, j)]),
+                DVector::from_column_slice(linear.as_slice()),
+            ),
+            Some((rd, wd)) => {
+                let jw = frames.angular_jacobian(tip);
+                let w = wd + rotation_error(rd, &m.link_poses[tip].rotation) * k;
+                (
+                    DMatrix::from_fn(6, n, |i, j| if i < 3 { jp[(i, j)] } else { jw[(i - 3, j)] }),
+                    DVector::from_fn(6, |i, _| if i < 3 { linear[i] } else { w[i - 3] }),
+                )
+            }
+        };
         let scheme = self.spec.scheme;
         let mut points = Vec::new();
         // Without a scheme no point produces rows.

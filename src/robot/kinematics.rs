@@ -94,4 +94,20 @@ impl Frames {
         }
         j
     }
+
+    /// 3×n angular Jacobian of link `link`: ω = Jω θ̇ (world frame). A revolute joint
+    /// that moves the link contributes its world axis, a prismatic joint nothing.
+    pub fn angular_jacobian(&self, link: usize) -> Matrix3xX<f64> {
+        let n = self.axes.len();
+        let mut j = Matrix3xX::zeros(n);
+        for k in 0..n {
+            if self.child[k] > link {
+                break;
+            }
+            if self.rotary[k] {
+                j.set_column(k, &self.axes[k]);
+            }
+        }
+        j
+    }
 }

@@ -6,8 +6,9 @@ use super::summary::{COMPLETED, Clearance, Contact, DIVERGED, Divergence, Summar
 use crate::control::{Command, Controller, FAR, Measurement, SafeAction};
 use crate::physics::{Engine, build_engine};
 use crate::solver::Status;
+use crate::trajectory::{Goal, Orientation, rotation_error};
 use crate::world::World;
-use nalgebra::Point3;
+use nalgebra::{Isometry3, Point3};
 use std::collections::BTreeMap;
 use std::time::Instant;
 
@@ -38,7 +39,8 @@ pub struct Runner<'w> {
     world: &'w World,
     engine: Box<dyn Engine>,
     ctrl: Controller,
-    r0: Point3<f64>,
+    start_pose: Isometry3<f64>,
+    max_orientation_error: f64,
     last: Measurement,
     per_obstacle: Vec<f64>,
     sum_sq: f64,
@@ -75,13 +77,14 @@ impl<'w> Runner<'w> {
         let ctrl = Controller::new(&w.controller, &w.robot, w.sim.dt);
         let steps = (w.sim.duration / w.sim.dt).round() as usize;
         let last = engine.measure(w.controller.params.measuring_range());
-        let r0 = last.tool_position(&w.robot);
+        let start_pose = last.link_poses[w.robot.tip()];
         let tally = Tally::new(w.sim.dt, &last.joint_rates);
         Runner {
             world: w,
             engine,
             ctrl,
-            r0,
+            start_pose,
+            max_orientation_error: 0.0,
             last,
             per_obstacle: vec![FAR; w.obstacles.len()],
             sum_sq: 0.0,
@@ -108,6 +111,7 @@ impl<'w> Runner<'w> {
                 max_tracking_error: 0.0,
                 rms_tracking_error: 0.0,
                 final_tracking_error: 0.0,
+                max_orientation_error: None,
                 min_clearance: Clearance {
                     overall: FAR,
                     per_obstacle: BTreeMap::new(),
@@ -156,8 +160,8 @@ impl<'w> Runner<'w> {
     /// The control part of a step: the controller's command from the last measurement
     /// and the task at its time. Moves nothing.
     pub fn control(&mut self) -> Command {
-        let desired = self.world.task.desired(&self.r0, self.last.time);
-        self.ctrl.step(&self.last, desired)
+        let goal = self.goal(self.last.time);
+        self.ctrl.step(&self.last, &goal)
     }
 
     /// The physics part: sends `command` to the motors, advances the engine, measures,
@@ -178,7 +182,7 @@ impl<'w> Runner<'w> {
             });
             let m = &self.last;
             let actual = m.tool_position(robot);
-            let (desired, _) = w.task.desired(&self.r0, m.time);
+            let desired = self.goal(m.time).position;
             return StepRecord {
                 time: m.time,
                 command,
@@ -197,6 +201,7 @@ impl<'w> Runner<'w> {
         }
         self.last = measured;
         self.done += 1;
+        let goal = self.goal(self.last.time);
         let s = &mut self.s;
         match command.report.status {
             Status::Solved => {}
@@ -222,8 +227,12 @@ impl<'w> Runner<'w> {
         let m = &self.last;
         let time = m.time;
         let actual = m.tool_position(robot);
-        let (desired, _) = w.task.desired(&self.r0, time);
+        let desired = goal.position;
         let err = (desired - actual).norm();
+        if let Some((rd, _)) = goal.orientation {
+            let e = rotation_error(&rd, &m.link_poses[robot.tip()].rotation).norm();
+            self.max_orientation_error = self.max_orientation_error.max(e);
+        }
         s.max_tracking_error = s.max_tracking_error.max(err);
         s.final_tracking_error = err;
         self.sum_sq += err * err;
@@ -261,6 +270,16 @@ impl<'w> Runner<'w> {
         }
     }
 
+    /// The world's goal at `t`, from the tool's measured start pose.
+    fn goal(&self, t: f64) -> Goal {
+        Goal::at(
+            &self.world.task,
+            &self.world.orientation,
+            &self.start_pose,
+            t,
+        )
+    }
+
     /// One whole step: [`Runner::control`] then [`Runner::advance`].
     pub fn step(&mut self) -> StepRecord {
         let c = self.control();
@@ -291,6 +310,8 @@ impl<'w> Runner<'w> {
         s.wall_time = self.start.elapsed().as_secs_f64();
         s.realtime_factor = s.duration / s.wall_time.max(1e-9);
         s.hard_moments = self.tally.finish(s.duration);
+        s.max_orientation_error =
+            (self.world.orientation != Orientation::Free).then_some(self.max_orientation_error);
         s.expectations = expectations(&self.world.expect, &s);
         s
     }

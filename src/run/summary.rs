@@ -93,6 +93,10 @@ pub struct Summary {
     pub rms_tracking_error: f64,
     /// |rd − re| after the last step [m].
     pub final_tracking_error: f64,
+    /// Largest angle of R_d R_eᵀ [rad]; `None` (and absent from summary.json) when the
+    /// orientation is free.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub max_orientation_error: Option<f64>,
     /// Smallest clearances [m].
     pub min_clearance: Clearance,
     /// Steps whose QP was infeasible.
@@ -171,6 +175,16 @@ pub(super) fn expectations(e: &Expect, s: &Summary) -> Vec<Expectation> {
             expected: m,
             actual: s.max_tracking_error,
             pass: s.max_tracking_error <= m,
+        });
+    }
+    if let Some(m) = e.max_orientation_error {
+        let actual = s.max_orientation_error.unwrap_or(f64::INFINITY);
+        out.push(Expectation {
+            name: "max_orientation_error".into(),
+            relation: "≤".into(),
+            expected: m,
+            actual,
+            pass: actual <= m,
         });
     }
     if let Some(m) = e.min_clearance {

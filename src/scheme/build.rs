@@ -5,7 +5,7 @@ use super::{
     CriticalPoint, JointRateBounds, Scheme, SchemeParams, damper, equality, inequality, sign,
 };
 use crate::qp::{Qp, QpError};
-use nalgebra::{DMatrix, DVector, Matrix3xX, Vector3};
+use nalgebra::{DMatrix, DVector};
 
 /// What the QP asks of the tool.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,10 +25,11 @@ pub enum Tracking {
 /// Everything one step's QP is built from.
 #[derive(Debug, Clone)]
 pub struct StepInput<'a> {
-    /// End-effector position Jacobian Je (3×n).
-    pub je: &'a Matrix3xX<f64>,
-    /// Commanded end-effector velocity ṙe [m/s].
-    pub re_dot: Vector3<f64>,
+    /// Task Jacobian Je (m×n): the tool's 3 position rows, then its 3 angular rows Jω
+    /// when the task sets the orientation (m = 6).
+    pub je: &'a DMatrix<f64>,
+    /// Commanded task velocity ṙe (m): [m/s], then [rad/s] for the angular rows.
+    pub re_dot: DVector<f64>,
     /// Critical points found this step (any clearance; inactive ones are skipped).
     pub points: &'a [CriticalPoint],
     /// Joint-rate bounds l ≤ θ̇ ≤ u.
@@ -59,7 +60,7 @@ pub(super) struct InequalityRow {
 pub fn build_qp(scheme: Scheme, input: &StepInput, params: &SchemeParams) -> Result<Qp, QpError> {
     let n = input.je.ncols();
     let task_rows = if input.tracking == Tracking::Exact {
-        0..3
+        0..input.je.nrows()
     } else {
         0..0
     };
@@ -106,9 +107,9 @@ pub fn build_qp(scheme: Scheme, input: &StepInput, params: &SchemeParams) -> Res
     let qp = Qp::new(a, b, f, lower, upper)?;
     Ok(match input.tracking {
         Tracking::BestEffort { damping } => {
-            let je = DMatrix::from_fn(3, n, |i, j| input.je[(i, j)]);
-            let cost = je.transpose() * &je + DMatrix::identity(n, n) * damping;
-            let linear = -(je.transpose() * DVector::from_column_slice(input.re_dot.as_slice()));
+            let je = input.je;
+            let cost = je.transpose() * je + DMatrix::identity(n, n) * damping;
+            let linear = -(je.transpose() * &input.re_dot);
             qp.with_cost(Some(cost), Some(linear))?
         }
         _ => qp,

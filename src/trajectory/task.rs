@@ -35,7 +35,8 @@ pub enum Task {
     },
 }
 
-fn smoothstep(s: f64) -> (f64, f64) {
+/// Smooth start and stop 3s² − 2s³ and its derivative in s.
+pub(super) fn smoothstep(s: f64) -> (f64, f64) {
     let s = s.clamp(0.0, 1.0);
     (3.0 * s * s - 2.0 * s * s * s, 6.0 * s - 6.0 * s * s)
 }

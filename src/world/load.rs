@@ -5,11 +5,12 @@ use super::ctx::{Ctx, is_plain_name};
 use super::obstacles::build_obstacle;
 use super::overrides::{apply_overrides, blame};
 use super::raw::RawWorld;
-use super::tables::{build_controller, build_sim, build_task};
+use super::tables::{build_controller, build_orientation, build_sim, build_task};
 use super::{Expect, World, WorldError, stress};
 use crate::control::FAR;
 use crate::physics::{Obstacle, convexify_meshes, link_shape, obstacle_shape, proximity};
 use crate::robot::{Frames, PackagePaths, Robot, UrdfOptions};
+use crate::trajectory::Orientation;
 use std::path::{Path, PathBuf};
 
 impl World {
@@ -112,6 +113,7 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
         }
     }
     let task = build_task(ctx, &raw.task)?;
+    let orientation = build_orientation(ctx, &raw.task, &task)?;
     let controller = build_controller(ctx, &raw, &robot, &q0)?;
     let sim = build_sim(ctx, &raw, &task)?;
     let mut obstacles = Vec::new();
@@ -157,8 +159,21 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
                 .as_ref()
                 .map(|v| ctx.finite(v, "expect.min_clearance"))
                 .transpose()?,
+            max_orientation_error: e
+                .max_orientation_error
+                .as_ref()
+                .map(|v| ctx.non_negative(v, "expect.max_orientation_error [rad]"))
+                .transpose()?,
         },
     };
+    if let (Some(e), Orientation::Free) = (&raw.expect, &orientation)
+        && let Some(v) = &e.max_orientation_error
+    {
+        return Err(ctx.err(
+            v.span(),
+            "expect.max_orientation_error needs a task orientation (\"hold\" or one per waypoint); this task's orientation is free",
+        ));
+    }
     if !is_plain_name(raw.name.get_ref()) {
         return Err(ctx.err(
             raw.name.span(),
@@ -175,6 +190,7 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
         robot,
         initial_joints: q0,
         task,
+        orientation,
         controller,
         sim,
         obstacles,

@@ -85,6 +85,8 @@ pub(super) struct RawTask {
     pub duration: Option<S<f64>>,
     pub to: Option<S<Numbers<3>>>,
     pub points: Option<S<Vec<Numbers<4>>>>,
+    /// "free", "hold", or one [roll, pitch, yaw] per waypoint.
+    pub orientation: Option<S<toml::Value>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -164,4 +166,5 @@ pub(super) struct RawExpect {
     pub collision_free: Option<bool>,
     pub max_tracking_error: Option<S<f64>>,
     pub min_clearance: Option<S<f64>>,
+    pub max_orientation_error: Option<S<f64>>,
 }

@@ -7,8 +7,8 @@ use crate::control::ControllerSpec;
 use crate::physics::SimSpec;
 use crate::robot::Robot;
 use crate::scheme::Scheme;
-use crate::trajectory::Task;
-use nalgebra::Point3;
+use crate::trajectory::{Orientation, Task};
+use nalgebra::{Point3, UnitQuaternion};
 
 pub(super) fn build_task(ctx: &Ctx, t: &S<RawTask>) -> Result<Task, WorldError> {
     let span = t.span();
@@ -73,6 +73,75 @@ pub(super) fn build_task(ctx: &Ctx, t: &S<RawTask>) -> Result<Task, WorldError> 
             )?,
         },
     })
+}
+
+/// `[task] orientation`: "free" (default, m = 3), "hold", or — for a waypoints task —
+/// one [roll, pitch, yaw] [rad] (URDF's fixed-axis rpy) per waypoint, reached at its time.
+pub(super) fn build_orientation(
+    ctx: &Ctx,
+    t: &S<RawTask>,
+    task: &Task,
+) -> Result<Orientation, WorldError> {
+    let Some(v) = &t.get_ref().orientation else {
+        return Ok(Orientation::Free);
+    };
+    let expected = "orientation must be \"free\", \"hold\", or (for a waypoints task) one [roll, pitch, yaw] in rad per waypoint";
+    match v.get_ref() {
+        toml::Value::String(s) if s == "free" => Ok(Orientation::Free),
+        toml::Value::String(s) if s == "hold" => Ok(Orientation::Hold),
+        toml::Value::Array(items) => {
+            let Task::Waypoints { points } = task else {
+                return Err(ctx.err(
+                    v.span(),
+                    format!("{expected}; a list of orientations needs type = \"waypoints\""),
+                ));
+            };
+            let number = |x: &toml::Value| match x {
+                toml::Value::Float(f) => Some(*f),
+                toml::Value::Integer(i) => Some(*i as f64),
+                _ => None,
+            };
+            let rpys: Option<Vec<[f64; 3]>> = items
+                .iter()
+                .map(|item| {
+                    let a = item.as_array()?;
+                    let n: Option<Vec<f64>> = a.iter().map(number).collect();
+                    match n?.as_slice() {
+                        &[r, p, y]
+                            if [r, p, y].iter().all(|x| x.is_finite() && x.abs() <= 100.0) =>
+                        {
+                            Some([r, p, y])
+                        }
+                        _ => None,
+                    }
+                })
+                .collect();
+            match rpys {
+                Some(rpys) if rpys.len() == points.len() => Ok(Orientation::Waypoints(
+                    points
+                        .iter()
+                        .zip(rpys)
+                        .map(|(p, [r, pi, y])| (p.0, UnitQuaternion::from_euler_angles(r, pi, y)))
+                        .collect(),
+                )),
+                Some(rpys) => Err(ctx.err(
+                    v.span(),
+                    format!(
+                        "{expected}: got {} orientations for {} waypoints",
+                        rpys.len(),
+                        points.len()
+                    ),
+                )),
+                None => Err(ctx.err(
+                    v.span(),
+                    format!(
+                        "{expected}; each entry is [roll, pitch, yaw] of finite numbers (|x| ≤ 100)"
+                    ),
+                )),
+            }
+        }
+        other => Err(ctx.err(v.span(), format!("{expected}; got {other}"))),
+    }
 }
 
 pub(super) fn build_controller(

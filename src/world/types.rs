@@ -4,7 +4,7 @@ use super::StressSpec;
 use crate::control::ControllerSpec;
 use crate::physics::{Obstacle, SimSpec};
 use crate::robot::Robot;
-use crate::trajectory::Task;
+use crate::trajectory::{Orientation, Task};
 use std::path::PathBuf;
 
 /// What a run must show.
@@ -16,6 +16,8 @@ pub struct Expect {
     pub max_tracking_error: Option<f64>,
     /// Smallest clearance over all obstacles [m].
     pub min_clearance: Option<f64>,
+    /// Largest tool orientation error [rad] (a task with an orientation).
+    pub max_orientation_error: Option<f64>,
 }
 
 /// A validated scenario.
@@ -33,6 +35,8 @@ pub struct World {
     pub initial_joints: Vec<f64>,
     /// End-effector task.
     pub task: Task,
+    /// What the task asks of the tool's orientation.
+    pub orientation: Orientation,
     /// Controller settings.
     pub controller: ControllerSpec,
     /// Simulation settings.
