@@ -6,7 +6,8 @@ use clearance::control::{Controller, ControllerSpec, Measurement};
 use clearance::robot::{JointLimits, Robot};
 use clearance::run::{Summary, run};
 use clearance::scheme::{
-    Activation, CriticalPoint, JointRateBounds, Scheme, SchemeParams, StepInput, Tracking, build_qp,
+    Activation, CriticalPoint, JointRateBounds, Partner, Scheme, SchemeParams, StepInput, Tracking,
+    build_qp,
 };
 use clearance::trajectory::Goal;
 use clearance::world::World;
@@ -132,7 +133,7 @@ fn point(d: f64, v_o: Vector3<f64>) -> CriticalPoint {
     jc[(2, 2)] = 0.4;
     CriticalPoint {
         link: 3,
-        obstacle: 0,
+        partner: Partner::Obstacle(0),
         link_point: Point3::new(d + 0.05, 0.0, 0.0),
         obstacle_point: Point3::origin(),
         normal: Unit::new_normalize(Vector3::x()),
@@ -325,6 +326,8 @@ fn the_task_feedback_is_capped_so_a_far_target_asks_for_a_reachable_speed() {
         obstacle_poses: vec![],
         pairs: vec![],
         touches: vec![],
+        self_pairs: vec![],
+        self_touches: vec![],
     };
     // 0.3 m off: K·0.3 = 15 m/s uncapped; the tool may be asked for 0.05 m/s.
     let target = tool + Vector3::new(0.0, 0.3, 0.0);

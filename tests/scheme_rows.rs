@@ -9,7 +9,8 @@
 use clearance::qp::Qp;
 use clearance::robot::JointLimits;
 use clearance::scheme::{
-    Activation, CriticalPoint, JointRateBounds, Scheme, SchemeParams, StepInput, Tracking, build_qp,
+    Activation, CriticalPoint, JointRateBounds, Partner, Scheme, SchemeParams, StepInput, Tracking,
+    build_qp,
 };
 use nalgebra::{DMatrix, DVector, Matrix3xX, Point3, Unit, Vector3};
 
@@ -51,7 +52,7 @@ const NORMAL: [f64; 3] = [2.0 / 7.0, -3.0 / 7.0, 6.0 / 7.0];
 fn point(normal: [f64; 3], distance: f64) -> CriticalPoint {
     CriticalPoint {
         link: 4,
-        obstacle: 1,
+        partner: Partner::Obstacle(1),
         link_point: Point3::new(0.3, -0.1, 0.8),
         obstacle_point: Point3::new(0.3, -0.1, 0.8) - Vector3::from(normal) * distance.max(0.0),
         normal: Unit::new_normalize(Vector3::from(normal)),

@@ -208,7 +208,9 @@ fn a_non_finite_state_is_a_divergence_never_collision_free() {
         .as_object()
         .unwrap()
         .iter()
-        .filter(|(k, x)| x.is_null() && *k != "first_contact")
+        .filter(|(k, x)| {
+            x.is_null() && !matches!(k.as_str(), "first_contact" | "first_self_contact")
+        })
         .map(|(k, _)| k.as_str())
         .collect();
     assert!(nulls.is_empty(), "{nulls:?} in {json}");

@@ -92,6 +92,18 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
     for (name, v) in &s.min_clearance.per_obstacle {
         outln!("    clearance to {name}: {v:.4} m")?;
     }
+    match (&s.first_self_contact, s.min_self_clearance) {
+        (Some(c), _) => outln!(
+            "  SELF-CONTACT at t = {:.3} s: link {} – link {} (depth {:.4} m); {} steps in self-contact",
+            c.time,
+            c.link,
+            c.other,
+            c.depth,
+            s.self_contact_steps
+        )?,
+        (None, Some(d)) => outln!("  no self-contact; min self clearance {d:.4} m")?,
+        (None, None) => {}
+    }
     outln!(
         "  tracking error max {:.3e} m, rms {:.3e} m",
         s.max_tracking_error,

@@ -3,7 +3,9 @@
 
 use super::{ControllerSpec, Measurement};
 use crate::robot::{JointLimits, Robot};
-use crate::scheme::{CriticalPoint, JointRateBounds, Scheme, StepInput, Tracking, build_qp};
+use crate::scheme::{
+    CriticalPoint, JointRateBounds, Partner, Scheme, StepInput, Tracking, build_qp,
+};
 use crate::solver::{NetworkSettings, SolveReport, Solver, Status};
 use crate::trajectory::{Goal, rotation_error};
 use nalgebra::{DMatrix, DVector, Unit};
@@ -189,7 +191,7 @@ impl Controller {
             let jacobian = frames.point_jacobian(pd.link, &pd.proximity.point1);
             let cp = CriticalPoint {
                 link: pd.link,
-                obstacle: pd.obstacle,
+                partner: Partner::Obstacle(pd.obstacle),
                 link_point: pd.proximity.point1,
                 obstacle_point: pd.proximity.point2,
                 normal,
@@ -201,6 +203,39 @@ impl Controller {
             // A point no joint can move (the base) gives no usable row.
             if (normal.transpose() * &cp.jacobian).norm() > 1e-9 {
                 points.push(cp);
+            }
+        }
+        // Self-collision: link a kept from link b by the relative motion of C (on a)
+        // and O (on b), J_a(C) − J_b(O); at least one of them a checked link.
+        let self_pairs = if self.spec.self_collision && scheme != Scheme::None {
+            &m.self_pairs[..]
+        } else {
+            &[][..]
+        };
+        for sd in self_pairs {
+            let checked = |l: usize| self.spec.links.contains(&l);
+            if !self.spec.params.is_active(scheme, sd.proximity.distance)
+                || !(checked(sd.link) || checked(sd.other))
+            {
+                continue;
+            }
+            let Some(normal) = Unit::try_new(sd.proximity.normal, 1e-12) else {
+                continue;
+            };
+            let jacobian = frames.point_jacobian(sd.link, &sd.proximity.point1)
+                - frames.point_jacobian(sd.other, &sd.proximity.point2);
+            if (normal.transpose() * &jacobian).norm() > 1e-9 {
+                points.push(CriticalPoint {
+                    link: sd.link,
+                    partner: Partner::Link(sd.other),
+                    link_point: sd.proximity.point1,
+                    obstacle_point: sd.proximity.point2,
+                    normal,
+                    distance: sd.proximity.distance,
+                    radius: sd.radius,
+                    jacobian,
+                    obstacle_velocity: nalgebra::Vector3::zeros(),
+                });
             }
         }
         let bounds = match &self.spec.max_joint_acceleration {

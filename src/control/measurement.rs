@@ -51,6 +51,31 @@ pub struct Touch {
     pub force: f64,
 }
 
+/// The signed distance between two links of the arm that no single joint connects
+/// (shape 1 on `link`, shape 2 on `other`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SelfDistance {
+    /// Chain index of the first link.
+    pub link: usize,
+    /// Chain index of the second link (> `link`).
+    pub other: usize,
+    /// The closest points and normal (from `other` toward `link`).
+    pub proximity: Proximity,
+    /// Radius of `link`'s shape involved [m].
+    pub radius: f64,
+}
+
+/// Two links of the arm touching: signed distance ≤ 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SelfTouch {
+    /// Chain index of the first link.
+    pub link: usize,
+    /// Chain index of the second link.
+    pub other: usize,
+    /// Penetration depth [m] (≥ 0).
+    pub depth: f64,
+}
+
 /// One snapshot of the arm and the obstacles.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Measurement {
@@ -69,6 +94,11 @@ pub struct Measurement {
     pub pairs: Vec<PairDistance>,
     /// Touching pairs, one entry per (link, obstacle).
     pub touches: Vec<Touch>,
+    /// Distances between links no single joint connects: exact for every pair closer
+    /// than the measuring range and for the closest pair.
+    pub self_pairs: Vec<SelfDistance>,
+    /// Links of the arm touching each other.
+    pub self_touches: Vec<SelfTouch>,
 }
 
 impl Measurement {
@@ -84,6 +114,15 @@ impl Measurement {
             clear[pd.obstacle] = clear[pd.obstacle].min(pd.proximity.distance);
         }
         clear
+    }
+
+    /// Smallest measured distance between two links of the arm [m], [`FAR`] where none
+    /// was measured.
+    pub fn self_clearance(&self) -> f64 {
+        self.self_pairs
+            .iter()
+            .map(|p| p.proximity.distance)
+            .fold(FAR, f64::min)
     }
 
     /// The first NaN or infinite value in the snapshot, named; `None` when all are finite.
@@ -118,6 +157,14 @@ impl Measurement {
                     "distance of link {} to obstacle {}",
                     p.link, p.obstacle
                 ));
+            }
+        }
+        for p in &self.self_pairs {
+            let pts = [p.proximity.point1, p.proximity.point2];
+            if !p.proximity.distance.is_finite()
+                || pts.iter().any(|q| !q.iter().all(|v| v.is_finite()))
+            {
+                return Some(format!("distance of link {} to link {}", p.link, p.other));
             }
         }
         self.touches

@@ -6,5 +6,5 @@ mod measurement;
 mod spec;
 
 pub use controller::{Command, Controller, SafeAction};
-pub use measurement::{FAR, Measurement, PairDistance, Proximity, Touch};
+pub use measurement::{FAR, Measurement, PairDistance, Proximity, SelfDistance, SelfTouch, Touch};
 pub use spec::ControllerSpec;

@@ -32,13 +32,16 @@ pub struct ControllerSpec {
     pub max_joint_acceleration: Option<Vec<f64>>,
     /// λ of the best-effort tracking fallback, ½‖Je θ̇ − ṙe‖² + ½λ‖θ̇‖² [m²/rad²].
     pub best_effort_damping: f64,
+    /// Rows that keep the arm's own links apart (the measured self pairs, through the
+    /// same scheme as the obstacles).
+    pub self_collision: bool,
 }
 
 impl ControllerSpec {
     /// The defaults for `robot`: eq. (5) solved by the SDNN, ε = 1e-6 s, K = 20 /s, every
     /// link with collision shapes but the base checked, task feedback capped at a tenth
     /// of the tool speed the slowest joint gives at the chain's full length, no
-    /// acceleration bound, λ = 1e-3.
+    /// acceleration bound, λ = 1e-3, no self-collision rows.
     pub fn for_robot(robot: &Robot) -> Self {
         let slowest = robot
             .limits()
@@ -59,6 +62,7 @@ impl ControllerSpec {
             max_task_speed,
             max_joint_acceleration: None,
             best_effort_damping: 1e-3,
+            self_collision: false,
             scheme: Scheme::Inequality,
             solver: SolverKind::Sdnn,
             params: SchemeParams::default(),

@@ -3,7 +3,10 @@
 //! ballistically under the world's gravity — and pass through the arm. A touch is a
 //! signed distance ≤ 0 on the same parry shapes Rapier uses.
 
-use super::{Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, measure_pairs, touches_of};
+use super::{
+    Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, measure_pairs, measure_self,
+    self_touches_of, touches_of,
+};
 use crate::control::Measurement;
 use crate::robot::Robot;
 use nalgebra::{Isometry3, Point3, Vector3};
@@ -80,6 +83,13 @@ impl Engine for KinematicEngine {
             states[j].1
         });
         let touches = touches_of(&pairs);
+        let self_pairs = measure_self(
+            &self.shapes.links,
+            &link_poses,
+            &self.shapes.self_pairs,
+            range,
+        );
+        let self_touches = self_touches_of(&self_pairs);
         Measurement {
             time: self.time,
             joint_positions: self.q.clone(),
@@ -88,6 +98,8 @@ impl Engine for KinematicEngine {
             obstacle_poses,
             pairs,
             touches,
+            self_pairs,
+            self_touches,
         }
     }
 

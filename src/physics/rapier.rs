@@ -3,7 +3,10 @@
 //! signed distances and the contacts that carried force, all from the simulated bodies.
 
 use super::convert::{from_pose, from_vec, to_pose, to_vec};
-use super::{Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, measure_pairs, touches_of};
+use super::{
+    Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, measure_pairs, measure_self,
+    self_touches_of, touches_of,
+};
 use crate::control::{Measurement, Touch};
 use crate::robot::{JointKind, Robot};
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
@@ -346,6 +349,13 @@ impl Engine for RapierEngine {
                 }),
             }
         }
+        let self_pairs = measure_self(
+            &self.shapes.links,
+            &link_poses,
+            &self.shapes.self_pairs,
+            range,
+        );
+        let self_touches = self_touches_of(&self_pairs);
         Measurement {
             time: self.time,
             joint_positions: self.joint_positions(),
@@ -354,6 +364,8 @@ impl Engine for RapierEngine {
             obstacle_poses,
             pairs,
             touches,
+            self_pairs,
+            self_touches,
         }
     }
 

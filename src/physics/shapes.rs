@@ -206,12 +206,14 @@ pub struct SceneShapes {
     pub links: Vec<Vec<PlacedShape>>,
     /// The shape of each obstacle.
     pub obstacles: Vec<BodyShape>,
+    /// The link pairs checked for self-collision (see [`super::self_collision_pairs`]).
+    pub self_pairs: Vec<(usize, usize)>,
 }
 
 impl SceneShapes {
     /// The shapes of `robot`'s links and of `obstacles`.
     pub fn new(robot: &Robot, obstacles: &[Obstacle]) -> Self {
-        let links = robot
+        let links: Vec<Vec<PlacedShape>> = robot
             .links
             .iter()
             .map(|link| {
@@ -245,6 +247,11 @@ impl SceneShapes {
                 }
             })
             .collect();
-        SceneShapes { links, obstacles }
+        let self_pairs = super::self_collision_pairs(robot, &links, &super::reference_pose(robot));
+        SceneShapes {
+            links,
+            obstacles,
+            self_pairs,
+        }
     }
 }

@@ -3,6 +3,7 @@
 //! was off its task.
 
 use crate::control::{Command, Measurement, SafeAction};
+use crate::scheme::Partner;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -49,7 +50,7 @@ pub struct HardMoments {
 pub(super) struct Tally {
     dt: f64,
     prev_rates: Vec<f64>,
-    prev_rows: Vec<(usize, usize)>,
+    prev_rows: Vec<(usize, Partner)>,
     max_acc: Vec<f64>,
     switches: usize,
     saturated: usize,
@@ -80,10 +81,10 @@ impl Tally {
 
     /// Counts one step: its command and the measurement after it.
     pub(super) fn step(&mut self, c: &Command, after: &Measurement) -> StepMetrics {
-        let mut rows: Vec<(usize, usize)> = c
+        let mut rows: Vec<(usize, Partner)> = c
             .critical_points
             .iter()
-            .map(|p| (p.link, p.obstacle))
+            .map(|p| (p.link, p.partner))
             .collect();
         rows.sort_unstable();
         rows.dedup();

@@ -2,7 +2,9 @@
 //! that become the [`Summary`]. Every figure comes from the engine's measurement.
 
 use super::metrics::{StepMetrics, Tally};
-use super::summary::{COMPLETED, Clearance, Contact, DIVERGED, Divergence, Summary, expectations};
+use super::summary::{
+    COMPLETED, Clearance, Contact, DIVERGED, Divergence, SelfContact, Summary, expectations,
+};
 use crate::control::{Command, Controller, FAR, Measurement, SafeAction};
 use crate::physics::{Engine, build_engine};
 use crate::solver::Status;
@@ -41,6 +43,7 @@ pub struct Runner<'w> {
     ctrl: Controller,
     start_pose: Isometry3<f64>,
     max_orientation_error: f64,
+    min_self_clearance: f64,
     last: Measurement,
     per_obstacle: Vec<f64>,
     sum_sq: f64,
@@ -85,6 +88,7 @@ impl<'w> Runner<'w> {
             ctrl,
             start_pose,
             max_orientation_error: 0.0,
+            min_self_clearance: FAR,
             last,
             per_obstacle: vec![FAR; w.obstacles.len()],
             sum_sq: 0.0,
@@ -116,6 +120,10 @@ impl<'w> Runner<'w> {
                     overall: FAR,
                     per_obstacle: BTreeMap::new(),
                 },
+                self_collision_free: true,
+                first_self_contact: None,
+                self_contact_steps: 0,
+                min_self_clearance: None,
                 infeasible_steps: 0,
                 not_converged_steps: 0,
                 not_built_steps: 0,
@@ -251,6 +259,17 @@ impl<'w> Runner<'w> {
         for t in &m.touches {
             s.max_penetration = s.max_penetration.max(t.depth);
         }
+        if let Some(t) = m.self_touches.first() {
+            s.self_contact_steps += 1;
+            s.self_collision_free = false;
+            s.first_self_contact.get_or_insert_with(|| SelfContact {
+                time,
+                link: robot.links[t.link].name.clone(),
+                other: robot.links[t.other].name.clone(),
+                depth: t.depth,
+            });
+        }
+        self.min_self_clearance = self.min_self_clearance.min(m.self_clearance());
         let mut contacts: Vec<(usize, usize)> =
             m.touches.iter().map(|t| (t.link, t.obstacle)).collect();
         contacts.sort_unstable();
@@ -310,6 +329,8 @@ impl<'w> Runner<'w> {
         s.wall_time = self.start.elapsed().as_secs_f64();
         s.realtime_factor = s.duration / s.wall_time.max(1e-9);
         s.hard_moments = self.tally.finish(s.duration);
+        s.min_self_clearance =
+            (!self.engine.shapes().self_pairs.is_empty()).then_some(self.min_self_clearance);
         s.max_orientation_error =
             (self.world.orientation != Orientation::Free).then_some(self.max_orientation_error);
         s.expectations = expectations(&self.world.expect, &s);

@@ -22,6 +22,19 @@ pub struct Contact {
     pub force: f64,
 }
 
+/// The first contact between two links of the arm.
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+pub struct SelfContact {
+    /// Simulated time [s].
+    pub time: f64,
+    /// One link's name.
+    pub link: String,
+    /// The other link's name.
+    pub other: String,
+    /// Penetration depth [m] (≥ 0).
+    pub depth: f64,
+}
+
 /// Smallest clearance overall and per obstacle [m].
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Clearance {
@@ -99,6 +112,17 @@ pub struct Summary {
     pub max_orientation_error: Option<f64>,
     /// Smallest clearances [m].
     pub min_clearance: Clearance,
+    /// No contact between two links of the arm that no single joint connects (signed
+    /// distance ≤ 0 on the simulated link poses); counted apart from obstacle contacts.
+    pub self_collision_free: bool,
+    /// The first self-contact, if any.
+    pub first_self_contact: Option<SelfContact>,
+    /// Steps with a self-contact.
+    pub self_contact_steps: usize,
+    /// Smallest distance between two checked links of the arm [m]; absent when the arm
+    /// has no pair to check.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub min_self_clearance: Option<f64>,
     /// Steps whose QP was infeasible.
     pub infeasible_steps: usize,
     /// Steps whose solver did not converge.
@@ -175,6 +199,15 @@ pub(super) fn expectations(e: &Expect, s: &Summary) -> Vec<Expectation> {
             expected: m,
             actual: s.max_tracking_error,
             pass: s.max_tracking_error <= m,
+        });
+    }
+    if let Some(cf) = e.self_collision_free {
+        out.push(Expectation {
+            name: "self_collision_free".into(),
+            relation: "=".into(),
+            expected: f64::from(u8::from(cf)),
+            actual: f64::from(u8::from(s.self_collision_free)),
+            pass: cf == s.self_collision_free,
         });
     }
     if let Some(m) = e.max_orientation_error {

@@ -2,16 +2,27 @@
 
 use nalgebra::{Matrix3xX, Point3, Unit, Vector3};
 
-/// One link–obstacle pair's closest points, as the obstacle rows need them.
+/// What a critical point keeps its link away from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Partner {
+    /// Obstacle `i` of the world.
+    Obstacle(usize),
+    /// Another link of the arm (chain index): self-collision, with the relative
+    /// Jacobian J_a − J_b as `jacobian` and no obstacle velocity.
+    Link(usize),
+}
+
+/// One link–obstacle (or link–link) pair's closest points, as the avoidance rows need
+/// them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CriticalPoint {
     /// Index of the link in the chain.
     pub link: usize,
-    /// Index of the obstacle in the world.
-    pub obstacle: usize,
-    /// C: the point of the link's surface closest to the obstacle (world) [m].
+    /// What C is kept away from.
+    pub partner: Partner,
+    /// C: the point of the link's surface closest to the partner (world) [m].
     pub link_point: Point3<f64>,
-    /// O: the obstacle's point closest to the link (world) [m].
+    /// O: the partner's point closest to the link (world) [m].
     pub obstacle_point: Point3<f64>,
     /// Unit direction from O toward the link (also meaningful when penetrating).
     pub normal: Unit<Vector3<f64>>,
@@ -20,7 +31,8 @@ pub struct CriticalPoint {
     /// Radius of the link's shape at C [m] (capsule/cylinder/sphere radius, box
     /// half extent): |OC| measured from the link's axis is `distance + radius`.
     pub radius: f64,
-    /// Jc: 3×n Jacobian of C as a point of the link.
+    /// Jc: 3×n Jacobian of C as a point of the link (for a link partner, of C relative to
+    /// O on the partner: J_a(C) − J_b(O)).
     pub jacobian: Matrix3xX<f64>,
     /// vO: the obstacle point's velocity [m/s].
     pub obstacle_velocity: Vector3<f64>,

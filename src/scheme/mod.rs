@@ -15,7 +15,7 @@ mod sign;
 
 pub use bounds::JointRateBounds;
 pub use build::{StepInput, Tracking, build_qp};
-pub use critical_point::CriticalPoint;
+pub use critical_point::{CriticalPoint, Partner};
 pub use kind::Scheme;
 pub use params::{Activation, SchemeParams};
 

@@ -8,7 +8,10 @@ use super::raw::RawWorld;
 use super::tables::{build_controller, build_orientation, build_sim, build_task};
 use super::{Expect, World, WorldError, stress};
 use crate::control::FAR;
-use crate::physics::{Obstacle, convexify_meshes, link_shape, obstacle_shape, proximity};
+use crate::physics::{
+    Obstacle, SceneShapes, convexify_meshes, link_shape, measure_self, obstacle_shape, proximity,
+    self_touches_of,
+};
 use crate::robot::{Frames, PackagePaths, Robot, UrdfOptions};
 use crate::trajectory::Orientation;
 use std::path::{Path, PathBuf};
@@ -145,6 +148,18 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
             ));
         }
     }
+    // Nor may the arm start touching itself.
+    let shapes = SceneShapes::new(&robot, &[]);
+    let start_self = measure_self(&shapes.links, &frames.links, &shapes.self_pairs, 0.0);
+    if let Some(t) = self_touches_of(&start_self).first() {
+        return Err(ctx.err(
+            r.initial_joints.span(),
+            format!(
+                "the initial joints put link '{}' inside link '{}' (penetration {:.4} m); choose a pose where the arm does not touch itself",
+                robot.links[t.link].name, robot.links[t.other].name, t.depth
+            ),
+        ));
+    }
     let expect = match &raw.expect {
         None => Expect::default(),
         Some(e) => Expect {
@@ -164,6 +179,7 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
                 .as_ref()
                 .map(|v| ctx.non_negative(v, "expect.max_orientation_error [rad]"))
                 .transpose()?,
+            self_collision_free: e.self_collision_free,
         },
     };
     if let (Some(e), Orientation::Free) = (&raw.expect, &orientation)

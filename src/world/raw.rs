@@ -104,6 +104,7 @@ pub(super) struct RawController {
     pub activation: Option<S<String>>,
     pub polish: Option<bool>,
     pub momentum: Option<bool>,
+    pub self_collision: Option<bool>,
     pub damper_gain: Option<S<f64>>,
     pub stop_distance: Option<S<f64>>,
     pub influence_distance: Option<S<f64>>,
@@ -167,4 +168,5 @@ pub(super) struct RawExpect {
     pub max_tracking_error: Option<S<f64>>,
     pub min_clearance: Option<S<f64>>,
     pub max_orientation_error: Option<S<f64>>,
+    pub self_collision_free: Option<bool>,
 }

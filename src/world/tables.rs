@@ -225,6 +225,9 @@ pub(super) fn build_controller(
     if let Some(v) = c.momentum {
         spec.momentum = v;
     }
+    if let Some(v) = c.self_collision {
+        spec.self_collision = v;
+    }
     if let Some(v) = &c.epsilon {
         spec.epsilon = ctx.positive(v, "epsilon")?;
     }

@@ -18,6 +18,8 @@ pub struct Expect {
     pub min_clearance: Option<f64>,
     /// Largest tool orientation error [rad] (a task with an orientation).
     pub max_orientation_error: Option<f64>,
+    /// No contact between two links of the arm.
+    pub self_collision_free: Option<bool>,
 }
 
 /// A validated scenario.

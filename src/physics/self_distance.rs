@@ -1,0 +1,128 @@
+//! Distances between the arm's own links: which pairs can collide, and their signed
+//! distances on the measured link poses each step.
+
+use super::PlacedShape;
+use super::distance::proximity;
+use crate::control::{FAR, Proximity, SelfDistance, SelfTouch};
+use crate::robot::Robot;
+use nalgebra::Isometry3;
+
+/// The link pairs (a < b) checked for self-collision: both with collision shapes, more
+/// than one movable joint apart (a joint's two links always touch at the joint, links
+/// fixed together never move apart), and apart at the reference pose `q_ref` (the
+/// arm's zero pose: pairs whose shapes overlap there overlap by design).
+pub fn self_collision_pairs(
+    robot: &Robot,
+    links: &[Vec<PlacedShape>],
+    q_ref: &[f64],
+) -> Vec<(usize, usize)> {
+    let poses = robot.forward(q_ref).links;
+    let mut out = Vec::new();
+    for a in 0..links.len() {
+        for b in a + 1..links.len() {
+            let joints_between = robot.joints[a..b]
+                .iter()
+                .filter(|j| j.kind.is_movable())
+                .count();
+            if links[a].is_empty() || links[b].is_empty() || joints_between <= 1 {
+                continue;
+            }
+            let apart = closest(links, &poses, a, b).is_none_or(|(p, _)| p.distance > 0.0);
+            if apart {
+                out.push((a, b));
+            }
+        }
+    }
+    out
+}
+
+/// The zero pose clamped into the joint limits: the reference for
+/// [`self_collision_pairs`].
+pub fn reference_pose(robot: &Robot) -> Vec<f64> {
+    robot
+        .limits()
+        .iter()
+        .map(|l| 0.0_f64.clamp(l.lower, l.upper))
+        .collect()
+}
+
+/// The closest shapes of links `a` and `b` at `poses`: the proximity and `a`'s radius.
+fn closest(
+    links: &[Vec<PlacedShape>],
+    poses: &[Isometry3<f64>],
+    a: usize,
+    b: usize,
+) -> Option<(Proximity, f64)> {
+    let mut best: Option<(Proximity, f64)> = None;
+    for sa in &links[a] {
+        for sb in &links[b] {
+            if let Some(p) = proximity(
+                &(poses[a] * sa.local),
+                &sa.shape,
+                &(poses[b] * sb.local),
+                &sb.shape,
+                FAR,
+            ) && best.as_ref().is_none_or(|x| p.distance < x.0.distance)
+            {
+                best = Some((p, sa.radius));
+            }
+        }
+    }
+    best
+}
+
+/// Signed distances of the candidate `pairs` at `poses`: exact for every pair whose
+/// bounding spheres come within `range`, and for the closest pair (so the arm's self
+/// clearance is exact); other pairs are skipped.
+pub fn measure_self(
+    links: &[Vec<PlacedShape>],
+    poses: &[Isometry3<f64>],
+    pairs: &[(usize, usize)],
+    range: f64,
+) -> Vec<SelfDistance> {
+    let bound = |a: usize, b: usize| {
+        let mut lb = f64::INFINITY;
+        for sa in &links[a] {
+            for sb in &links[b] {
+                let d = (poses[a] * sa.bound.0 - poses[b] * sb.bound.0).norm()
+                    - sa.bound.1
+                    - sb.bound.1;
+                lb = lb.min(d);
+            }
+        }
+        lb
+    };
+    let mut order: Vec<(f64, usize, usize)> =
+        pairs.iter().map(|&(a, b)| (bound(a, b), a, b)).collect();
+    order.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let mut out = Vec::new();
+    let mut nearest = FAR;
+    for (lb, a, b) in order {
+        if lb >= range && lb >= nearest {
+            break;
+        }
+        if let Some((p, radius)) = closest(links, poses, a, b) {
+            nearest = nearest.min(p.distance);
+            out.push(SelfDistance {
+                link: a,
+                other: b,
+                proximity: p,
+                radius,
+            });
+        }
+    }
+    out
+}
+
+/// The touching link pairs: signed distance ≤ 0.
+pub fn self_touches_of(pairs: &[SelfDistance]) -> Vec<SelfTouch> {
+    pairs
+        .iter()
+        .filter(|p| p.proximity.distance <= 0.0)
+        .map(|p| SelfTouch {
+            link: p.link,
+            other: p.other,
+            depth: -p.proximity.distance,
+        })
+        .collect()
+}
