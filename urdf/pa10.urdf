@@ -5,7 +5,11 @@
   Liu, Hu & Wang 2007's obstacle data: 0.317 / 0.45 / 0.48 / 0.07 m).
   Inertias: solid cylinders of the link's mass, radius and length (plausible, not measured).
   Collision: capsules along each link (upper arm r 0.06, forearm r 0.05, hand r 0.04),
-  base cylinder r 0.115, h 0.2. Visuals: cylinders and spheres any URDF viewer can show.
+  base cylinder r 0.115, h 0.2; the S2, E1 and W1 joint housings are capsules across
+  their joint axes, as long (0.16 / 0.13 / 0.10 m) and as wide (r 0.075 / 0.06 / 0.045)
+  as the cylinders they replace, drawn and colliding alike (a capsule has no flat edge,
+  where eq. (5)'s clearance rate would jump). Link visuals are cylinders any URDF viewer
+  can show, inside their collision capsules; the housings are drawn as their capsules.
 -->
 <robot name="pa10_7c">
   <material name="pa10_white"><color rgba="0.92 0.92 0.90 1"/></material>
@@ -55,9 +59,13 @@
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
-      <geometry><cylinder radius="0.075" length="0.16"/></geometry>
+      <geometry><capsule radius="0.075" length="0.01"/></geometry>
       <material name="pa10_blue"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><capsule radius="0.075" length="0.01"/></geometry>
+    </collision>
   </link>
 
   <!-- moved by S3: the upper arm, shoulder to elbow (0.45 m) -->
@@ -87,9 +95,13 @@
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
-      <geometry><cylinder radius="0.06" length="0.13"/></geometry>
+      <geometry><capsule radius="0.06" length="0.01"/></geometry>
       <material name="pa10_blue"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><capsule radius="0.06" length="0.01"/></geometry>
+    </collision>
   </link>
 
   <!-- moved by E2: the forearm, elbow to wrist (0.48 m) -->
@@ -119,9 +131,13 @@
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
-      <geometry><cylinder radius="0.045" length="0.1"/></geometry>
+      <geometry><capsule radius="0.045" length="0.01"/></geometry>
       <material name="pa10_blue"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><capsule radius="0.045" length="0.01"/></geometry>
+    </collision>
   </link>
 
   <!-- moved by W2: the hand, wrist to tool point (0.07 m) -->
