@@ -13,6 +13,7 @@ fn base(name: &str) -> World {
 fn key(r: &RunRecord) -> String {
     let mut r = r.clone();
     r.wall_time = 0.0;
+    r.control_time_us = Default::default();
     serde_json::to_string(&r).unwrap()
 }
 

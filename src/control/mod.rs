@@ -3,8 +3,10 @@
 
 mod controller;
 mod measurement;
+mod sensing;
 mod spec;
 
 pub use controller::{Command, Controller, SafeAction};
 pub use measurement::{FAR, Measurement, PairDistance, Proximity, SelfDistance, SelfTouch, Touch};
+pub use sensing::Sensing;
 pub use spec::ControllerSpec;

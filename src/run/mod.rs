@@ -14,5 +14,5 @@ pub use metrics::{HardMoments, SATURATION_RATE_ERROR, StepMetrics};
 pub use outputs::{run, run_recorded, run_to_dir};
 pub use playback::{BodyView, Frame, PackedPose, Playback, ShapeView};
 pub use runner::{Runner, StepRecord};
-pub use summary::{Clearance, Contact, Divergence, Expectation, Summary};
+pub use summary::{Clearance, Contact, ControlTime, Divergence, Expectation, SelfContact, Summary};
 pub use trace::{Trace, TraceError};

@@ -3,7 +3,8 @@
 
 use super::metrics::{StepMetrics, Tally};
 use super::summary::{
-    COMPLETED, Clearance, Contact, DIVERGED, Divergence, SelfContact, Summary, expectations,
+    COMPLETED, Clearance, Contact, ControlTime, DIVERGED, Divergence, SelfContact, Summary,
+    expectations,
 };
 use crate::control::{Command, Controller, FAR, Measurement, SafeAction};
 use crate::physics::{Engine, build_engine};
@@ -11,7 +12,9 @@ use crate::solver::Status;
 use crate::trajectory::{Goal, Orientation, rotation_error};
 use crate::world::World;
 use nalgebra::{Isometry3, Point3};
-use std::collections::BTreeMap;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::collections::{BTreeMap, VecDeque};
 use std::time::Instant;
 
 /// What one step showed, measured on the simulated bodies after the step.
@@ -45,6 +48,11 @@ pub struct Runner<'w> {
     max_orientation_error: f64,
     min_self_clearance: f64,
     last: Measurement,
+    /// What the controller sees: the sensed measurements of the last latency + 1 steps,
+    /// oldest first.
+    sensed: VecDeque<Measurement>,
+    noise: ChaCha8Rng,
+    control_times: Vec<f64>,
     per_obstacle: Vec<f64>,
     sum_sq: f64,
     fallback_iterations: usize,
@@ -82,6 +90,9 @@ impl<'w> Runner<'w> {
         let last = engine.measure(w.controller.params.measuring_range());
         let start_pose = last.link_poses[w.robot.tip()];
         let tally = Tally::new(w.sim.dt, &last.joint_rates);
+        let mut noise = ChaCha8Rng::seed_from_u64(w.sensing.seed);
+        let first = w.sensing.corrupt(&last, &mut noise);
+        let sensed = std::iter::repeat_n(first, w.sensing.latency_steps + 1).collect();
         Runner {
             world: w,
             engine,
@@ -90,6 +101,9 @@ impl<'w> Runner<'w> {
             max_orientation_error: 0.0,
             min_self_clearance: FAR,
             last,
+            sensed,
+            noise,
+            control_times: Vec::with_capacity(steps),
             per_obstacle: vec![FAR; w.obstacles.len()],
             sum_sq: 0.0,
             fallback_iterations: 0,
@@ -138,6 +152,7 @@ impl<'w> Runner<'w> {
                 fallback_steps: 0,
                 fallback_mean_iterations: 0.0,
                 hard_moments: Default::default(),
+                control_time_us: ControlTime::default(),
                 wall_time: 0.0,
                 realtime_factor: 0.0,
                 expectations: Vec::new(),
@@ -165,11 +180,17 @@ impl<'w> Runner<'w> {
         &self.last
     }
 
-    /// The control part of a step: the controller's command from the last measurement
-    /// and the task at its time. Moves nothing.
+    /// The control part of a step: the controller's command from what it sees (the
+    /// measurement `latency_steps` ago, with sensing noise) and the task at the present
+    /// time. Moves nothing.
     pub fn control(&mut self) -> Command {
+        // The goal runs on the controller's own clock: the present.
+        let view = &self.sensed[0];
         let goal = self.goal(self.last.time);
-        self.ctrl.step(&self.last, &goal)
+        let t = Instant::now();
+        let c = self.ctrl.step(view, &goal);
+        self.control_times.push(t.elapsed().as_secs_f64());
+        c
     }
 
     /// The physics part: sends `command` to the motors, advances the engine, measures,
@@ -207,6 +228,9 @@ impl<'w> Runner<'w> {
                 },
             };
         }
+        self.sensed.pop_front();
+        self.sensed
+            .push_back(self.world.sensing.corrupt(&measured, &mut self.noise));
         self.last = measured;
         self.done += 1;
         let goal = self.goal(self.last.time);
@@ -289,6 +313,12 @@ impl<'w> Runner<'w> {
         }
     }
 
+    /// What the controller sees at its next step: the measurement of `latency_steps`
+    /// steps ago, with the sensing noise.
+    pub fn view(&self) -> &Measurement {
+        &self.sensed[0]
+    }
+
     /// The world's goal at `t`, from the tool's measured start pose.
     fn goal(&self, t: f64) -> Goal {
         Goal::at(
@@ -329,6 +359,18 @@ impl<'w> Runner<'w> {
         s.wall_time = self.start.elapsed().as_secs_f64();
         s.realtime_factor = s.duration / s.wall_time.max(1e-9);
         s.hard_moments = self.tally.finish(s.duration);
+        let mut times = self.control_times;
+        times.sort_unstable_by(f64::total_cmp);
+        let at = |q: f64| {
+            times
+                .len()
+                .checked_sub(1)
+                .map_or(0.0, |last| 1e6 * times[(q * last as f64).round() as usize])
+        };
+        s.control_time_us = ControlTime {
+            p50: at(0.5),
+            p99: at(0.99),
+        };
         s.min_self_clearance =
             (!self.engine.shapes().self_pairs.is_empty()).then_some(self.min_self_clearance);
         s.max_orientation_error =

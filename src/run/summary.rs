@@ -35,6 +35,16 @@ pub struct SelfContact {
     pub depth: f64,
 }
 
+/// Wall-clock time of one control step (measurement to command: critical points, QP,
+/// solve, fallbacks) over the run's steps [µs].
+#[derive(Debug, Clone, Copy, Default, Serialize, serde::Deserialize, PartialEq)]
+pub struct ControlTime {
+    /// Median.
+    pub p50: f64,
+    /// 99th percentile.
+    pub p99: f64,
+}
+
 /// Smallest clearance overall and per obstacle [m].
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Clearance {
@@ -152,6 +162,8 @@ pub struct Summary {
     /// Row switches, command jumps, saturation, rate error, time off the task.
     #[serde(flatten)]
     pub hard_moments: HardMoments,
+    /// Per-step control compute time [µs].
+    pub control_time_us: ControlTime,
     /// Wall-clock time of the run [s].
     pub wall_time: f64,
     /// Simulated time / wall time.

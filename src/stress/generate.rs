@@ -371,8 +371,20 @@ pub fn scenario(base: &World, spec: &StressSpec, seed: u64) -> Result<Scenario, 
         }
     }
     root.insert("obstacle".into(), toml::Value::Array(list));
+    // Sensing noise is drawn from the run's own seed (kept within TOML's integers).
+    let noise_seed = seed & i64::MAX as u64;
+    let noisy = base.sensing.distance_noise > 0.0 || base.sensing.velocity_noise > 0.0;
+    if noisy {
+        let sim = root
+            .entry("sim")
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        if let toml::Value::Table(sim) = sim {
+            sim.insert("noise_seed".into(), toml::Value::Integer(noise_seed as i64));
+        }
+    }
     let text = toml::to_string(&root).expect("a table serializes");
     let mut world = base.clone();
+    world.sensing.seed = noise_seed;
     world.name = seeded_name(&base.name, seed);
     world.obstacles = obstacles;
     world.stress = None;

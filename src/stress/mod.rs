@@ -7,7 +7,7 @@ mod summary;
 pub use generate::{Scenario, ScenarioParams, scenario};
 pub use summary::{Bin, Percentiles, StressSummary, summarize, wilson};
 
-use crate::run::{Contact, Summary, run};
+use crate::run::{Contact, ControlTime, Summary, run};
 use crate::world::World;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -66,6 +66,9 @@ pub struct RunRecord {
     /// |rd − re| after the last step [m] (None for a failed run).
     #[serde(default)]
     pub final_tracking_error: Option<f64>,
+    /// Per-step control compute time, median and 99th percentile over the run [µs].
+    #[serde(default)]
+    pub control_time_us: ControlTime,
     /// Wall time of the run [s].
     pub wall_time: f64,
 }
@@ -97,6 +100,7 @@ impl RunRecord {
             safe_action_time: s.hard_moments.safe_action_time.clone(),
             longest_off_task: s.hard_moments.longest_off_task,
             final_tracking_error: Some(s.final_tracking_error),
+            control_time_us: s.control_time_us,
             wall_time: wall,
         }
     }
@@ -121,6 +125,7 @@ impl RunRecord {
             safe_action_time: Default::default(),
             longest_off_task: 0.0,
             final_tracking_error: None,
+            control_time_us: ControlTime::default(),
             wall_time: wall,
         }
     }

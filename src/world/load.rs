@@ -5,7 +5,7 @@ use super::ctx::{Ctx, is_plain_name};
 use super::obstacles::build_obstacle;
 use super::overrides::{apply_overrides, blame};
 use super::raw::RawWorld;
-use super::tables::{build_controller, build_orientation, build_sim, build_task};
+use super::tables::{build_controller, build_orientation, build_sensing, build_sim, build_task};
 use super::{Expect, World, WorldError, stress};
 use crate::control::FAR;
 use crate::physics::{
@@ -119,6 +119,7 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
     let orientation = build_orientation(ctx, &raw.task, &task)?;
     let controller = build_controller(ctx, &raw, &robot, &q0)?;
     let sim = build_sim(ctx, &raw, &task)?;
+    let sensing = build_sensing(ctx, &raw)?;
     let mut obstacles = Vec::new();
     for o in &raw.obstacle {
         obstacles.push(build_obstacle(ctx, o)?);
@@ -209,6 +210,7 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
         orientation,
         controller,
         sim,
+        sensing,
         obstacles,
         expect,
         stress: raw

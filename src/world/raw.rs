@@ -121,6 +121,10 @@ pub(super) struct RawSim {
     pub substeps: Option<S<i64>>,
     pub gravity: Option<S<Numbers<3>>>,
     pub duration: Option<S<f64>>,
+    pub latency_steps: Option<S<i64>>,
+    pub distance_noise: Option<S<f64>>,
+    pub velocity_noise: Option<S<f64>>,
+    pub noise_seed: Option<S<i64>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -3,7 +3,7 @@
 use super::WorldError;
 use super::ctx::Ctx;
 use super::raw::{RawTask, RawWorld, S};
-use crate::control::ControllerSpec;
+use crate::control::{ControllerSpec, Sensing};
 use crate::physics::SimSpec;
 use crate::robot::Robot;
 use crate::scheme::Scheme;
@@ -287,6 +287,44 @@ fn joint_accelerations(
         }
         other => Err(ctx.err(v.span(), format!("{expected}; got {other}"))),
     }
+}
+
+/// The `[sim]` sensing keys: latency_steps (0–1000), distance_noise [m] and
+/// velocity_noise [m/s] (≥ 0), noise_seed (≥ 0).
+pub(super) fn build_sensing(ctx: &Ctx, raw: &RawWorld) -> Result<Sensing, WorldError> {
+    let mut out = Sensing::default();
+    let Some(s) = &raw.sim else {
+        return Ok(out);
+    };
+    let s = s.get_ref();
+    if let Some(v) = &s.latency_steps {
+        let k = *v.get_ref();
+        if !(0..=1000).contains(&k) {
+            return Err(ctx.err(
+                v.span(),
+                format!(
+                    "latency_steps = {k}; expected a whole number of control steps from 0 to 1000"
+                ),
+            ));
+        }
+        out.latency_steps = k as usize;
+    }
+    if let Some(v) = &s.distance_noise {
+        out.distance_noise = ctx.non_negative(v, "distance_noise [m]")?;
+    }
+    if let Some(v) = &s.velocity_noise {
+        out.velocity_noise = ctx.non_negative(v, "velocity_noise [m/s]")?;
+    }
+    if let Some(v) = &s.noise_seed {
+        let k = *v.get_ref();
+        out.seed = u64::try_from(k).map_err(|_| {
+            ctx.err(
+                v.span(),
+                format!("noise_seed = {k}; expected a whole number ≥ 0"),
+            )
+        })?;
+    }
+    Ok(out)
 }
 
 pub(super) fn build_sim(ctx: &Ctx, raw: &RawWorld, task: &Task) -> Result<SimSpec, WorldError> {

@@ -1,7 +1,7 @@
 //! A validated world: the scenario a run is built from, and what it must show.
 
 use super::StressSpec;
-use crate::control::ControllerSpec;
+use crate::control::{ControllerSpec, Sensing};
 use crate::physics::{Obstacle, SimSpec};
 use crate::robot::Robot;
 use crate::trajectory::{Orientation, Task};
@@ -43,6 +43,8 @@ pub struct World {
     pub controller: ControllerSpec,
     /// Simulation settings.
     pub sim: SimSpec,
+    /// What the controller's sensors add: latency and noise (`[sim]` keys).
+    pub sensing: Sensing,
     /// Obstacles.
     pub obstacles: Vec<Obstacle>,
     /// Expectations.
