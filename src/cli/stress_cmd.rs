@@ -1,6 +1,8 @@
-//! `clearance stress WORLD --runs N` and `clearance stress-report DIR...`.
+//! `clearance stress WORLD --runs N [--vary KEY=V1,V2 ...]` and `clearance stress-report
+//! DIR...`.
 
-use clearance::stress::{self, RunRecord, SeedPlan};
+use clearance::report::plot::{Format, render};
+use clearance::stress::{self, RunRecord, SeedPlan, Variant};
 use clearance::world::World;
 use indicatif::{ProgressBar, ProgressStyle};
 use miette::{IntoDiagnostic, Result, WrapErr, miette};
@@ -18,13 +20,18 @@ pub(crate) struct StressArgs {
     /// Parallel runs (default: all cores).
     #[arg(long)]
     jobs: Option<usize>,
-    /// Where runs.jsonl and summary.json go (default: out/<world name>-stress).
+    /// Where runs.jsonl and summary.json go (default: out/<world name>-stress, relative
+    /// to the working folder). With --vary, one folder per variant inside it.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Run only seeds ≡ K mod M, e.g. --shard 0/4 (an array job's index and size).
-    #[arg(long, value_name = "K/M")]
+    /// Run only seeds ≡ K mod M, e.g. --shard 0/4; `auto` takes K and M from a Slurm job
+    /// array or a Kubernetes Indexed Job (see docs/cluster.md).
+    #[arg(long, value_name = "K/M|auto")]
     shard: Option<String>,
-    /// Skip seeds already in DIR/runs.jsonl.
+    /// The shard count for `--shard auto` under Kubernetes (else CLEARANCE_SHARD_COUNT).
+    #[arg(long, value_name = "M")]
+    shard_count: Option<u64>,
+    /// Skip seeds already in DIR/runs.jsonl (per variant).
     #[arg(long)]
     resume: bool,
     /// Write the scenario of this seed to DIR/<name>_seed<SEED>.toml and stop.
@@ -33,113 +40,113 @@ pub(crate) struct StressArgs {
     /// Override a base-world value, e.g. --set controller.scheme=sign (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
+    /// Run every seed under each value, e.g. --vary controller.scheme=inequality,sign
+    /// (repeatable: the cross product); writes DIR/<variant>/ and DIR/comparison.*.
+    #[arg(long = "vary", value_name = "KEY=V1,V2,...")]
+    vary: Vec<String>,
 }
 
 #[derive(clap::Args)]
 pub(crate) struct ReportArgs {
-    /// Sweep directories (shards) holding runs.jsonl.
+    /// Sweep directories (shards) holding runs.jsonl, or --vary sweeps holding one
+    /// folder per variant. All must be the same sweep (world, --set, --vary, code).
     #[arg(required = true)]
     dirs: Vec<PathBuf>,
-    /// Where to write the merged summary.json (default: the first directory).
+    /// Where to write the merged summary.json or comparison (default: the first directory).
     #[arg(long)]
     out: Option<PathBuf>,
 }
 
-fn parse_shard(s: &str) -> Result<(u64, u64)> {
+fn parse_shard(s: &str, count: Option<u64>) -> Result<(u64, u64)> {
+    if s == "auto" {
+        return stress::shard_from_env(|k| std::env::var(k).ok(), count)
+            .map_err(|e| miette!("{e}"));
+    }
     let parsed = s
         .split_once('/')
         .and_then(|(k, m)| Some((k.trim().parse::<u64>().ok()?, m.trim().parse::<u64>().ok()?)))
         .filter(|(k, m)| *m > 0 && k < m);
-    parsed.ok_or_else(|| miette!("--shard '{s}': expected K/M with 0 ≤ K < M, e.g. 0/4"))
+    parsed.ok_or_else(|| miette!("--shard '{s}': expected K/M with 0 ≤ K < M, e.g. 0/4, or auto"))
+}
+
+fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
+    let json = serde_json::to_string_pretty(value).into_diagnostic()?;
+    clearance::run::write_atomic(path, json + "\n")
+        .into_diagnostic()
+        .wrap_err_with(|| format!("cannot write {}", path.display()))
 }
 
 fn write_summary(dir: &Path, records: &[RunRecord]) -> Result<stress::StressSummary> {
     let summary = stress::summarize(records);
-    let json = serde_json::to_string_pretty(&summary).into_diagnostic()?;
-    let path = dir.join("summary.json");
-    clearance::run::write_atomic(&path, json + "\n")
-        .into_diagnostic()
-        .wrap_err_with(|| format!("cannot write {}", path.display()))?;
+    write_json(&dir.join("summary.json"), &summary)?;
     Ok(summary)
 }
 
-pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
-    let shard = a
-        .shard
-        .as_deref()
-        .map(parse_shard)
-        .transpose()?
-        .unwrap_or((0, 1));
-    let base = World::load_with(&a.world, &a.sets)?;
-    let Some(spec) = base.stress.clone() else {
-        return Err(miette!(
-            "{}: no [stress] table; expected one describing the scenario family (see README)",
-            a.world.display()
-        ));
-    };
-    let out = a
-        .out
-        .unwrap_or_else(|| PathBuf::from("out").join(format!("{}-stress", base.name)));
-    std::fs::create_dir_all(&out)
+/// What a sweep is, written to DIR/sweep.json: a resumed sweep, and the shards a report
+/// merges, must be the same one.
+fn identity(world: &Path, sets: &[String], vary: &[String]) -> serde_json::Value {
+    serde_json::json!({
+        "world": std::fs::canonicalize(world).unwrap_or_else(|_| world.to_path_buf()),
+        "sets": sets,
+        "vary": vary,
+        "code": stress::CODE_VERSION,
+    })
+}
+
+fn read_identity(dir: &Path) -> Result<serde_json::Value> {
+    let path = dir.join("sweep.json");
+    let text = std::fs::read_to_string(&path)
         .into_diagnostic()
-        .wrap_err_with(|| format!("cannot create {}", out.display()))?;
-    if let Some(seed) = a.emit_world {
-        let sc = stress::scenario(&base, &spec, seed)?;
-        let path = out.join(format!("{}_seed{seed}.toml", base.name));
-        clearance::run::write_atomic(&path, &sc.text)
-            .into_diagnostic()
-            .wrap_err_with(|| format!("cannot write {}", path.display()))?;
-        outln!(
-            "wrote {} ({} obstacles)",
-            path.display(),
-            sc.params.obstacles
-        )?;
-        return Ok(ExitCode::SUCCESS);
-    }
-    let plan = SeedPlan::new(spec.seed, a.runs, shard).map_err(|e| miette!("{e}"))?;
-    let runs_path = out.join("runs.jsonl");
-    if !a.resume && runs_path.exists() {
+        .wrap_err_with(|| {
+            format!(
+                "{}: cannot tell which sweep wrote it (no readable sweep.json)",
+                dir.display()
+            )
+        })?;
+    serde_json::from_str(&text)
+        .into_diagnostic()
+        .wrap_err_with(|| format!("{}: not a sweep description", path.display()))
+}
+
+/// Writes `identity` to DIR/sweep.json, refusing a resume into another sweep's folder.
+fn claim(dir: &Path, identity: &serde_json::Value, resume: bool) -> Result<()> {
+    let runs_path = dir.join("runs.jsonl");
+    if !resume && runs_path.exists() {
         return Err(miette!(
             "{} exists; pass --resume to continue that sweep, or choose another --out",
             runs_path.display()
         ));
     }
-    // What the sweep is: a resumed sweep must be the same one.
-    let identity = serde_json::json!({
-        "world": std::fs::canonicalize(&a.world).unwrap_or_else(|_| a.world.clone()),
-        "sets": a.sets,
-    });
-    let identity_path = out.join("sweep.json");
-    if a.resume && identity_path.exists() {
-        let before: serde_json::Value = std::fs::read_to_string(&identity_path)
-            .ok()
-            .and_then(|t| serde_json::from_str(&t).ok())
-            .unwrap_or(serde_json::Value::Null);
-        if before != identity {
+    let path = dir.join("sweep.json");
+    if resume && path.exists() {
+        let before = read_identity(dir).unwrap_or(serde_json::Value::Null);
+        if &before != identity {
             return Err(miette!(
-                "{} was written by another sweep ({before}); expected {identity}. Resume with the same world and --set values, or choose another --out",
-                identity_path.display()
+                "{} was written by another sweep ({before}); expected {identity}. Resume with the same world, --set and --vary values and the same build, or choose another --out",
+                path.display()
             ));
         }
     }
-    clearance::run::write_atomic(&identity_path, identity.to_string() + "\n")
+    clearance::run::write_atomic(&path, identity.to_string() + "\n")
         .into_diagnostic()
-        .wrap_err_with(|| format!("cannot write {}", identity_path.display()))?;
+        .wrap_err_with(|| format!("cannot write {}", path.display()))
+}
+
+/// Runs one variant's seeds into `dir` (resuming), and returns all its records.
+fn sweep_variant(base: &World, plan: &SeedPlan, dir: &Path, jobs: usize) -> Result<Vec<RunRecord>> {
+    let runs_path = dir.join("runs.jsonl");
     let done = stress::done_seeds(&runs_path).into_diagnostic()?;
     let seeds: Vec<u64> = plan
         .seeds()
         .into_iter()
         .filter(|s| !done.contains(s))
         .collect();
-    let jobs = a
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     eprintln!(
         "stress {}: {} seeds to run ({} already done), {jobs} jobs, into {}",
         base.name,
         seeds.len(),
         done.len(),
-        out.display()
+        dir.display()
     );
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = ProgressBar::new(seeds.len() as u64);
@@ -165,7 +172,7 @@ pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
         &seeds,
         jobs,
         &runs_path,
-        &|seed| stress::run_seed(&base, seed),
+        &|seed| stress::run_seed(base, seed),
         &progress,
     )
     .into_diagnostic()
@@ -178,20 +185,150 @@ pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
     for n in notes {
         eprintln!("warning: {n}");
     }
-    let summary = write_summary(&out, &records)?;
+    let summary = write_summary(dir, &records)?;
     out!("{summary}")?;
     outln!(
         "{} runs in {wall:.1} s wall ({:.1} runs/s); wrote {}/summary.json",
         seeds.len(),
         seeds.len() as f64 / wall.max(1e-9),
+        dir.display()
+    )?;
+    Ok(records)
+}
+
+/// Writes comparison.json, comparison.md and the collision-rate figure (SVG and PNG).
+fn write_comparison(out: &Path, variants: &[(String, Vec<String>, Vec<RunRecord>)]) -> Result<()> {
+    let c = stress::compare(variants);
+    write_json(&out.join("comparison.json"), &c)?;
+    let md = c.markdown();
+    clearance::run::write_atomic(&out.join("comparison.md"), &md)
+        .into_diagnostic()
+        .wrap_err_with(|| format!("cannot write {}/comparison.md", out.display()))?;
+    for format in [Format::Svg, Format::Png] {
+        let path = out.join(format!("comparison.{}", format.ext()));
+        render(&c.chart(), &path, format).map_err(|e| miette!("{e}"))?;
+    }
+    out!("{md}")?;
+    outln!(
+        "wrote {}/comparison.json, comparison.md, comparison.svg and comparison.png",
         out.display()
     )?;
+    Ok(())
+}
+
+pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
+    let shard = a
+        .shard
+        .as_deref()
+        .map(|s| parse_shard(s, a.shard_count))
+        .transpose()?
+        .unwrap_or((0, 1));
+    let variants = stress::variants(&a.vary).map_err(|e| miette!("{e}"))?;
+    let load = |v: &Variant| -> Result<World> {
+        let sets: Vec<String> = a.sets.iter().chain(&v.sets).cloned().collect();
+        Ok(World::load_with(&a.world, &sets)?)
+    };
+    let first = load(&variants[0])?;
+    let Some(spec) = first.stress.clone() else {
+        return Err(miette!(
+            "{}: no [stress] table; expected one describing the scenario family (see README)",
+            a.world.display()
+        ));
+    };
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(format!("{}-stress", first.name)));
+    std::fs::create_dir_all(&out)
+        .into_diagnostic()
+        .wrap_err_with(|| format!("cannot create {}", out.display()))?;
+    if let Some(seed) = a.emit_world {
+        if !a.vary.is_empty() {
+            return Err(miette!(
+                "--emit-world writes one scenario; pick the variant with --set instead of --vary"
+            ));
+        }
+        let sc = stress::scenario(&first, &spec, seed)?;
+        let path = out.join(format!("{}_seed{seed}.toml", first.name));
+        clearance::run::write_atomic(&path, &sc.text)
+            .into_diagnostic()
+            .wrap_err_with(|| format!("cannot write {}", path.display()))?;
+        outln!(
+            "wrote {} ({} obstacles)",
+            path.display(),
+            sc.params.obstacles
+        )?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let plan = SeedPlan::new(spec.seed, a.runs, shard).map_err(|e| miette!("{e}"))?;
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if a.vary.is_empty() {
+        claim(&out, &identity(&a.world, &a.sets, &[]), a.resume)?;
+        sweep_variant(&first, &plan, &out, jobs)?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    claim_top(&out, &identity(&a.world, &a.sets, &a.vary), a.resume)?;
+    let mut all = Vec::new();
+    for v in &variants {
+        let world = load(v)?;
+        let dir = out.join(&v.name);
+        std::fs::create_dir_all(&dir)
+            .into_diagnostic()
+            .wrap_err_with(|| format!("cannot create {}", dir.display()))?;
+        let sets: Vec<String> = a.sets.iter().chain(&v.sets).cloned().collect();
+        claim(&dir, &identity(&a.world, &sets, &[]), a.resume)?;
+        outln!("variant {} ({})", v.name, v.sets.join(" "))?;
+        let records = sweep_variant(&world, &plan, &dir, jobs)?;
+        all.push((v.name.clone(), v.sets.clone(), records));
+    }
+    write_comparison(&out, &all)?;
     Ok(ExitCode::SUCCESS)
 }
 
-pub(crate) fn report(a: ReportArgs) -> Result<ExitCode> {
+/// The top folder of a --vary sweep: its sweep.json names the whole sweep.
+fn claim_top(dir: &Path, identity: &serde_json::Value, resume: bool) -> Result<()> {
+    let path = dir.join("sweep.json");
+    if path.exists() {
+        let before = read_identity(dir).unwrap_or(serde_json::Value::Null);
+        if !resume || &before != identity {
+            return Err(miette!(
+                "{} holds another sweep ({before}); expected {identity}. Pass --resume to continue the same sweep, or choose another --out",
+                path.display()
+            ));
+        }
+    }
+    clearance::run::write_atomic(&path, identity.to_string() + "\n")
+        .into_diagnostic()
+        .wrap_err_with(|| format!("cannot write {}", path.display()))
+}
+
+/// Refuses to merge folders of different sweeps, naming the first that differs.
+fn same_sweep(dirs: &[PathBuf]) -> Result<serde_json::Value> {
+    let first = read_identity(&dirs[0])?;
+    for d in &dirs[1..] {
+        let other = read_identity(d)?;
+        if other != first {
+            let field = ["world", "sets", "vary", "code"]
+                .into_iter()
+                .find(|k| other.get(k) != first.get(k))
+                .unwrap_or("description");
+            return Err(miette!(
+                "{} and {} are different sweeps (their {field} differs: {} vs {}); expected shards of one sweep — same world, --set and --vary values and the same build",
+                dirs[0].display(),
+                d.display(),
+                first.get(field).unwrap_or(&serde_json::Value::Null),
+                other.get(field).unwrap_or(&serde_json::Value::Null),
+            ));
+        }
+    }
+    Ok(first)
+}
+
+fn read_all(dirs: &[PathBuf]) -> Result<Vec<RunRecord>> {
     let mut records = Vec::new();
-    for d in &a.dirs {
+    for d in dirs {
         let path = d.join("runs.jsonl");
         if !path.exists() {
             return Err(miette!(
@@ -205,10 +342,36 @@ pub(crate) fn report(a: ReportArgs) -> Result<ExitCode> {
         }
         records.extend(found);
     }
+    Ok(records)
+}
+
+pub(crate) fn report(a: ReportArgs) -> Result<ExitCode> {
+    let identity = same_sweep(&a.dirs)?;
     let out = a.out.unwrap_or_else(|| a.dirs[0].clone());
     std::fs::create_dir_all(&out).into_diagnostic()?;
-    let summary = write_summary(&out, &records)?;
-    out!("{summary}")?;
-    outln!("wrote {}/summary.json", out.display())?;
+    let vary: Vec<String> = identity
+        .get("vary")
+        .and_then(|v| serde_json::from_value(v.clone()).ok())
+        .unwrap_or_default();
+    if vary.is_empty() {
+        let records = read_all(&a.dirs)?;
+        let summary = write_summary(&out, &records)?;
+        out!("{summary}")?;
+        outln!("wrote {}/summary.json", out.display())?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    // A --vary sweep: merge each variant's folders, then compare.
+    let variants = stress::variants(&vary).map_err(|e| miette!("{e}"))?;
+    let mut all = Vec::new();
+    for v in &variants {
+        let dirs: Vec<PathBuf> = a.dirs.iter().map(|d| d.join(&v.name)).collect();
+        same_sweep(&dirs)?;
+        let records = read_all(&dirs)?;
+        let dir = out.join(&v.name);
+        std::fs::create_dir_all(&dir).into_diagnostic()?;
+        write_summary(&dir, &records)?;
+        all.push((v.name.clone(), v.sets.clone(), records));
+    }
+    write_comparison(&out, &all)?;
     Ok(ExitCode::SUCCESS)
 }

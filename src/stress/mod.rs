@@ -1,11 +1,20 @@
 //! Stress runs: many seeded scenarios from one base world, in parallel, each result
 //! appended to `runs.jsonl` as soon as it finishes, then summarized.
 
+mod comparison;
+mod comparison_plot;
 mod generate;
+mod shard;
 mod summary;
+mod variants;
 
+pub use comparison::{
+    Comparison, Paired, Row, SPEED_BANDS, VariantFigures, band_of, compare, mcnemar_exact,
+};
 pub use generate::{Scenario, ScenarioParams, scenario};
+pub use shard::{SHARD_COUNT_VAR, shard_from_env};
 pub use summary::{Bin, Percentiles, StressSummary, summarize, wilson};
+pub use variants::{Variant, variants};
 
 use crate::run::{Contact, ControlTime, Summary, run};
 use crate::world::World;
@@ -18,6 +27,10 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use std::sync::Mutex;
 use std::time::Instant;
+
+/// The code a sweep's records come from: the crate version and the commit it was built
+/// from (`unknown` outside a git checkout).
+pub const CODE_VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), "+", env!("CLEARANCE_COMMIT"));
 
 /// One finished (or failed) run, as one line of `runs.jsonl`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -19,7 +19,8 @@ pub struct Percentiles {
     pub max: f64,
 }
 
-fn percentiles(mut v: Vec<f64>) -> Option<Percentiles> {
+/// Percentiles of `v` (nearest rank); `None` when empty.
+pub(super) fn percentiles(mut v: Vec<f64>) -> Option<Percentiles> {
     if v.is_empty() {
         return None;
     }
