@@ -196,3 +196,38 @@ fn drawn_obstacles_and_names_never_clash_with_the_base_world() {
         assert_eq!(back.name, sc.world.name);
     }
 }
+
+#[test]
+fn the_benchmark_set_covers_three_speed_bands_and_every_kind() {
+    use clearance::stress::{SPEED_BANDS, band_of};
+    use clearance::world::{StressMotion, StressShape};
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/bench");
+    let mut seeds = Vec::new();
+    for (name, band) in [("slow", 0), ("medium", 1), ("fast", 2)] {
+        let w = World::load(format!("{dir}/{name}.toml")).unwrap();
+        let s = w.stress.as_ref().unwrap();
+        let (lo, hi) = s.speed;
+        assert_eq!(hi, SPEED_BANDS[band].2, "{name}: top of its band");
+        assert!(lo >= SPEED_BANDS[band].1 && lo < hi, "{name}: bottom inside its band");
+        assert_eq!(s.obstacles, (1, 8), "{name}");
+        for m in [
+            StressMotion::Crossing,
+            StressMotion::Orbit,
+            StressMotion::Oscillation,
+            StressMotion::Thrown,
+        ] {
+            assert!(s.motions.contains(&m), "{name}: {m:?}");
+        }
+        for k in [StressShape::Ball, StressShape::Capsule, StressShape::Cuboid] {
+            assert!(s.shapes.contains(&k), "{name}: {k:?}");
+        }
+        seeds.push(s.seed);
+        // Every drawn scenario's fastest obstacle lies in the band.
+        for seed in s.seed..s.seed + 20 {
+            let sc = clearance::stress::scenario(&w, s, seed).unwrap();
+            assert_eq!(band_of(sc.params.max_speed), band, "{name} seed {seed}");
+        }
+    }
+    seeds.dedup();
+    assert_eq!(seeds.len(), 3, "each band draws its own seeds");
+}
