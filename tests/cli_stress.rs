@@ -298,6 +298,31 @@ fn stress_report_refuses_to_merge_different_sweeps() {
     let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
     v["code"] = "0.0.0+another".into();
     std::fs::write(&id, v.to_string()).unwrap();
+    // A benchmark set: different worlds, distinct seeds, combined on request.
+    let merged = dir.path().join("combined");
+    let o = clearance(&[
+        "stress-report",
+        a.to_str().unwrap(),
+        c.to_str().unwrap(),
+        "--combine-worlds",
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(json(&merged.join("summary.json"))["records"], 4);
+    // ... but never two worlds' draws of one seed.
+    let a2 = sweep("a2", "worlds/stress_fast.toml", &["stress.seed=5000"]);
+    let e = sweep("e", "worlds/bench/medium.toml", &["stress.seed=5000"]);
+    let o = clearance(&[
+        "stress-report",
+        a2.to_str().unwrap(),
+        e.to_str().unwrap(),
+        "--combine-worlds",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let flat = String::from_utf8_lossy(&o.stderr).replace('│', " ");
+    let flat = flat.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(flat.contains("is in both"), "{flat}");
     for (other, field) in [(&b, "sets"), (&c, "world"), (&d, "code")] {
         let o = clearance(&[
             "stress-report",

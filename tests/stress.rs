@@ -208,7 +208,10 @@ fn the_benchmark_set_covers_three_speed_bands_and_every_kind() {
         let s = w.stress.as_ref().unwrap();
         let (lo, hi) = s.speed;
         assert_eq!(hi, SPEED_BANDS[band].2, "{name}: top of its band");
-        assert!(lo >= SPEED_BANDS[band].1 && lo < hi, "{name}: bottom inside its band");
+        assert!(
+            lo >= SPEED_BANDS[band].1 && lo < hi,
+            "{name}: bottom inside its band"
+        );
         assert_eq!(s.obstacles, (1, 8), "{name}");
         for m in [
             StressMotion::Crossing,

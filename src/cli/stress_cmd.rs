@@ -55,6 +55,10 @@ pub(crate) struct ReportArgs {
     /// Where to write the merged summary.json or comparison (default: the first directory).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Merge sweeps of different worlds (a benchmark set such as worlds/bench/, whose
+    /// worlds draw distinct seeds); --set, --vary and code must still agree.
+    #[arg(long)]
+    combine_worlds: bool,
 }
 
 fn parse_shard(s: &str, count: Option<u64>) -> Result<(u64, u64)> {
@@ -304,16 +308,22 @@ fn claim_top(dir: &Path, identity: &serde_json::Value, resume: bool) -> Result<(
         .wrap_err_with(|| format!("cannot write {}", path.display()))
 }
 
-/// Refuses to merge folders of different sweeps, naming the first that differs.
-fn same_sweep(dirs: &[PathBuf]) -> Result<serde_json::Value> {
+/// Refuses to merge folders of different sweeps, naming the first field that differs
+/// (the world too unless `combine_worlds`).
+fn same_sweep(dirs: &[PathBuf], combine_worlds: bool) -> Result<serde_json::Value> {
     let first = read_identity(&dirs[0])?;
+    let fields: &[&str] = if combine_worlds {
+        &["sets", "vary", "code"]
+    } else {
+        &["world", "sets", "vary", "code"]
+    };
     for d in &dirs[1..] {
         let other = read_identity(d)?;
-        if other != first {
-            let field = ["world", "sets", "vary", "code"]
-                .into_iter()
-                .find(|k| other.get(k) != first.get(k))
-                .unwrap_or("description");
+        if let Some(field) = fields
+            .iter()
+            .find(|k| other.get(**k) != first.get(**k))
+            .copied()
+        {
             return Err(miette!(
                 "{} and {} are different sweeps (their {field} differs: {} vs {}); expected shards of one sweep — same world, --set and --vary values and the same build",
                 dirs[0].display(),
@@ -326,8 +336,11 @@ fn same_sweep(dirs: &[PathBuf]) -> Result<serde_json::Value> {
     Ok(first)
 }
 
-fn read_all(dirs: &[PathBuf]) -> Result<Vec<RunRecord>> {
+/// The records of `dirs`; with `distinct_seeds`, a seed found in two folders (two
+/// worlds drawing it differently) is refused.
+fn read_all(dirs: &[PathBuf], distinct_seeds: bool) -> Result<Vec<RunRecord>> {
     let mut records = Vec::new();
+    let mut owner: std::collections::BTreeMap<u64, &Path> = Default::default();
     for d in dirs {
         let path = d.join("runs.jsonl");
         if !path.exists() {
@@ -340,13 +353,25 @@ fn read_all(dirs: &[PathBuf]) -> Result<Vec<RunRecord>> {
         for n in notes {
             eprintln!("warning: {n}");
         }
+        if distinct_seeds {
+            for r in &found {
+                if let Some(other) = owner.insert(r.seed, d).filter(|o| *o != d.as_path()) {
+                    return Err(miette!(
+                        "seed {} is in both {} and {}; --combine-worlds needs worlds that draw distinct seeds (give each its own stress.seed range)",
+                        r.seed,
+                        other.display(),
+                        d.display()
+                    ));
+                }
+            }
+        }
         records.extend(found);
     }
     Ok(records)
 }
 
 pub(crate) fn report(a: ReportArgs) -> Result<ExitCode> {
-    let identity = same_sweep(&a.dirs)?;
+    let identity = same_sweep(&a.dirs, a.combine_worlds)?;
     let out = a.out.unwrap_or_else(|| a.dirs[0].clone());
     std::fs::create_dir_all(&out).into_diagnostic()?;
     let vary: Vec<String> = identity
@@ -354,7 +379,7 @@ pub(crate) fn report(a: ReportArgs) -> Result<ExitCode> {
         .and_then(|v| serde_json::from_value(v.clone()).ok())
         .unwrap_or_default();
     if vary.is_empty() {
-        let records = read_all(&a.dirs)?;
+        let records = read_all(&a.dirs, a.combine_worlds)?;
         let summary = write_summary(&out, &records)?;
         out!("{summary}")?;
         outln!("wrote {}/summary.json", out.display())?;
@@ -365,8 +390,8 @@ pub(crate) fn report(a: ReportArgs) -> Result<ExitCode> {
     let mut all = Vec::new();
     for v in &variants {
         let dirs: Vec<PathBuf> = a.dirs.iter().map(|d| d.join(&v.name)).collect();
-        same_sweep(&dirs)?;
-        let records = read_all(&dirs)?;
+        same_sweep(&dirs, a.combine_worlds)?;
+        let records = read_all(&dirs, a.combine_worlds)?;
         let dir = out.join(&v.name);
         std::fs::create_dir_all(&dir).into_diagnostic()?;
         write_summary(&dir, &records)?;
