@@ -1,6 +1,6 @@
 //! The control loop's cost: one control step (signed-distance queries + QP + solve, with
 //! smooth activation and acceleration bounds) and one full simulated step (control +
-//! Rapier step + judging on the bodies), on the paper's circle task among 2, 10 and 50
+//! Rapier step + judging on the bodies), on the paper's circle task among 2, 10, 50 and 200
 //! moving balls, and the Franka Panda with its mesh hulls in `worlds/panda_crossing.toml`
 //! (case `panda_meshes`). Time only: the accuracy of these runs is what the tests check.
 
@@ -120,7 +120,7 @@ fn panda_world() -> World {
 fn bench(c: &mut Criterion) {
     for (group, control_only) in [("control_step", true), ("sim_step", false)] {
         let mut g = c.benchmark_group(group);
-        for count in [2, 10, 50] {
+        for count in [2, 10, 50, 200] {
             let w = world(count);
             g.bench_function(BenchmarkId::from_parameter(count), |b| {
                 b.iter_custom(|iters| time_steps(&w, iters, control_only))
