@@ -3,7 +3,7 @@
 
 use clearance::qp::{Qp, QpError};
 use clearance::robot::Robot;
-use clearance::solver::samples::random_qp;
+use clearance::solver::samples::{self, random_qp};
 use clearance::solver::{NetworkSettings, SolverKind, Status};
 use nalgebra::{DMatrix, DVector};
 use rand::SeedableRng;
@@ -298,5 +298,74 @@ fn regression_power_iteration_started_in_the_null_space_of_g() {
             "{kind}: {}",
             got.x
         );
+    }
+}
+
+#[test]
+fn dense_bench_sets_agree_with_clarabel_and_the_dnn_stays_under_its_cap() {
+    // The QP sets benches/solvers.rs times (same seeds): cold = 200 independent QPs,
+    // warm = 1000 consecutive ones. Default settings, so the DNN's cap is the bench's.
+    // With 32 rows: SDNN, DNN and the unpolished SDNN within 1e-6 of Clarabel.
+    let robot = pa10();
+    let defaults = NetworkSettings::default();
+    let unpolished = NetworkSettings {
+        polish: false,
+        max_iterations: 400_000,
+        ..defaults
+    };
+    for rows in [0, 2, 8, 32] {
+        let cold = samples::random_set(&robot, 42 + rows as u64, rows, 200);
+        let warm = samples::sequence(&robot, 42 + rows as u64, rows, 1000, 1e-3);
+        for (reset, set) in [(true, &cold), (false, &warm)] {
+            let mut clarabel = SolverKind::Clarabel.build(defaults);
+            let mut sdnn = SolverKind::Sdnn.build(defaults);
+            let mut dnn = SolverKind::Dnn.build(defaults);
+            let mut plain = SolverKind::Sdnn.build(unpolished);
+            for (k, qp) in set.iter().enumerate() {
+                let reference = clarabel.solve(qp);
+                assert_eq!(reference.report.status, Status::Solved);
+                if reset {
+                    sdnn.reset();
+                    dnn.reset();
+                    plain.reset();
+                }
+                let tag = format!("{rows} rows, cold {reset}, QP {k}");
+                let d = dnn.solve(qp);
+                assert!(
+                    d.report.iterations < defaults.max_iterations,
+                    "{tag}: the DNN reached its cap"
+                );
+                if rows != 32 {
+                    // Fewer rows: only the cap (agreement: the tests above; on the warm
+                    // 8-row set Clarabel's own tolerance is the larger error, see README).
+                    continue;
+                }
+                let s = sdnn.solve(qp);
+                // The unpolished SDNN on every fourth QP: the slow one.
+                let p = (k % 4 == 0).then(|| plain.solve(qp));
+                for (name, got) in [
+                    ("sdnn", Some(&s)),
+                    ("dnn", Some(&d)),
+                    ("unpolished sdnn", p.as_ref()),
+                ] {
+                    let Some(got) = got else { continue };
+                    assert_eq!(
+                        got.report.status,
+                        Status::Solved,
+                        "{tag}: {name} {:?}",
+                        got.report
+                    );
+                    let dx = (&got.x - &reference.x).amax();
+                    assert!(dx <= 1e-6, "{tag}: {name} |x - x_clarabel| = {dx:e}");
+                }
+                if let Some(p) = &p {
+                    let dx = (&p.x - &s.x).amax();
+                    assert!(
+                        dx <= 1e-6,
+                        "{tag}: polished and unpolished differ by {dx:e}"
+                    );
+                }
+            }
+        }
     }
 }

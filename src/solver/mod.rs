@@ -1,6 +1,7 @@
 //! QP solvers behind one trait: the SDNN of the paper (eq. 8), the dual neural network
 //! of Zhang & Wang 2004, and Clarabel as the exact reference.
 
+mod active_set;
 mod certificate;
 mod clarabel;
 mod dnn;

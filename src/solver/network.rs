@@ -2,7 +2,7 @@
 //! ε du/dt = g(G u + d − u) − (G u + d), with g clipping to [lo, hi].
 //! Explicit Euler in network time τ = h/ε (measured stable up to τ ≈ 1.9, divergent at 2.5).
 
-use super::{Solution, Status};
+use super::{Solution, Status, active_set};
 use crate::qp::Qp;
 use nalgebra::{DMatrix, DVector};
 
@@ -20,9 +20,10 @@ pub struct NetworkSettings {
     pub warm_start: bool,
     /// Nesterov momentum on the Euler steps (same equilibria, far fewer steps).
     pub accelerate: bool,
-    /// Once the clipping pattern of the iterate settles, jump to the exact equilibrium
-    /// of that pattern and keep it only if it meets the stopping rule (a semismooth
-    /// Newton step on the same equation: same equilibria, same certificate).
+    /// Before integrating, try the start's clipping pattern as exact, then a dual
+    /// active-set solve (`active_set.rs`); while integrating, once the clipping
+    /// pattern settles, jump to that pattern's exact equilibrium. Each answer is kept
+    /// only if it meets the stopping rule (same equilibria, same certificate).
     pub polish: bool,
 }
 
@@ -133,12 +134,17 @@ impl Network<'_> {
                 y[i] = ya[r];
             }
         }
-        let mut v = self.d.clone();
-        v.gemv(1.0, self.g, &y, 1.0);
-        let residual = (0..y.len())
-            .map(|i| ((v[i] - y[i] / alpha).clamp(self.lo[i], self.hi[i]) - v[i]).abs())
-            .fold(0.0, f64::max);
+        let residual = self.residual(&y, alpha);
         residual.is_finite().then_some((y, residual))
+    }
+
+    /// The stopping rule's measure at `y`: ‖g(Gy + d − y/α) − (Gy + d)‖∞.
+    fn residual(&self, y: &DVector<f64>, alpha: f64) -> f64 {
+        let mut v = self.d.clone();
+        v.gemv(1.0, self.g, y, 1.0);
+        (0..y.len())
+            .map(|i| ((v[i] - y[i] / alpha).clamp(self.lo[i], self.hi[i]) - v[i]).abs())
+            .fold(0.0, f64::max)
     }
 
     /// Integrates from `u` (updated in place). `check` is called with the drift every
@@ -149,8 +155,9 @@ impl Network<'_> {
     /// With α = 1 and no momentum this is eq. (8) integrated with h/ε = 1. With
     /// `accelerate`, y carries Nesterov momentum (restarted whenever it points uphill);
     /// the fixed points, and so the equilibria (the QP's KKT points), are unchanged.
-    /// With `polish`, a settled clipping pattern is tried once as exact (see
-    /// [`Network::polish`]); its point is kept only if it meets the tolerance.
+    /// With `polish`, the start's pattern and then the active-set solve are tried
+    /// first, and a settled clipping pattern is tried once as exact (see
+    /// [`Network::polish`]); each point is kept only if it meets the tolerance.
     pub(crate) fn run(
         &self,
         u: &mut DVector<f64>,
@@ -182,6 +189,20 @@ impl Network<'_> {
                     converged: true,
                     drift: None,
                 };
+            }
+            // Otherwise the active-set solve from u = 0; one iteration per row it
+            // added or dropped.
+            if let Some((solved, changes)) = active_set::solve(self, settings.tolerance) {
+                let r = self.residual(&solved, alpha);
+                if r <= settings.tolerance {
+                    u.copy_from(&solved);
+                    return Run {
+                        iterations: changes.max(1),
+                        residual: r,
+                        converged: true,
+                        drift: None,
+                    };
+                }
             }
         }
         let alpha = settings.tau / self.lambda_max().max(1e-12);
