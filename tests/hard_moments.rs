@@ -322,6 +322,7 @@ fn the_task_feedback_is_capped_so_a_far_target_asks_for_a_reachable_speed() {
         joint_rates: vec![0.0; 7],
         link_poses: frames.links.clone(),
         obstacle_poses: vec![],
+        range: 0.0,
         pairs: vec![],
         touches: vec![],
     };

@@ -2,7 +2,7 @@
 //! avoidance, the adapter's kinematics, and a world whose QP is infeasible by construction.
 
 use clearance::control::FAR;
-use clearance::physics::{Engine, RapierEngine, proximity};
+use clearance::physics::{Engine, RapierEngine, clearances, proximity};
 use clearance::robot::Robot;
 use clearance::run::run;
 use clearance::world::World;
@@ -146,7 +146,8 @@ fn simulated_link_poses_match_the_kinematic_model() {
 #[test]
 fn culled_measurement_equals_the_brute_force_one() {
     // 40 balls around the arm: pairs within the margin and each obstacle's clearance
-    // must be exactly what querying every link-shape/obstacle pair gives.
+    // (`clearances`, as the reports take it) must be exactly what querying every
+    // link-shape/obstacle pair gives.
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/paper_circle.toml");
     let base = std::fs::read_to_string(path).unwrap();
     let mut text = base.clone();
@@ -166,7 +167,8 @@ fn culled_measurement_equals_the_brute_force_one() {
     for step in 0..60 {
         let m = sim.measure(margin);
         let pairs = &m.pairs;
-        for j in 0..w.obstacles.len() {
+        let clear = clearances(sim.shapes(), &m);
+        for (j, clear) in clear.iter().enumerate() {
             let (op, os) = (&m.obstacle_poses[j], &sim.shapes().obstacles[j].shape);
             let mut min = FAR;
             for li in 0..w.robot.links.len() {
@@ -184,12 +186,7 @@ fn culled_measurement_equals_the_brute_force_one() {
                     assert_eq!(got.proximity.distance, best);
                 }
             }
-            let got = pairs
-                .iter()
-                .filter(|p| p.obstacle == j)
-                .map(|p| p.proximity.distance)
-                .fold(FAR, f64::min);
-            assert_eq!(got, min, "step {step}: clearance of obstacle {j}");
+            assert_eq!(*clear, min, "step {step}: clearance of obstacle {j}");
         }
         sim.set_joint_rate_targets(&[0.4, -0.3, 0.5, 0.4, -0.5, 0.6, 0.3]);
         sim.advance();

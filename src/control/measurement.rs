@@ -64,8 +64,11 @@ pub struct Measurement {
     pub link_poses: Vec<Isometry3<f64>>,
     /// Pose of every obstacle.
     pub obstacle_poses: Vec<Isometry3<f64>>,
-    /// Link–obstacle distances: exact for every pair closer than the measuring range
-    /// and for each obstacle's closest link (so per-obstacle clearance is exact).
+    /// The measuring range the pairs cover [m].
+    pub range: f64,
+    /// Link–obstacle distances, each exact: every pair closer than `range` is here;
+    /// pairs whose bounds stay `range` apart are not (an obstacle's clearance:
+    /// `physics::clearances`).
     pub pairs: Vec<PairDistance>,
     /// Touching pairs, one entry per (link, obstacle).
     pub touches: Vec<Touch>,
@@ -75,15 +78,6 @@ impl Measurement {
     /// The tool (the chain's last link origin) position [m].
     pub fn tool_position(&self, robot: &Robot) -> Point3<f64> {
         Point3::from(self.link_poses[robot.tip()].translation.vector)
-    }
-
-    /// Smallest measured clearance per obstacle [m], [`FAR`] where none was measured.
-    pub fn clearances(&self) -> Vec<f64> {
-        let mut clear = vec![FAR; self.obstacle_poses.len()];
-        for pd in &self.pairs {
-            clear[pd.obstacle] = clear[pd.obstacle].min(pd.proximity.distance);
-        }
-        clear
     }
 
     /// The first NaN or infinite value in the snapshot, named; `None` when all are finite.

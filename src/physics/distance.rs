@@ -1,9 +1,11 @@
 //! Signed distances on the scene's parry shapes: the query both engines and the
-//! world's start check use, and the per-step link–obstacle measurement.
+//! world's start check use, the per-step link–obstacle measurement, and each
+//! obstacle's exact clearance for the reports.
 
 use super::SceneShapes;
+use super::broad_phase::LinkBounds;
 use super::convert::{from_vec, to_pose};
-use crate::control::{FAR, PairDistance, Proximity, Touch};
+use crate::control::{FAR, Measurement, PairDistance, Proximity, Touch};
 use nalgebra::{Isometry3, Point3, Vector3};
 use rapier3d_f64::parry::query;
 use rapier3d_f64::parry::shape::SharedShape;
@@ -35,10 +37,11 @@ pub fn proximity(
     })
 }
 
-/// Signed distances between links and obstacles (closest shape per pair), exact for
-/// every pair closer than `range` and for each obstacle's closest link, so per-obstacle
-/// clearance is exact. Other pairs are skipped when a bounding-sphere lower bound
-/// already rules them out. `velocity_at(j, p)` gives obstacle j's point velocity.
+/// Signed distances between links and obstacles (closest shape per pair) for every
+/// pair whose bounds come within `range` (the broad phase), each exact: so every pair
+/// closer than `range` is there, and an obstacle farther than `range` from the arm
+/// has none (its clearance: [`clearances`]). `velocity_at(j, p)` gives obstacle j's
+/// point velocity.
 pub fn measure_pairs(
     shapes: &SceneShapes,
     link_poses: &[Isometry3<f64>],
@@ -46,37 +49,21 @@ pub fn measure_pairs(
     range: f64,
     velocity_at: impl Fn(usize, &Point3<f64>) -> Vector3<f64>,
 ) -> Vec<PairDistance> {
+    let bounds = LinkBounds::new(shapes, link_poses);
     let mut out = Vec::new();
-    let mut order: Vec<(f64, usize)> = Vec::with_capacity(link_poses.len());
     for (j, (op, ob)) in obstacle_poses.iter().zip(&shapes.obstacles).enumerate() {
         let (oc, orad) = (op * ob.bound.0, ob.bound.1);
-        order.clear();
-        for (li, pose) in link_poses.iter().enumerate() {
-            let lb = shapes.links[li]
-                .iter()
-                .map(|s| (pose * s.bound.0 - oc).norm() - s.bound.1 - orad)
-                .fold(f64::INFINITY, f64::min);
-            if lb.is_finite() {
-                order.push((lb, li));
-            }
+        if bounds.arm_bound(&oc, orad) >= range {
+            continue;
         }
-        order.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut closest = FAR;
-        for &(lb, li) in &order {
-            if lb >= range && lb >= closest {
-                break;
+        for (li, pose) in link_poses.iter().enumerate() {
+            if bounds.link_bound(li, &oc, orad) >= range
+                || bounds.shape_bounds(li, &oc, orad).all(|lb| lb >= range)
+            {
+                continue;
             }
-            let mut best: Option<(Proximity, f64)> = None;
-            for s in &shapes.links[li] {
-                if let Some(p) =
-                    proximity(&(link_poses[li] * s.local), &s.shape, op, &ob.shape, FAR)
-                    && best.as_ref().is_none_or(|b| p.distance < b.0.distance)
-                {
-                    best = Some((p, s.radius));
-                }
-            }
-            if let Some((p, radius)) = best {
-                closest = closest.min(p.distance);
+            let link = (li, pose);
+            if let Some((p, radius)) = closest_shape(shapes, &bounds, link, op, j, FAR) {
                 out.push(PairDistance {
                     link: li,
                     obstacle: j,
@@ -88,6 +75,87 @@ pub fn measure_pairs(
         }
     }
     out
+}
+
+/// Each obstacle's exact clearance [m]: its smallest signed distance to any link shape
+/// ([`FAR`] when none is closer). Taken from the measured pairs where one is closer
+/// than the measuring range (no unmeasured link can be that close); otherwise by
+/// exact queries, links in the order of their bounds, until no bound is below the
+/// closest found. Far obstacles thus cost their queries only where a clearance is
+/// reported, not in the control step.
+pub fn clearances(shapes: &SceneShapes, m: &Measurement) -> Vec<f64> {
+    let mut clear = vec![FAR; m.obstacle_poses.len()];
+    for pd in &m.pairs {
+        clear[pd.obstacle] = clear[pd.obstacle].min(pd.proximity.distance);
+    }
+    let links = m.link_poses.len();
+    let mut measured = vec![false; links * clear.len()];
+    for pd in &m.pairs {
+        measured[pd.obstacle * links + pd.link] = true;
+    }
+    let bounds = LinkBounds::new(shapes, &m.link_poses);
+    let mut order: Vec<(f64, usize)> = Vec::with_capacity(links);
+    for (j, (op, ob)) in m.obstacle_poses.iter().zip(&shapes.obstacles).enumerate() {
+        if clear[j] < m.range {
+            continue;
+        }
+        let (oc, orad) = (op * ob.bound.0, ob.bound.1);
+        order.clear();
+        for li in 0..links {
+            // A measured pair is already in clear[j].
+            if measured[j * links + li] {
+                continue;
+            }
+            let lb = bounds
+                .shape_bounds(li, &oc, orad)
+                .fold(f64::INFINITY, f64::min);
+            if lb < clear[j] {
+                order.push((lb, li));
+            }
+        }
+        order.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for &(lb, li) in &order {
+            if lb >= clear[j] {
+                break;
+            }
+            let link = (li, &m.link_poses[li]);
+            if let Some((p, _)) = closest_shape(shapes, &bounds, link, op, j, clear[j]) {
+                clear[j] = p.distance;
+            }
+        }
+    }
+    clear
+}
+
+/// The closest shape of link `(li, pose)` to obstacle `j` at `op`, if closer than
+/// `below`: exact queries on the link's shapes whose bound is under the best so far.
+/// Returns its proximity and the shape's radius.
+fn closest_shape(
+    shapes: &SceneShapes,
+    bounds: &LinkBounds,
+    (li, pose): (usize, &Isometry3<f64>),
+    op: &Isometry3<f64>,
+    j: usize,
+    below: f64,
+) -> Option<(Proximity, f64)> {
+    let ob = &shapes.obstacles[j];
+    let (oc, orad) = (op * ob.bound.0, ob.bound.1);
+    let mut best: Option<(Proximity, f64)> = None;
+    for (s, lb) in shapes.links[li]
+        .iter()
+        .zip(bounds.shape_bounds(li, &oc, orad))
+    {
+        let limit = best.as_ref().map_or(below, |b| b.0.distance);
+        if lb >= limit {
+            continue;
+        }
+        if let Some(p) = proximity(&(pose * s.local), &s.shape, op, &ob.shape, FAR)
+            && p.distance < limit
+        {
+            best = Some((p, s.radius));
+        }
+    }
+    best
 }
 
 /// The touches the distances show: every pair at signed distance ≤ 0, in pair order,

@@ -12,8 +12,9 @@ pub trait Engine {
     fn shapes(&self) -> &SceneShapes;
     /// Simulated time [s].
     fn time(&self) -> f64;
-    /// A snapshot of the current state; link–obstacle distances are exact within
-    /// `range` [m] and for each obstacle's closest link.
+    /// A snapshot of the current state; every link–obstacle pair closer than `range`
+    /// [m] is measured, exactly ([`super::measure_pairs`]); per-obstacle clearance:
+    /// [`super::clearances`].
     fn measure(&self, range: f64) -> Measurement;
     /// Sets the joint-rate targets for the next step (rad/s or m/s); non-finite values
     /// become 0.

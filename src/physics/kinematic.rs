@@ -86,6 +86,7 @@ impl Engine for KinematicEngine {
             joint_rates: self.rates.clone(),
             link_poses,
             obstacle_poses,
+            range,
             pairs,
             touches,
         }

@@ -1,6 +1,7 @@
 //! The engines that move the bodies — Rapier, and the ideal kinematic twin — behind one
 //! [`Engine`] trait, with the scene's shapes and the signed distances both measure on.
 
+mod broad_phase;
 mod convert;
 mod distance;
 mod engine;
@@ -10,7 +11,7 @@ mod rapier;
 mod shapes;
 mod spec;
 
-pub use distance::{measure_pairs, proximity, touches_of};
+pub use distance::{clearances, measure_pairs, proximity, touches_of};
 pub use engine::{Engine, build_engine};
 pub use kinematic::KinematicEngine;
 pub use obstacle::{Body, Obstacle, ObstacleShape, POINT_RADIUS};

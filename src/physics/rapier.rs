@@ -352,6 +352,7 @@ impl Engine for RapierEngine {
             joint_rates: self.joint_rates(),
             link_poses,
             obstacle_poses,
+            range,
             pairs,
             touches,
         }

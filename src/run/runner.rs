@@ -4,7 +4,7 @@
 use super::metrics::{StepMetrics, Tally};
 use super::summary::{COMPLETED, Clearance, Contact, DIVERGED, Divergence, Summary, expectations};
 use crate::control::{Command, Controller, FAR, Measurement, SafeAction};
-use crate::physics::{Engine, build_engine};
+use crate::physics::{Engine, build_engine, clearances};
 use crate::solver::Status;
 use crate::world::World;
 use nalgebra::Point3;
@@ -185,7 +185,7 @@ impl<'w> Runner<'w> {
                 desired,
                 actual,
                 tracking_error: (desired - actual).norm(),
-                clearance: m.clearances(),
+                clearance: clearances(self.engine.shapes(), m),
                 contacts: Vec::new(),
                 metrics: StepMetrics {
                     row_switch: false,
@@ -227,7 +227,7 @@ impl<'w> Runner<'w> {
         s.max_tracking_error = s.max_tracking_error.max(err);
         s.final_tracking_error = err;
         self.sum_sq += err * err;
-        let clear = m.clearances();
+        let clear = clearances(self.engine.shapes(), m);
         if let Some(t) = m.touches.first() {
             s.contact_steps += 1;
             s.collision_free = false;

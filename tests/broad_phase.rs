@@ -1,0 +1,172 @@
+//! The broad-phase distance measurement against brute force: on seeded random scenes
+//! (PA10 capsules and cylinders, Panda mesh hulls; 1–200 obstacles of every shape kind
+//! at random poses), every pair within the range and every obstacle's clearance equal
+//! what parry's `contact` gives on every link-shape/obstacle pair.
+
+use clearance::control::{FAR, Measurement};
+use clearance::physics::{Body, Obstacle, ObstacleShape, SceneShapes, clearances, measure_pairs};
+use clearance::world::World;
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rapier3d_f64::math::{Pose, Rotation, Vector};
+use rapier3d_f64::parry::query;
+
+fn world(name: &str) -> World {
+    World::load(format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"))).unwrap()
+}
+
+/// nalgebra → parry, written out here so the reference shares no code with the crate.
+fn pose(iso: &Isometry3<f64>) -> Pose {
+    let q = iso.rotation.quaternion();
+    let t = iso.translation.vector;
+    Pose::from_parts(
+        Vector::new(t.x, t.y, t.z),
+        Rotation::from_xyzw(q.i, q.j, q.k, q.w),
+    )
+}
+
+fn random_shape(rng: &mut ChaCha8Rng) -> ObstacleShape {
+    match rng.random_range(0..4) {
+        0 => ObstacleShape::Ball {
+            radius: rng.random_range(0.01..0.15),
+        },
+        1 => ObstacleShape::Cuboid {
+            half_extents: Vector3::new(
+                rng.random_range(0.01..0.2),
+                rng.random_range(0.01..0.2),
+                rng.random_range(0.01..0.2),
+            ),
+        },
+        2 => ObstacleShape::Capsule {
+            half_height: rng.random_range(0.01..0.3),
+            radius: rng.random_range(0.01..0.1),
+        },
+        _ => ObstacleShape::Point,
+    }
+}
+
+/// One seeded scene: a random configuration of `w`'s arm, `count` obstacles within
+/// 1.5 m of its base at random orientations, a random range; measured by the crate and
+/// by brute force.
+fn check_scene(w: &World, seed: u64, count: usize, stats: &mut [usize; 2]) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let robot = &w.robot;
+    let q: Vec<f64> = robot
+        .limits()
+        .iter()
+        .map(|l| rng.random_range(l.lower.max(-3.0)..l.upper.min(3.0)))
+        .collect();
+    let links = robot.forward(&q).links;
+    let obstacles: Vec<Obstacle> = (0..count)
+        .map(|k| Obstacle {
+            name: format!("o{k}"),
+            shape: random_shape(&mut rng),
+            position: Point3::new(
+                rng.random_range(-1.5..1.5),
+                rng.random_range(-1.5..1.5),
+                rng.random_range(-0.5..1.8),
+            ),
+            body: Body::Fixed,
+        })
+        .collect();
+    let poses: Vec<Isometry3<f64>> = obstacles
+        .iter()
+        .map(|o| {
+            let axis = Vector3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            let rot = UnitQuaternion::from_scaled_axis(axis * 3.0);
+            Isometry3::from_parts(Translation3::from(o.position.coords), rot)
+        })
+        .collect();
+    let range = rng.random_range(0.01..0.4);
+    let shapes = SceneShapes::new(robot, &obstacles);
+    let pairs = measure_pairs(&shapes, &links, &poses, range, |_, _| Vector3::zeros());
+    let m = Measurement {
+        time: 0.0,
+        joint_positions: q.clone(),
+        joint_rates: vec![0.0; q.len()],
+        link_poses: links.clone(),
+        obstacle_poses: poses.clone(),
+        range,
+        pairs,
+        touches: vec![],
+    };
+    let clear = clearances(&shapes, &m);
+    let tag = format!(
+        "{} seed {seed}, {count} obstacles, range {range:.3}",
+        w.name
+    );
+    for (j, (op, ob)) in poses.iter().zip(&shapes.obstacles).enumerate() {
+        let mut min = FAR;
+        for (li, lp) in links.iter().enumerate() {
+            // Brute force: every shape of the link, parry directly.
+            let mut pair = f64::INFINITY;
+            for s in &shapes.links[li] {
+                let c = query::contact(
+                    &pose(&(lp * s.local)),
+                    s.shape.as_ref(),
+                    &pose(op),
+                    ob.shape.as_ref(),
+                    FAR,
+                )
+                .unwrap();
+                if let Some(c) = c {
+                    pair = pair.min(c.dist);
+                }
+            }
+            min = min.min(pair);
+            let got = m.pairs.iter().find(|p| p.link == li && p.obstacle == j);
+            stats[0] += usize::from(pair.is_finite());
+            stats[1] += usize::from(got.is_some());
+            if pair < range {
+                let got = got.unwrap_or_else(|| panic!("{tag}: pair {li}/{j} at {pair} missing"));
+                assert!(
+                    (got.proximity.distance - pair).abs() <= 1e-12,
+                    "{tag}: pair {li}/{j}: {} vs {pair}",
+                    got.proximity.distance
+                );
+            } else if let Some(got) = got {
+                // Reported beyond the range: still exact.
+                assert!(
+                    (got.proximity.distance - pair).abs() <= 1e-12,
+                    "{tag}: pair {li}/{j} beyond range: {} vs {pair}",
+                    got.proximity.distance
+                );
+            }
+        }
+        assert!(
+            (clear[j] - min).abs() <= 1e-12,
+            "{tag}: clearance of obstacle {j} ({:?}): {} vs {min}",
+            obstacles[j].shape,
+            clear[j]
+        );
+    }
+}
+
+#[test]
+fn broad_phase_pairs_and_clearances_equal_brute_force_on_random_scenes() {
+    let mut stats = [0usize; 2];
+    for name in ["paper_circle", "panda_crossing"] {
+        let w = world(name);
+        let mut rng = ChaCha8Rng::seed_from_u64(16);
+        for seed in 0..40 {
+            let count = match seed {
+                0 => 1,
+                1 => 200,
+                _ => rng.random_range(1..=200),
+            };
+            check_scene(&w, seed, count, &mut stats);
+        }
+    }
+    // The scenes must leave most pairs out of range, or the broad phase went untested.
+    assert!(
+        stats[1] * 4 < stats[0],
+        "{} of {} pairs measured",
+        stats[1],
+        stats[0]
+    );
+}
