@@ -8,7 +8,7 @@ use super::network::Network;
 use nalgebra::{DMatrix, DVector};
 
 /// A row counts as independent of the active rows when its Schur complement exceeds
-/// this share of its diagonal entry of G.
+/// this share of G's largest diagonal entry (a row G barely moves is dependent too).
 const INDEPENDENT: f64 = 1e-10;
 
 /// The sign a row's state may take: ≥ 0 on its lower bound, ≤ 0 on its upper bound,
@@ -19,14 +19,25 @@ struct Member {
     sign: f64,
 }
 
+/// How an active-set solve ended; each carries the number of active-set changes.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Outcome {
+    /// A candidate equilibrium u.
+    Solved(DVector<f64>, usize),
+    /// A violated row no step can restore: a direction of u along which v stays put on
+    /// the active rows and the dual objective grows without bound (a Farkas ray, for
+    /// the network's certificate to check).
+    Unbounded(DVector<f64>, usize),
+    /// The active rows' block of G turned singular, or the changes exceeded a cap of
+    /// 4 per row (degenerate cycling).
+    Failed,
+}
+
 /// Finds u with v = G u + d such that every row with u = 0 has lo ≤ v ≤ hi (to within
 /// `tolerance`) and every row with u ≠ 0 sits on the bound its sign names (u > 0: lo,
 /// u < 0: hi) — the network's equilibrium, i.e. the QP's KKT point. Starts from u = 0
-/// with the equality rows active. Returns u and the number of active-set changes, or
-/// `None` when the active rows' block of G turns singular, no step can restore a
-/// violated row (an infeasible QP: the network's integration certifies that), or the
-/// changes exceed a cap of 4 per row (degenerate cycling).
-pub(crate) fn solve(net: &Network, tolerance: f64) -> Option<(DVector<f64>, usize)> {
+/// with the equality rows active.
+pub(crate) fn solve(net: &Network, tolerance: f64) -> Outcome {
     let p = net.d.len();
     let g = net.g;
     let mut u = DVector::zeros(p);
@@ -35,6 +46,7 @@ pub(crate) fn solve(net: &Network, tolerance: f64) -> Option<(DVector<f64>, usiz
     let mut in_set = vec![false; p];
     let mut changes = 0;
     let cap = 4 * p + 16;
+    let scale = (0..p).map(|i| g[(i, i)]).fold(0.0, f64::max);
     let equalities: Vec<usize> = (0..p).filter(|&i| net.lo[i] == net.hi[i]).collect();
     let mut pending = equalities.into_iter();
     loop {
@@ -51,7 +63,7 @@ pub(crate) fn solve(net: &Network, tolerance: f64) -> Option<(DVector<f64>, usiz
                 }
                 match best.1 {
                     Some(q) => q,
-                    None => return Some((u, changes)),
+                    None => return Outcome::Solved(u, changes),
                 }
             }
         };
@@ -74,13 +86,16 @@ pub(crate) fn solve(net: &Network, tolerance: f64) -> Option<(DVector<f64>, usiz
         loop {
             changes += 1;
             if changes > cap {
-                return None;
+                return Outcome::Failed;
             }
             let na = active.len();
             let z = if na > 0 {
                 let block = DMatrix::from_fn(na, na, |r, c| g[(active[r].row, active[c].row)]);
                 let col = DVector::from_fn(na, |r, _| -g[(active[r].row, q)]);
-                block.cholesky()?.solve(&col)
+                match block.cholesky() {
+                    Some(c) => c.solve(&col),
+                    None => return Outcome::Failed,
+                }
             } else {
                 DVector::zeros(0)
             };
@@ -91,7 +106,7 @@ pub(crate) fn solve(net: &Network, tolerance: f64) -> Option<(DVector<f64>, usiz
                     .zip(z.iter())
                     .map(|(m, zr)| g[(q, m.row)] * zr)
                     .sum::<f64>();
-            let primal = if schur > INDEPENDENT * g[(q, q)].abs() && schur > 0.0 {
+            let primal = if schur > INDEPENDENT * scale {
                 ((bound - v[q]) * sigma / schur).max(0.0)
             } else {
                 f64::INFINITY
@@ -108,7 +123,12 @@ pub(crate) fn solve(net: &Network, tolerance: f64) -> Option<(DVector<f64>, usiz
             }
             let t = primal.min(dual.0);
             if !t.is_finite() {
-                return None;
+                let mut ray = DVector::zeros(p);
+                ray[q] = sigma;
+                for (m, zr) in active.iter().zip(z.iter()) {
+                    ray[m.row] = sigma * zr;
+                }
+                return Outcome::Unbounded(ray, changes);
             }
             u[q] += sigma * t;
             for (r, m) in active.iter().enumerate() {
@@ -127,7 +147,9 @@ pub(crate) fn solve(net: &Network, tolerance: f64) -> Option<(DVector<f64>, usiz
                         sign: if equality { 0.0 } else { sigma },
                     });
                     in_set[q] = true;
-                    exact(net, &active, &mut u)?;
+                    if exact(net, &active, &mut u).is_none() {
+                        return Outcome::Failed;
+                    }
                     refresh(net, &u, &mut v);
                     break;
                 }

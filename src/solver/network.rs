@@ -2,7 +2,8 @@
 //! ε du/dt = g(G u + d − u) − (G u + d), with g clipping to [lo, hi].
 //! Explicit Euler in network time τ = h/ε (measured stable up to τ ≈ 1.9, divergent at 2.5).
 
-use super::{Solution, Status, active_set};
+use super::active_set::{self, Outcome};
+use super::{Solution, Status};
 use crate::qp::Qp;
 use nalgebra::{DMatrix, DVector};
 
@@ -191,18 +192,32 @@ impl Network<'_> {
                 };
             }
             // Otherwise the active-set solve from u = 0; one iteration per row it
-            // added or dropped.
-            if let Some((solved, changes)) = active_set::solve(self, settings.tolerance) {
-                let r = self.residual(&solved, alpha);
-                if r <= settings.tolerance {
-                    u.copy_from(&solved);
-                    return Run {
-                        iterations: changes.max(1),
-                        residual: r,
-                        converged: true,
-                        drift: None,
-                    };
+            // added or dropped. Its answer must meet the stopping rule, its ray the
+            // same certificate as the network's drift.
+            match active_set::solve(self, settings.tolerance) {
+                Outcome::Solved(solved, changes) => {
+                    let r = self.residual(&solved, alpha);
+                    if r <= settings.tolerance {
+                        u.copy_from(&solved);
+                        return Run {
+                            iterations: changes.max(1),
+                            residual: r,
+                            converged: true,
+                            drift: None,
+                        };
+                    }
                 }
+                Outcome::Unbounded(ray, changes) => {
+                    if check(&ray) {
+                        return Run {
+                            iterations: changes.max(1),
+                            residual,
+                            converged: false,
+                            drift: Some(ray),
+                        };
+                    }
+                }
+                Outcome::Failed => {}
             }
         }
         let alpha = settings.tau / self.lambda_max().max(1e-12);
