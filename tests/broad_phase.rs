@@ -170,3 +170,64 @@ fn broad_phase_pairs_and_clearances_equal_brute_force_on_random_scenes() {
         stats[0]
     );
 }
+
+#[test]
+fn a_run_reports_the_exact_clearance_of_obstacles_beyond_the_range() {
+    // The paper world plus a box and a ball far outside the measuring range: the
+    // step records (trace, playback) and the summary must carry their exact clearance.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/paper_circle.toml");
+    let mut text = std::fs::read_to_string(path).unwrap();
+    text.push_str(
+        "[[obstacle]]\nname = \"far_box\"\nshape = { type = \"cuboid\", half_extents = [0.1, 0.2, 0.3] }\nposition = [1.6, -0.4, 0.5]\nbody = \"fixed\"\n\
+         [[obstacle]]\nname = \"far_ball\"\nshape = { type = \"ball\", radius = 0.05 }\nposition = [-1.2, 1.1, 1.4]\nbody = \"fixed\"\n",
+    );
+    let w = World::from_str_with(&text, std::path::Path::new(path), &[]).unwrap();
+    let range = w.controller.params.measuring_range();
+    let n = w.obstacles.len();
+    let mut runner = clearance::run::Runner::new(&w);
+    let mut lowest = [FAR; 2];
+    for _ in 0..100 {
+        let r = runner.step();
+        let m = runner.measurement();
+        let shapes = runner.engine().shapes();
+        for (k, j) in [n - 2, n - 1].into_iter().enumerate() {
+            let (op, ob) = (&m.obstacle_poses[j], &shapes.obstacles[j]);
+            let mut min = FAR;
+            for (lp, link) in m.link_poses.iter().zip(&shapes.links) {
+                for s in link {
+                    let c = query::contact(
+                        &pose(&(lp * s.local)),
+                        s.shape.as_ref(),
+                        &pose(op),
+                        ob.shape.as_ref(),
+                        FAR,
+                    )
+                    .unwrap()
+                    .unwrap();
+                    min = min.min(c.dist);
+                }
+            }
+            assert!(min > range && min < FAR, "obstacle {j} at {min}");
+            assert!(
+                m.pairs.iter().all(|p| p.obstacle != j),
+                "a far pair was measured"
+            );
+            assert!(
+                (r.clearance[j] - min).abs() <= 1e-12,
+                "t {}: obstacle {j}: {} vs {min}",
+                r.time,
+                r.clearance[j]
+            );
+            lowest[k] = lowest[k].min(min);
+        }
+    }
+    let s = runner.finish();
+    for (k, name) in ["far_box", "far_ball"].into_iter().enumerate() {
+        let got = s.min_clearance.per_obstacle[name];
+        assert!(
+            (got - lowest[k]).abs() <= 1e-12,
+            "{name}: {got} vs {}",
+            lowest[k]
+        );
+    }
+}
