@@ -102,6 +102,9 @@ fn bad_stress_input_is_exit_2_with_a_message() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("expected K/M with 0 ≤ K < M"));
     let o = clearance(&["stress-report", "/nonexistent-dir"]);
     assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no runs.jsonl"));
+    let o = clearance(&["stress-report", "/nonexistent-dir", "/nonexistent-dir2"]);
+    assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("cannot tell which sweep wrote it"));
 }
 

@@ -311,6 +311,16 @@ fn claim_top(dir: &Path, identity: &serde_json::Value, resume: bool) -> Result<(
 /// Refuses to merge folders of different sweeps, naming the first field that differs
 /// (the world too unless `combine_worlds`).
 fn same_sweep(dirs: &[PathBuf], combine_worlds: bool) -> Result<serde_json::Value> {
+    if let [only] = dirs
+        && !only.join("sweep.json").exists()
+    {
+        // One folder, e.g. written from the library: nothing to merge it with.
+        eprintln!(
+            "warning: {}: no sweep.json; summarizing its records as one sweep",
+            only.display()
+        );
+        return Ok(serde_json::Value::Null);
+    }
     let first = read_identity(&dirs[0])?;
     let fields: &[&str] = if combine_worlds {
         &["sets", "vary", "code"]

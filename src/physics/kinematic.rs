@@ -96,6 +96,7 @@ impl Engine for KinematicEngine {
             joint_rates: self.rates.clone(),
             link_poses,
             obstacle_poses,
+            range,
             pairs,
             touches,
             self_pairs,

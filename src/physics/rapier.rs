@@ -362,6 +362,7 @@ impl Engine for RapierEngine {
             joint_rates: self.joint_rates(),
             link_poses,
             obstacle_poses,
+            range,
             pairs,
             touches,
             self_pairs,

@@ -7,7 +7,7 @@ use super::summary::{
     expectations,
 };
 use crate::control::{Command, Controller, FAR, Measurement, SafeAction};
-use crate::physics::{Engine, build_engine};
+use crate::physics::{Engine, build_engine, clearances};
 use crate::solver::Status;
 use crate::trajectory::{Goal, Orientation, rotation_error};
 use crate::world::World;
@@ -218,7 +218,7 @@ impl<'w> Runner<'w> {
                 desired,
                 actual,
                 tracking_error: (desired - actual).norm(),
-                clearance: m.clearances(),
+                clearance: clearances(self.engine.shapes(), m),
                 contacts: Vec::new(),
                 metrics: StepMetrics {
                     row_switch: false,
@@ -268,7 +268,7 @@ impl<'w> Runner<'w> {
         s.max_tracking_error = s.max_tracking_error.max(err);
         s.final_tracking_error = err;
         self.sum_sq += err * err;
-        let clear = m.clearances();
+        let clear = clearances(self.engine.shapes(), m);
         if let Some(t) = m.touches.first() {
             s.contact_steps += 1;
             s.collision_free = false;
