@@ -1,15 +1,23 @@
-//! Records the commit the binary was built from, so a stress sweep's records name the
-//! code that made them (`stress-report` refuses to merge different versions).
+//! Records the code the binary was built from, so a stress sweep's records name it
+//! (`stress-report` refuses to merge different versions): `CLEARANCE_COMMIT` from the
+//! environment if set (a build without `.git`, e.g. in a container), else
+//! `git describe --always --dirty` (a `-dirty` suffix for uncommitted changes), else
+//! `unknown`.
 
 fn main() {
-    let hash = std::process::Command::new("git")
-        .args(["rev-parse", "--short=12", "HEAD"])
-        .output()
-        .ok()
-        .filter(|o| o.status.success())
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-        .unwrap_or_else(|| "unknown".into());
-    println!("cargo:rustc-env=CLEARANCE_COMMIT={hash}");
+    println!("cargo:rerun-if-env-changed=CLEARANCE_COMMIT");
     println!("cargo:rerun-if-changed=.git/HEAD");
     println!("cargo:rerun-if-changed=.git/refs/heads");
+    println!("cargo:rerun-if-changed=.git/index");
+    println!("cargo:rerun-if-changed=src");
+    let commit = std::env::var("CLEARANCE_COMMIT").ok().unwrap_or_else(|| {
+        std::process::Command::new("git")
+            .args(["describe", "--always", "--dirty", "--abbrev=12"])
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+            .unwrap_or_else(|| "unknown".into())
+    });
+    println!("cargo:rustc-env=CLEARANCE_COMMIT={commit}");
 }

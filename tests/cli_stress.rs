@@ -90,6 +90,21 @@ fn an_emitted_world_checks_and_runs() {
     assert!(!text.contains("[stress]") && text.contains("[[obstacle]]"));
     let o = clearance(&["check", emitted.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Paths are relative to the emitted file: a folder under the checkout, moved with
+    // the robot files, still loads. The Panda's package paths too.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let local = tempfile::tempdir_in(root.join("target")).unwrap();
+    let o = clearance(&[
+        "stress",
+        "worlds/stress_fast.toml",
+        "--emit-world",
+        "5002",
+        "--out",
+        local.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(local.path().join("stress_fast_seed5002.toml")).unwrap();
+    assert!(text.contains("urdf = \"../../urdf/pa10.urdf\""), "{text}");
 }
 
 #[test]

@@ -273,3 +273,48 @@ fn orientation_keys_that_cannot_apply_are_errors_naming_the_key() {
         assert!(e.contains(want), "{task}: {e}");
     }
 }
+
+/// A hand 2 rad off its target orientation is turned at the capped rate: the commanded
+/// ω = Jω θ̇ has the cap's size (1 rad/s by default) along the error's axis.
+#[test]
+fn the_orientation_feedback_is_capped() {
+    use clearance::control::{Controller, Measurement};
+    use clearance::trajectory::Goal;
+    let w = panda_world(
+        "type = \"hold\"\nduration = 1.0\norientation = \"hold\"",
+        "",
+        "",
+    );
+    let q = w.initial_joints.clone();
+    let f = w.robot.forward(&q);
+    let tip = w.robot.tip();
+    let m = Measurement {
+        time: 0.0,
+        joint_positions: q.clone(),
+        joint_rates: vec![0.0; q.len()],
+        link_poses: f.links.clone(),
+        obstacle_poses: vec![],
+        range: 0.1,
+        pairs: vec![],
+        touches: vec![],
+        self_pairs: vec![],
+        self_touches: vec![],
+    };
+    let start = f.links[tip];
+    let axis = Vector3::new(1.0, 2.0, -0.5).normalize();
+    let target = UnitQuaternion::from_scaled_axis(axis * 2.0) * start.rotation;
+    let goal = Goal {
+        position: start.translation.vector.into(),
+        velocity: Vector3::zeros(),
+        orientation: Some((target, Vector3::zeros())),
+    };
+    let mut c = Controller::new(&w.controller, &w.robot, w.sim.dt);
+    let cmd = c.step(&m, &goal);
+    let rates = nalgebra::DVector::from_vec(cmd.rates.clone());
+    let omega = f.angular_jacobian(tip) * &rates;
+    assert!((omega.norm() - 1.0).abs() < 1e-6, "|ω| = {}", omega.norm());
+    assert!(
+        (omega.normalize() - axis).norm() < 1e-6,
+        "ω along the error axis"
+    );
+}

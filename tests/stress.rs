@@ -231,6 +231,7 @@ fn the_benchmark_set_covers_three_speed_bands_and_every_kind() {
             assert_eq!(band_of(sc.params.max_speed), band, "{name} seed {seed}");
         }
     }
-    seeds.dedup();
-    assert_eq!(seeds.len(), 3, "each band draws its own seeds");
+    // Each band draws its own seeds: the ranges of 10 000 runs each are disjoint.
+    seeds.sort_unstable();
+    assert!(seeds.windows(2).all(|w| w[1] >= w[0] + 10_000), "{seeds:?}");
 }

@@ -8,8 +8,10 @@
   base cylinder r 0.115, h 0.2; the S2, E1 and W1 joint housings are capsules across
   their joint axes, as long (0.16 / 0.13 / 0.10 m) and as wide (r 0.075 / 0.06 / 0.045)
   as the cylinders they replace, drawn and colliding alike (a capsule has no flat edge,
-  where eq. (5)'s clearance rate would jump). Link visuals are cylinders any URDF viewer
-  can show, inside their collision capsules; the housings are drawn as their capsules.
+  where eq. (5)'s clearance rate would jump). Link visuals are cylinders, inside their
+  collision capsules; the housings are drawn as their capsules (`<capsule>` is an
+  extension of URDF that urdf-rs reads; viewers that know only the standard shapes skip
+  the housings and the collision capsules).
 -->
 <robot name="pa10_7c">
   <material name="pa10_white"><color rgba="0.92 0.92 0.90 1"/></material>

@@ -52,7 +52,8 @@ pub(crate) struct ReportArgs {
     /// folder per variant. All must be the same sweep (world, --set, --vary, code).
     #[arg(required = true)]
     dirs: Vec<PathBuf>,
-    /// Where to write the merged summary.json or comparison (default: the first directory).
+    /// Where to write the merged summary.json or comparison (default: `merged` beside the
+    /// first directory).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Merge sweeps of different worlds (a benchmark set such as worlds/bench/, whose
@@ -86,15 +87,46 @@ fn write_summary(dir: &Path, records: &[RunRecord]) -> Result<stress::StressSumm
     Ok(summary)
 }
 
+/// The fields of sweep.json that shards of one sweep share (the shard differs).
+const SWEEP_FIELDS: [&str; 6] = ["world", "sets", "vary", "runs", "code", "world_text"];
+
+/// FNV-1a of a text: a stable fingerprint of the world a sweep ran.
+fn fingerprint(text: &str) -> String {
+    let h = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    });
+    format!("{h:016x}")
+}
+
 /// What a sweep is, written to DIR/sweep.json: a resumed sweep, and the shards a report
-/// merges, must be the same one.
-fn identity(world: &Path, sets: &[String], vary: &[String]) -> serde_json::Value {
+/// merges, must be the same one — the world (its path, and its text after `--set`), the
+/// overrides, the seeds (`--runs`), the code — and each shard says which it is.
+fn identity(
+    world: &World,
+    file: &Path,
+    sets: &[String],
+    vary: &[String],
+    runs: u64,
+    shard: (u64, u64),
+) -> serde_json::Value {
     serde_json::json!({
-        "world": std::fs::canonicalize(world).unwrap_or_else(|_| world.to_path_buf()),
+        "world": std::fs::canonicalize(file).unwrap_or_else(|_| file.to_path_buf()),
+        "world_text": fingerprint(&world.source),
         "sets": sets,
         "vary": vary,
+        "runs": runs,
+        "shard": [shard.0, shard.1],
         "code": stress::CODE_VERSION,
     })
+}
+
+/// The first sweep.json field in which two identities differ, if any.
+fn differing<'a>(
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+    fields: &[&'a str],
+) -> Option<&'a str> {
+    fields.iter().find(|k| a.get(**k) != b.get(**k)).copied()
 }
 
 fn read_identity(dir: &Path) -> Result<serde_json::Value> {
@@ -124,10 +156,14 @@ fn claim(dir: &Path, identity: &serde_json::Value, resume: bool) -> Result<()> {
     let path = dir.join("sweep.json");
     if resume && path.exists() {
         let before = read_identity(dir).unwrap_or(serde_json::Value::Null);
-        if &before != identity {
+        let mut fields = SWEEP_FIELDS.to_vec();
+        fields.push("shard");
+        if let Some(field) = differing(&before, identity, &fields) {
             return Err(miette!(
-                "{} was written by another sweep ({before}); expected {identity}. Resume with the same world, --set and --vary values and the same build, or choose another --out",
-                path.display()
+                "{} was written by another sweep (its {field} differs: {} vs {}); resume with the same world, --set, --vary, --runs and --shard and the same build, or choose another --out",
+                path.display(),
+                before.get(field).unwrap_or(&serde_json::Value::Null),
+                identity.get(field).unwrap_or(&serde_json::Value::Null),
             ));
         }
     }
@@ -254,7 +290,7 @@ pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
         }
         let sc = stress::scenario(&first, &spec, seed)?;
         let path = out.join(format!("{}_seed{seed}.toml", first.name));
-        clearance::run::write_atomic(&path, &sc.text)
+        clearance::run::write_atomic(&path, sc.text_for(&out))
             .into_diagnostic()
             .wrap_err_with(|| format!("cannot write {}", path.display()))?;
         outln!(
@@ -268,12 +304,25 @@ pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
     let jobs = a
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if stress::CODE_VERSION.ends_with("unknown") {
+        eprintln!(
+            "warning: this build does not know its commit (no git at build time; set CLEARANCE_COMMIT when building), so stress-report cannot tell builds apart"
+        );
+    }
     if a.vary.is_empty() {
-        claim(&out, &identity(&a.world, &a.sets, &[]), a.resume)?;
+        claim(
+            &out,
+            &identity(&first, &a.world, &a.sets, &[], a.runs, shard),
+            a.resume,
+        )?;
         sweep_variant(&first, &plan, &out, jobs)?;
         return Ok(ExitCode::SUCCESS);
     }
-    claim_top(&out, &identity(&a.world, &a.sets, &a.vary), a.resume)?;
+    claim_top(
+        &out,
+        &identity(&first, &a.world, &a.sets, &a.vary, a.runs, shard),
+        a.resume,
+    )?;
     let mut all = Vec::new();
     for v in &variants {
         let world = load(v)?;
@@ -282,7 +331,11 @@ pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
             .into_diagnostic()
             .wrap_err_with(|| format!("cannot create {}", dir.display()))?;
         let sets: Vec<String> = a.sets.iter().chain(&v.sets).cloned().collect();
-        claim(&dir, &identity(&a.world, &sets, &[]), a.resume)?;
+        claim(
+            &dir,
+            &identity(&world, &a.world, &sets, &[], a.runs, shard),
+            a.resume,
+        )?;
         outln!("variant {} ({})", v.name, v.sets.join(" "))?;
         let records = sweep_variant(&world, &plan, &dir, jobs)?;
         all.push((v.name.clone(), v.sets.clone(), records));
@@ -296,7 +349,7 @@ fn claim_top(dir: &Path, identity: &serde_json::Value, resume: bool) -> Result<(
     let path = dir.join("sweep.json");
     if path.exists() {
         let before = read_identity(dir).unwrap_or(serde_json::Value::Null);
-        if !resume || &before != identity {
+        if !resume || before != *identity {
             return Err(miette!(
                 "{} holds another sweep ({before}); expected {identity}. Pass --resume to continue the same sweep, or choose another --out",
                 path.display()
@@ -322,18 +375,14 @@ fn same_sweep(dirs: &[PathBuf], combine_worlds: bool) -> Result<serde_json::Valu
         return Ok(serde_json::Value::Null);
     }
     let first = read_identity(&dirs[0])?;
-    let fields: &[&str] = if combine_worlds {
-        &["sets", "vary", "code"]
-    } else {
-        &["world", "sets", "vary", "code"]
-    };
-    for d in &dirs[1..] {
+    let fields: Vec<&str> = SWEEP_FIELDS
+        .into_iter()
+        .filter(|f| !combine_worlds || !f.starts_with("world"))
+        .collect();
+    let mut shards: Vec<(String, serde_json::Value)> = Vec::new();
+    for d in dirs {
         let other = read_identity(d)?;
-        if let Some(field) = fields
-            .iter()
-            .find(|k| other.get(**k) != first.get(**k))
-            .copied()
-        {
+        if let Some(field) = differing(&first, &other, &fields) {
             return Err(miette!(
                 "{} and {} are different sweeps (their {field} differs: {} vs {}); expected shards of one sweep — same world, --set and --vary values and the same build",
                 dirs[0].display(),
@@ -341,6 +390,44 @@ fn same_sweep(dirs: &[PathBuf], combine_worlds: bool) -> Result<serde_json::Valu
                 first.get(field).unwrap_or(&serde_json::Value::Null),
                 other.get(field).unwrap_or(&serde_json::Value::Null),
             ));
+        }
+        let world = other.get("world").map_or(String::new(), |w| w.to_string());
+        shards.push((world, other.get("shard").cloned().unwrap_or_default()));
+    }
+    // Shards of one world's sweep: say which of its M are missing or given twice.
+    shards.sort_by_key(|(w, _)| w.clone());
+    for group in shards.chunk_by(|a, b| a.0 == b.0) {
+        let got: Vec<(u64, u64)> = group
+            .iter()
+            .filter_map(|(_, s)| serde_json::from_value(s.clone()).ok())
+            .collect();
+        let Some(&(_, m)) = got.first() else { continue };
+        let mut seen = vec![0usize; m as usize];
+        for &(k, mk) in &got {
+            if mk != m || k >= m {
+                return Err(miette!(
+                    "shards {k}/{mk} and ?/{m} of one sweep cannot be merged; expected one --shard count"
+                ));
+            }
+            seen[k as usize] += 1;
+        }
+        if let Some(k) = seen.iter().position(|&c| c > 1) {
+            return Err(miette!(
+                "shard {k}/{m} is given twice; pass each shard's folder once"
+            ));
+        }
+        let missing: Vec<String> = seen
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| **c == 0)
+            .map(|(k, _)| format!("{k}/{m}"))
+            .collect();
+        if !missing.is_empty() {
+            eprintln!(
+                "warning: merging {} of {m} shards; missing {}",
+                m as usize - missing.len(),
+                missing.join(", ")
+            );
         }
     }
     Ok(first)
@@ -382,7 +469,9 @@ fn read_all(dirs: &[PathBuf], distinct_seeds: bool) -> Result<Vec<RunRecord>> {
 
 pub(crate) fn report(a: ReportArgs) -> Result<ExitCode> {
     let identity = same_sweep(&a.dirs, a.combine_worlds)?;
-    let out = a.out.unwrap_or_else(|| a.dirs[0].clone());
+    let out = a
+        .out
+        .unwrap_or_else(|| a.dirs[0].parent().unwrap_or(Path::new(".")).join("merged"));
     std::fs::create_dir_all(&out).into_diagnostic()?;
     let vary: Vec<String> = identity
         .get("vary")

@@ -139,7 +139,7 @@ impl Controller {
 
     /// Joint rates from one measurement and the goal: ṙe = ṙd + K(rd − re), the feedback
     /// capped at `max_task_speed`, and with an orientation goal ω = ω_d + K·log(R_d R_eᵀ)
-    /// (m = 6); the critical points are the measured pairs within the scheme's activation
+    /// (m = 6, the feedback capped at `max_task_angular_speed`); the critical points are the measured pairs within the scheme's activation
     /// distance on the checked links. Safe actions, in order: best-effort tracking,
     /// avoidance only, hold.
     pub fn step(&mut self, m: &Measurement, goal: &Goal) -> Command {
@@ -164,7 +164,12 @@ impl Controller {
             ),
             Some((rd, wd)) => {
                 let jw = frames.angular_jacobian(tip);
-                let w = wd + rotation_error(rd, &m.link_poses[tip].rotation) * k;
+                let mut turn = rotation_error(rd, &m.link_poses[tip].rotation) * k;
+                let rate = turn.norm();
+                if rate > self.spec.max_task_angular_speed {
+                    turn *= self.spec.max_task_angular_speed / rate;
+                }
+                let w = wd + turn;
                 (
                     DMatrix::from_fn(6, n, |i, j| if i < 3 { jp[(i, j)] } else { jw[(i - 3, j)] }),
                     DVector::from_fn(6, |i, _| if i < 3 { linear[i] } else { w[i - 3] }),

@@ -51,8 +51,8 @@ pub struct Touch {
     pub force: f64,
 }
 
-/// The signed distance between two links of the arm that no single joint connects
-/// (shape 1 on `link`, shape 2 on `other`).
+/// The signed distance between two links of a self-collision pair (see
+/// [`crate::physics::self_collision_pairs`]; shape 1 on `link`, shape 2 on `other`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SelfDistance {
     /// Chain index of the first link.
@@ -97,7 +97,7 @@ pub struct Measurement {
     pub pairs: Vec<PairDistance>,
     /// Touching pairs, one entry per (link, obstacle).
     pub touches: Vec<Touch>,
-    /// Distances between links no single joint connects: exact for every pair closer
+    /// Distances of the self-collision pairs: exact for every pair closer
     /// than the measuring range and for the closest pair.
     pub self_pairs: Vec<SelfDistance>,
     /// Links of the arm touching each other.

@@ -27,6 +27,9 @@ pub struct ControllerSpec {
     /// Largest |K(rd − re)| [m/s]: the task feedback is scaled down beyond it, so an arm
     /// pushed far off its path asks for a reachable speed and can return.
     pub max_task_speed: f64,
+    /// Largest |K·log(R_d R_eᵀ)| [rad/s]: the orientation feedback is scaled down beyond
+    /// it, as `max_task_speed` caps the position feedback.
+    pub max_task_angular_speed: f64,
     /// Per-joint acceleration the motors can deliver [rad/s² or m/s²]; each step's rate
     /// bounds then stay within reach of the previous command. `None`: unbounded.
     pub max_joint_acceleration: Option<Vec<f64>>,
@@ -40,7 +43,8 @@ pub struct ControllerSpec {
 impl ControllerSpec {
     /// The defaults for `robot`: eq. (5) solved by the SDNN, ε = 1e-6 s, K = 20 /s, every
     /// link with collision shapes but the base checked, task feedback capped at a tenth
-    /// of the tool speed the slowest joint gives at the chain's full length, no
+    /// of the tool speed the slowest joint gives at the chain's full length, orientation
+    /// feedback capped at 1 rad/s, no
     /// acceleration bound, λ = 1e-3, no self-collision rows.
     pub fn for_robot(robot: &Robot) -> Self {
         let slowest = robot
@@ -60,6 +64,7 @@ impl ControllerSpec {
         };
         ControllerSpec {
             max_task_speed,
+            max_task_angular_speed: 1.0,
             max_joint_acceleration: None,
             best_effort_damping: 1e-3,
             self_collision: false,

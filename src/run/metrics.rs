@@ -1,4 +1,4 @@
-//! The hard moments of a run, step by step: how often the active obstacle rows change,
+//! The hard moments of a run, step by step: how often the active avoidance rows change,
 //! how hard the commands jump, whether the motors could follow, and how long the arm
 //! was off its task.
 
@@ -29,7 +29,7 @@ pub struct StepMetrics {
 /// The run's figures of the hard moments.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct HardMoments {
-    /// Steps at which the set of active obstacle rows changed.
+    /// Steps at which the set of active avoidance rows (obstacle and self) changed.
     pub row_switches: usize,
     /// `row_switches` per simulated second.
     pub row_switches_per_second: f64,

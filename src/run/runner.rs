@@ -2,6 +2,7 @@
 //! that become the [`Summary`]. Every figure comes from the engine's measurement.
 
 use super::metrics::{StepMetrics, Tally};
+use super::quantile;
 use super::summary::{
     COMPLETED, Clearance, Contact, ControlTime, DIVERGED, Divergence, SelfContact, Summary,
     expectations,
@@ -90,7 +91,9 @@ impl<'w> Runner<'w> {
         let last = engine.measure(w.controller.params.measuring_range());
         let start_pose = last.link_poses[w.robot.tip()];
         let tally = Tally::new(w.sim.dt, &last.joint_rates);
+        // Stream 1 of the seed: independent of the scenario drawn from stream 0.
         let mut noise = ChaCha8Rng::seed_from_u64(w.sensing.seed);
+        noise.set_stream(1);
         let first = w.sensing.corrupt(&last, &mut noise);
         let sensed = std::iter::repeat_n(first, w.sensing.latency_steps + 1).collect();
         Runner {
@@ -346,9 +349,7 @@ impl<'w> Runner<'w> {
         s.mean_iterations /= n;
         let mut its = self.iterations;
         its.sort_unstable();
-        if let Some(last) = its.len().checked_sub(1) {
-            s.p99_iterations = its[(0.99 * last as f64).round() as usize];
-        }
+        s.p99_iterations = quantile(&its, 0.99).unwrap_or(0);
         if s.fallback_steps > 0 {
             s.fallback_mean_iterations = self.fallback_iterations as f64 / s.fallback_steps as f64;
         }
@@ -361,12 +362,7 @@ impl<'w> Runner<'w> {
         s.hard_moments = self.tally.finish(s.duration);
         let mut times = self.control_times;
         times.sort_unstable_by(f64::total_cmp);
-        let at = |q: f64| {
-            times
-                .len()
-                .checked_sub(1)
-                .map_or(0.0, |last| 1e6 * times[(q * last as f64).round() as usize])
-        };
+        let at = |q: f64| 1e6 * quantile(&times, q).unwrap_or(0.0);
         s.control_time_us = ControlTime {
             p50: at(0.5),
             p99: at(0.99),

@@ -122,15 +122,16 @@ pub struct Summary {
     pub max_orientation_error: Option<f64>,
     /// Smallest clearances [m].
     pub min_clearance: Clearance,
-    /// No contact between two links of the arm that no single joint connects (signed
-    /// distance ≤ 0 on the simulated link poses); counted apart from obstacle contacts.
+    /// No contact in a self-collision pair (links more than one movable joint apart,
+    /// apart at the zero pose; signed distance ≤ 0 on the simulated link poses); counted
+    /// apart from obstacle contacts.
     pub self_collision_free: bool,
     /// The first self-contact, if any.
     pub first_self_contact: Option<SelfContact>,
     /// Steps with a self-contact.
     pub self_contact_steps: usize,
-    /// Smallest distance between two checked links of the arm [m]; absent when the arm
-    /// has no pair to check.
+    /// Smallest distance over the self-collision pairs [m]; absent when the arm has
+    /// none.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub min_self_clearance: Option<f64>,
     /// Steps whose QP was infeasible.

@@ -59,6 +59,13 @@ pub(super) struct InequalityRow {
 /// dependent.
 pub fn build_qp(scheme: Scheme, input: &StepInput, params: &SchemeParams) -> Result<Qp, QpError> {
     let n = input.je.ncols();
+    if input.re_dot.len() != input.je.nrows() {
+        return Err(QpError::Shape {
+            what: "task velocity ṙe",
+            expected: format!("{} rows (one per row of Je)", input.je.nrows()),
+            got: format!("{}", input.re_dot.len()),
+        });
+    }
     let task_rows = if input.tracking == Tracking::Exact {
         0..input.je.nrows()
     } else {

@@ -4,6 +4,7 @@
 
 use super::RunRecord;
 use super::summary::{Percentiles, percentiles, wilson};
+use crate::run::quantile;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -35,6 +36,8 @@ pub struct Row {
     pub mean_max_speed: f64,
     /// Runs with a contact (diverged runs count).
     pub collisions: usize,
+    /// Runs in which the arm touched itself (not counted in `collisions`).
+    pub self_collisions: usize,
     /// collisions / runs.
     pub collision_rate: f64,
     /// 95 % Wilson interval of the collision rate.
@@ -56,11 +59,8 @@ pub struct Row {
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return 0.0;
-    }
     v.sort_by(f64::total_cmp);
-    v[(v.len() - 1) / 2]
+    quantile(&v, 0.5).unwrap_or(0.0)
 }
 
 fn row(label: &str, runs: &[&RunRecord]) -> Row {
@@ -88,6 +88,7 @@ fn row(label: &str, runs: &[&RunRecord]) -> Row {
         runs: n,
         mean_max_speed: mean(|r| r.params.as_ref().map_or(0.0, |p| p.max_speed)),
         collisions,
+        self_collisions: runs.iter().filter(|r| !r.self_collision_free).count(),
         collision_rate: if n > 0 {
             collisions as f64 / n as f64
         } else {
@@ -170,7 +171,11 @@ pub struct Comparison {
 pub fn compare(variants: &[(String, Vec<String>, Vec<RunRecord>)]) -> Comparison {
     let finished: Vec<BTreeMap<u64, &RunRecord>> = variants
         .iter()
-        .map(|(_, _, recs)| recs.iter().filter(|r| r.ok).map(|r| (r.seed, r)).collect())
+        .map(|(_, _, recs)| {
+            // One record per seed, the later kept (as the summaries do), then the finished.
+            let by_seed: BTreeMap<u64, &RunRecord> = recs.iter().map(|r| (r.seed, r)).collect();
+            by_seed.into_iter().filter(|(_, r)| r.ok).collect()
+        })
         .collect();
     let speed = |r: &RunRecord| r.params.as_ref().map_or(0.0, |p| p.max_speed);
     let figures = variants
@@ -243,17 +248,18 @@ impl Comparison {
         };
         let share = |r: &Row, a: &str| 100.0 * r.safe_action_share.get(a).copied().unwrap_or(0.0);
         let mut s = String::from(
-            "| variant | runs | collision rate (95 % CI) | min clearance p5 / p50 [mm] | max tracking error p50 / p95 [mm] | row switches / run | saturated steps / run | time in track / avoid / hold [%] | control step p50 / p99 [µs] |\n|---|---|---|---|---|---|---|---|---|\n",
+            "| variant | runs | collision rate (95 % CI) | self-collisions | min clearance p5 / p50 [mm] | max tracking error p50 / p95 [mm] | row switches / run | saturated steps / run | time in track / avoid / hold [%] | control step p50 / p99 [µs] |\n|---|---|---|---|---|---|---|---|---|---|\n",
         );
         for v in &self.variants {
             let r = &v.overall;
             s += &format!(
-                "| {} | {} | {:.3} ({:.3}–{:.3}) | {} / {} | {} / {} | {:.1} | {:.1} | {:.2} / {:.2} / {:.2} | {:.1} / {:.1} |\n",
+                "| {} | {} | {:.3} ({:.3}–{:.3}) | {} | {} / {} | {} / {} | {:.1} | {:.1} | {:.2} / {:.2} / {:.2} | {:.1} / {:.1} |\n",
                 v.name,
                 r.runs,
                 r.collision_rate,
                 r.collision_ci95.0,
                 r.collision_ci95.1,
+                r.self_collisions,
                 mm(&r.min_clearance, |p| p.p5),
                 mm(&r.min_clearance, |p| p.p50),
                 mm(&r.max_tracking_error, |p| p.p50),

@@ -14,6 +14,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
+use std::path::Path;
 
 /// What was drawn for one scenario: the figures the capability envelope is binned by.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -33,7 +34,8 @@ pub struct ScenarioParams {
 pub struct Scenario {
     /// The validated world.
     pub world: World,
-    /// Its world-file text (no `[stress]` table; the URDF path made absolute).
+    /// Its world-file text (no `[stress]` table; the URDF and package paths made
+    /// absolute; [`Scenario::text_for`] gives them relative to where it is written).
     pub text: String,
     /// What was drawn.
     pub params: ScenarioParams,
@@ -326,12 +328,8 @@ pub fn scenario(base: &World, spec: &StressSpec, seed: u64) -> Result<Scenario, 
     let mut root: toml::Table =
         toml::from_str(&base.source).map_err(|e| fail(e.message().to_string()))?;
     root.remove("stress");
-    if let Some(toml::Value::Table(robot)) = root.get_mut("robot")
-        && let Some(toml::Value::String(u)) = robot.get("urdf")
-    {
-        let dir = base.file.parent().unwrap_or(std::path::Path::new("."));
-        let abs = std::fs::canonicalize(dir.join(u)).unwrap_or_else(|_| dir.join(u));
-        robot.insert("urdf".into(), abs.display().to_string().into());
+    if let Some(toml::Value::Table(robot)) = root.get_mut("robot") {
+        super::emit::absolute_paths(robot, base.file.parent().unwrap_or(Path::new(".")));
     }
     if let Some(toml::Value::String(n)) = root.get("name") {
         let n = seeded_name(n, seed);

@@ -3,6 +3,7 @@
 
 mod comparison;
 mod comparison_plot;
+mod emit;
 mod generate;
 mod shard;
 mod summary;
@@ -14,7 +15,7 @@ pub use comparison::{
 pub use generate::{Scenario, ScenarioParams, scenario};
 pub use shard::{SHARD_COUNT_VAR, shard_from_env};
 pub use summary::{Bin, Percentiles, StressSummary, summarize, wilson};
-pub use variants::{Variant, variants};
+pub use variants::{MAX_VARIANTS, Variant, variants};
 
 use crate::run::{Contact, ControlTime, Summary, run};
 use crate::world::World;
@@ -32,6 +33,10 @@ use std::time::Instant;
 /// from (`unknown` outside a git checkout).
 pub const CODE_VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), "+", env!("CLEARANCE_COMMIT"));
 
+fn yes() -> bool {
+    true
+}
+
 /// One finished (or failed) run, as one line of `runs.jsonl`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
@@ -45,6 +50,9 @@ pub struct RunRecord {
     pub params: Option<ScenarioParams>,
     /// No arm–obstacle contact (false for a diverged run).
     pub collision_free: bool,
+    /// No contact between two links of the arm (counted apart from obstacle contacts).
+    #[serde(default = "yes")]
+    pub self_collision_free: bool,
     /// The engine's state stopped being finite: the run stopped there.
     #[serde(default)]
     pub diverged: bool,
@@ -58,7 +66,7 @@ pub struct RunRecord {
     pub infeasible_steps: usize,
     /// Steps whose solver did not converge.
     pub not_converged_steps: usize,
-    /// Steps at which the set of active obstacle rows changed.
+    /// Steps at which the set of active avoidance rows (obstacle and self) changed.
     #[serde(default)]
     pub row_switches: usize,
     /// Largest |Δθ̇_cmd|/dt over joints and steps [rad/s²].
@@ -79,6 +87,9 @@ pub struct RunRecord {
     /// |rd − re| after the last step [m] (None for a failed run).
     #[serde(default)]
     pub final_tracking_error: Option<f64>,
+    /// Largest tool orientation error [rad] (None for a free orientation or a failed run).
+    #[serde(default)]
+    pub max_orientation_error: Option<f64>,
     /// Per-step control compute time, median and 99th percentile over the run [µs].
     #[serde(default)]
     pub control_time_us: ControlTime,
@@ -95,6 +106,7 @@ impl RunRecord {
             error: None,
             params: Some(params),
             collision_free: s.collision_free,
+            self_collision_free: s.self_collision_free,
             diverged: s.divergence.is_some(),
             first_contact: s.first_contact.clone(),
             min_clearance: Some(s.min_clearance.overall),
@@ -113,6 +125,7 @@ impl RunRecord {
             safe_action_time: s.hard_moments.safe_action_time.clone(),
             longest_off_task: s.hard_moments.longest_off_task,
             final_tracking_error: Some(s.final_tracking_error),
+            max_orientation_error: s.max_orientation_error,
             control_time_us: s.control_time_us,
             wall_time: wall,
         }
@@ -125,6 +138,7 @@ impl RunRecord {
             error: Some(error),
             params,
             collision_free: false,
+            self_collision_free: false,
             diverged: false,
             first_contact: None,
             min_clearance: None,
@@ -138,6 +152,7 @@ impl RunRecord {
             safe_action_time: Default::default(),
             longest_off_task: 0.0,
             final_tracking_error: None,
+            max_orientation_error: None,
             control_time_us: ControlTime::default(),
             wall_time: wall,
         }

@@ -2,6 +2,7 @@
 //! infeasibility, clearance and tracking percentiles, by speed and count bins.
 
 use super::RunRecord;
+use crate::run::quantile;
 use serde::Serialize;
 
 /// Percentiles of one figure over runs.
@@ -19,13 +20,13 @@ pub struct Percentiles {
     pub max: f64,
 }
 
-/// Percentiles of `v` (nearest rank); `None` when empty.
+/// Percentiles of `v` (by [`quantile`]); `None` when empty.
 pub(super) fn percentiles(mut v: Vec<f64>) -> Option<Percentiles> {
     if v.is_empty() {
         return None;
     }
     v.sort_by(f64::total_cmp);
-    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+    let at = |q: f64| quantile(&v, q).expect("not empty");
     Some(Percentiles {
         min: v[0],
         p5: at(0.05),

@@ -1,6 +1,9 @@
 //! `--vary KEY=V1,V2,...`: the variants of a sweep, the cross product of every varied
 //! key's values, each a list of `--set` overrides and a folder name built from them.
 
+/// The most variants one sweep may have.
+pub const MAX_VARIANTS: usize = 1000;
+
 /// One variant of a sweep.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Variant {
@@ -52,6 +55,18 @@ pub fn variants(vary: &[String]) -> Result<Vec<Variant>, String> {
         sets: Vec::new(),
     }];
     let mut keys = Vec::new();
+    // The size of the cross product, checked before it is built.
+    vary.iter()
+        .map(|v| {
+            v.split_once('=')
+                .map_or(1, |(_, vals)| split_values(vals).len())
+        })
+        .try_fold(1usize, |acc, n| {
+            acc.checked_mul(n).filter(|&p| p <= MAX_VARIANTS)
+        })
+        .ok_or_else(|| {
+            format!("--vary: more than {MAX_VARIANTS} variants; expected at most {MAX_VARIANTS}")
+        })?;
     for v in vary {
         let (key, values) = v
             .split_once('=')
@@ -97,12 +112,6 @@ pub fn variants(vary: &[String]) -> Result<Vec<Variant>, String> {
         return Err(format!(
             "--vary: two variants would share the folder '{}'; use values that differ in letters or digits",
             w[0]
-        ));
-    }
-    if out.len() > 1000 {
-        return Err(format!(
-            "--vary: {} variants; expected at most 1000",
-            out.len()
         ));
     }
     Ok(out)

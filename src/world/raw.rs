@@ -109,6 +109,7 @@ pub(super) struct RawController {
     pub stop_distance: Option<S<f64>>,
     pub influence_distance: Option<S<f64>>,
     pub max_task_speed: Option<S<f64>>,
+    pub max_task_angular_speed: Option<S<f64>>,
     /// A list of numbers, one per joint, or "auto".
     pub max_joint_acceleration: Option<S<toml::Value>>,
 }

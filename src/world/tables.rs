@@ -216,6 +216,9 @@ pub(super) fn build_controller(
     if let Some(v) = &c.max_task_speed {
         spec.max_task_speed = ctx.positive(v, "max_task_speed")?;
     }
+    if let Some(v) = &c.max_task_angular_speed {
+        spec.max_task_angular_speed = ctx.positive(v, "max_task_angular_speed [rad/s]")?;
+    }
     if let Some(v) = &c.max_joint_acceleration {
         spec.max_joint_acceleration = Some(joint_accelerations(ctx, v, robot, q0)?);
     }
