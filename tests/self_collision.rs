@@ -127,14 +127,20 @@ fn self_distances_equal_brute_force_on_random_poses() {
                 assert!((m.proximity.distance - d).abs() < 1e-9, "{a}-{b}");
             }
         }
+        // Every measured pair is a candidate, and the closest is there when within range.
+        for p in &got {
+            assert!(pairs.contains(&(p.link, p.other)));
+        }
         let min = got
             .iter()
             .map(|p| p.proximity.distance)
             .fold(f64::INFINITY, f64::min);
-        assert!(
-            (min - nearest).abs() < 1e-9,
-            "closest pair: {min} vs {nearest}"
-        );
+        if nearest < range {
+            assert!(
+                (min - nearest).abs() < 1e-9,
+                "closest pair: {min} vs {nearest}"
+            );
+        }
     }
 }
 

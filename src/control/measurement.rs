@@ -97,8 +97,8 @@ pub struct Measurement {
     pub pairs: Vec<PairDistance>,
     /// Touching pairs, one entry per (link, obstacle).
     pub touches: Vec<Touch>,
-    /// Distances of the self-collision pairs: exact for every pair closer
-    /// than the measuring range and for the closest pair.
+    /// Distances of the self-collision pairs whose bounds come within the measuring
+    /// range, each exact (every pair closer than the range is here).
     pub self_pairs: Vec<SelfDistance>,
     /// Links of the arm touching each other.
     pub self_touches: Vec<SelfTouch>,
@@ -110,8 +110,8 @@ impl Measurement {
         Point3::from(self.link_poses[robot.tip()].translation.vector)
     }
 
-    /// Smallest measured distance between two links of the arm [m], [`FAR`] where none
-    /// was measured.
+    /// Smallest measured distance between two links of a self-collision pair [m],
+    /// [`FAR`] when no pair came within the measuring range.
     pub fn self_clearance(&self) -> f64 {
         self.self_pairs
             .iter()

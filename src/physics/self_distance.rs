@@ -71,9 +71,9 @@ fn closest(
     best
 }
 
-/// Signed distances of the candidate `pairs` at `poses`: exact for every pair whose
-/// bounding spheres come within `range`, and for the closest pair (so the arm's self
-/// clearance is exact); other pairs are skipped.
+/// Signed distances of the candidate `pairs` at `poses`, exact, for every pair whose
+/// bounding spheres come within `range` (so every pair closer than `range` is here);
+/// other pairs are skipped at the cost of a sphere test.
 pub fn measure_self(
     links: &[Vec<PlacedShape>],
     poses: &[Isometry3<f64>],
@@ -92,17 +92,12 @@ pub fn measure_self(
         }
         lb
     };
-    let mut order: Vec<(f64, usize, usize)> =
-        pairs.iter().map(|&(a, b)| (bound(a, b), a, b)).collect();
-    order.sort_by(|x, y| x.0.total_cmp(&y.0));
     let mut out = Vec::new();
-    let mut nearest = FAR;
-    for (lb, a, b) in order {
-        if lb >= range && lb >= nearest {
-            break;
+    for &(a, b) in pairs {
+        if bound(a, b) >= range {
+            continue;
         }
         if let Some((p, radius)) = closest(links, poses, a, b) {
-            nearest = nearest.min(p.distance);
             out.push(SelfDistance {
                 link: a,
                 other: b,

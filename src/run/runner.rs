@@ -367,8 +367,7 @@ impl<'w> Runner<'w> {
             p50: at(0.5),
             p99: at(0.99),
         };
-        s.min_self_clearance =
-            (!self.engine.shapes().self_pairs.is_empty()).then_some(self.min_self_clearance);
+        s.min_self_clearance = (self.min_self_clearance < FAR).then_some(self.min_self_clearance);
         s.max_orientation_error =
             (self.world.orientation != Orientation::Free).then_some(self.max_orientation_error);
         s.expectations = expectations(&self.world.expect, &s);

@@ -130,8 +130,8 @@ pub struct Summary {
     pub first_self_contact: Option<SelfContact>,
     /// Steps with a self-contact.
     pub self_contact_steps: usize,
-    /// Smallest distance over the self-collision pairs [m]; absent when the arm has
-    /// none.
+    /// Smallest distance over the self-collision pairs that came within the measuring
+    /// range [m] (exact); absent when none did.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub min_self_clearance: Option<f64>,
     /// Steps whose QP was infeasible.
