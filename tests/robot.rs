@@ -252,3 +252,104 @@ fn joint_vector_is_checked() {
             .contains("'S3'")
     );
 }
+
+#[test]
+fn a_prismatic_column_is_its_axis_and_a_revolute_one_is_axis_cross_lever() {
+    let r = load(
+        &two_link(
+            "prismatic",
+            r#"<limit lower="0" upper="0.5" velocity="2" effort="3"/>"#,
+        ),
+        None,
+        None,
+    )
+    .unwrap();
+    // j1 turns about z by 0.3; j2 slides 0.25 along the turned y at height 1:
+    // the tip is at (−0.25 sin 0.3, 0.25 cos 0.3, 1).
+    let (s, c) = (0.3_f64.sin(), 0.3_f64.cos());
+    let q = [0.3, 0.25];
+    let f = r.forward(&q);
+    assert_eq!(f.rotary, vec![true, false]);
+    let tip = f.link_origin(r.tip());
+    assert_near(tip, [-0.25 * s, 0.25 * c, 1.0], 1e-12, "tip");
+    let j = f.point_jacobian(r.tip(), &tip);
+    // z × tip for j1, the turned y axis for j2.
+    let want = [[-0.25 * c, -0.25 * s, 0.0], [-s, c, 0.0]];
+    for (k, w) in want.iter().enumerate() {
+        let err = (j.column(k) - Vector3::from(*w)).norm();
+        assert!(err < 1e-12, "column {k}: {:?} vs {w:?}", j.column(k));
+    }
+    // The middle link b is moved by j1 only.
+    let jb = f.point_jacobian(1, &Point3::new(1.0, 0.0, 0.0));
+    assert!((jb.column(0) - Vector3::new(0.0, 1.0, 0.0)).norm() < 1e-12);
+    assert_eq!(jb.column(1).norm(), 0.0);
+}
+
+/// The two-link chain with a prismatic j2 and mass properties on b and c.
+fn slider(inertial_b: &str, inertial_c: &str) -> Robot {
+    let text = two_link(
+        "prismatic",
+        r#"<limit lower="0" upper="0.5" velocity="2" effort="3"/>"#,
+    )
+    .replace(r#"<link name="b"/>"#, &format!(r#"<link name="b">{inertial_b}</link>"#))
+    .replace(r#"<link name="c"/>"#, &format!(r#"<link name="c">{inertial_c}</link>"#));
+    load(&text, None, None).unwrap()
+}
+
+#[test]
+fn the_inertia_of_a_slider_on_a_turntable() {
+    // c: 3 kg at its origin, Izz = 0.3. At q = (0.3, 0.25) it sits 0.25 m off the
+    // turntable's axis: M₀₀ = 3·0.25² + 0.3, M₁₁ = 3 (a slide moves mass, turns no
+    // inertia), M₀₁ = 3 (z × p)·ŷ' = 0 (the slide is radial).
+    let c = r#"<inertial><mass value="3"/>
+        <inertia ixx="0.1" iyy="0.2" izz="0.3" ixy="0" ixz="0" iyz="0"/></inertial>"#;
+    // b: massless, so its tensor is unused, however large.
+    let b = r#"<inertial><mass value="0"/>
+        <inertia ixx="5" iyy="5" izz="5" ixy="0" ixz="0" iyz="0"/></inertial>"#;
+    let r = slider(b, c);
+    let m = r.mass_matrix(&[0.3, 0.25]);
+    let want = [[3.0 * 0.0625 + 0.3, 0.0], [0.0, 3.0]];
+    for i in 0..2 {
+        for j in 0..2 {
+            assert!((m[(i, j)] - want[i][j]).abs() < 1e-12, "M = {m}");
+        }
+    }
+    // Half the effort (1 for j1, 3 for j2) over the diagonal inertia.
+    let a = r.deliverable_acceleration(&[0.3, 0.25]);
+    assert!((a[0] - 0.5 / 0.4875).abs() < 1e-12, "{a:?}");
+    assert!((a[1] - 0.5).abs() < 1e-12, "{a:?}");
+    // No mass anywhere: nothing to accelerate, no bound.
+    let massless = r#"<inertial><mass value="0"/>
+        <inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>"#;
+    let free = slider(massless, massless);
+    assert_eq!(free.mass_matrix(&[0.3, 0.25]), nalgebra::DMatrix::zeros(2, 2));
+    assert_eq!(
+        free.deliverable_acceleration(&[0.3, 0.25]),
+        vec![f64::INFINITY; 2]
+    );
+}
+
+#[test]
+fn a_tumbling_link_feels_its_rotated_inertia() {
+    // j1 about z, then a revolute j2 about y at height 1 with a 2 kg body on its axis,
+    // inertia diag(0.1, 0.2, 0.4). Turning j2 by φ tilts the body: about the world z
+    // axis it has Ixx sin²φ + Izz cos²φ (body x tilts into world z); about j2 its Iyy.
+    let text = two_link(
+        "revolute",
+        r#"<limit lower="-3" upper="3" velocity="2" effort="3"/>"#,
+    )
+    .replace(
+        r#"<link name="c"/>"#,
+        r#"<link name="c"><inertial><mass value="2"/>
+        <inertia ixx="0.1" iyy="0.2" izz="0.4" ixy="0" ixz="0" iyz="0"/></inertial></link>"#,
+    );
+    let r = load(&text, None, None).unwrap();
+    for phi in [0.0, 0.4, 1.2] {
+        let m = r.mass_matrix(&[0.7, phi]);
+        let (s, c) = (f64::sin(phi), f64::cos(phi));
+        let m00 = 0.1 * s * s + 0.4 * c * c;
+        assert!((m[(0, 0)] - m00).abs() < 1e-12, "φ {phi}: M = {m}");
+        assert!((m[(1, 1)] - 0.2).abs() < 1e-12, "φ {phi}: M = {m}");
+        assert!(m[(0, 1)].abs() < 1e-12 && m[(1, 0)].abs() < 1e-12, "{m}");
+    }
+}

@@ -555,3 +555,187 @@ fn with_positions_treats_each_joint_on_its_own() {
         );
     }
 }
+
+// ---- best-effort tracking: the task as the cost, not as rows ----
+
+#[test]
+fn best_effort_puts_je_transpose_je_plus_damping_in_the_cost_and_drops_the_task_rows() {
+    let (je, b) = (je(), bounds());
+    let input = StepInput {
+        je: &je,
+        re_dot: Vector3::from(RE_DOT),
+        points: &[point(NORMAL, 0.02)],
+        bounds: &b,
+        tracking: Tracking::BestEffort { damping: 0.5 },
+    };
+    let q = build_qp(Scheme::Inequality, &input, &params(true)).unwrap();
+    assert_eq!(q.m(), 0, "no task rows");
+    assert_bound_rows(&q, 1, "best effort");
+    // Q = JeᵀJe + λI: the columns of Je are e_x, e_y, e_z, ½e_x, ½e_y, ½e_z and
+    // (0.1, 0.2, 0.3), so e.g. Q₀₀ = 1 + 0.5, Q₀₃ = 0.5, Q₃₃ = 0.25 + 0.5,
+    // Q₆₆ = 0.01 + 0.04 + 0.09 + 0.5, Q₂₆ = 0.3, Q₅₆ = 0.15, Q₀₁ = 0.
+    let cost = q.cost.as_ref().expect("a cost matrix");
+    assert_eq!(cost.shape(), (N, N));
+    for (i, j, want) in [
+        (0, 0, 1.5),
+        (0, 3, 0.5),
+        (3, 0, 0.5),
+        (3, 3, 0.75),
+        (6, 6, 0.64),
+        (2, 6, 0.3),
+        (5, 6, 0.15),
+        (4, 6, 0.1),
+        (0, 1, 0.0),
+        (3, 4, 0.0),
+    ] {
+        close(cost[(i, j)], want, &format!("Q[{i}][{j}]"));
+    }
+    // q = −Jeᵀṙe with ṙe = (0.01, 0.02, −0.03).
+    let linear = q.linear.as_ref().expect("a linear cost");
+    let want = [-0.01, -0.02, 0.03, -0.005, -0.01, 0.015, 0.004];
+    for j in 0..N {
+        close(linear[j], want[j], &format!("q[{j}]"));
+    }
+    // The cost is the tracking error: ½‖Je x − ṙe‖² + ½λ‖x‖² − ½‖ṙe‖², so at x = e₆
+    // (tool velocity (0.1, 0.2, 0.3)): ½(0.09² + 0.18² + 0.33²) + ¼ − ½·0.0014.
+    let mut x = nalgebra::DVector::zeros(N);
+    x[6] = 1.0;
+    let err = 0.5 * (0.09_f64.powi(2) + 0.18_f64.powi(2) + 0.33_f64.powi(2));
+    close(q.objective(&x), err + 0.25 - 0.5 * 0.0014, "objective at e₆");
+}
+
+#[test]
+fn exact_and_off_tracking_keep_the_identity_cost() {
+    for track in [true, false] {
+        let q = qp(Scheme::Inequality, &[point(NORMAL, 0.02)], track, &params(true));
+        assert!(q.cost.is_none() && q.linear.is_none(), "track {track}");
+    }
+}
+
+// ---- the distances of the rows' constants ----
+
+#[test]
+fn activation_stop_and_measuring_distances() {
+    let p = SchemeParams {
+        safety_margin: 0.05,
+        influence_distance: Some(0.3),
+        stop_distance: None,
+        ..SchemeParams::default()
+    };
+    // The damper acts within its influence distance, every other scheme within the margin.
+    close(p.activation_distance(Scheme::Damper), 0.3, "damper d_i");
+    for s in [Scheme::Inequality, Scheme::Sign, Scheme::Equality, Scheme::None] {
+        close(p.activation_distance(s), 0.05, &format!("{s} margin"));
+        // d_s defaults to a fifth of the activation distance
+        close(p.stop_distance_for(s), 0.01, &format!("{s} d_s"));
+    }
+    close(p.stop_distance_for(Scheme::Damper), 0.06, "damper d_s");
+    // Distances are measured out to the farthest activation distance.
+    close(p.measuring_range(), 0.3, "measuring range, d_i beyond the margin");
+    let inside = SchemeParams {
+        influence_distance: Some(0.02),
+        ..p
+    };
+    close(inside.measuring_range(), 0.05, "measuring range, d_i inside");
+    let none = SchemeParams {
+        influence_distance: None,
+        ..p
+    };
+    close(none.activation_distance(Scheme::Damper), 0.05, "d_i unset");
+    close(none.measuring_range(), 0.05, "measuring range, d_i unset");
+    let fixed = SchemeParams {
+        stop_distance: Some(0.02),
+        ..p
+    };
+    close(fixed.stop_distance_for(Scheme::Damper), 0.02, "d_s set");
+    close(fixed.stop_distance_for(Scheme::Sign), 0.02, "d_s set");
+    // The gate: strictly below the activation distance.
+    assert!(p.is_active(Scheme::Sign, 0.049) && p.is_active(Scheme::Sign, -0.01));
+    assert!(!p.is_active(Scheme::Sign, 0.05) && !p.is_active(Scheme::Sign, 0.2));
+    assert!(p.is_active(Scheme::Damper, 0.2) && !p.is_active(Scheme::Damper, 0.3));
+}
+
+#[test]
+fn the_damper_rate_falls_linearly_from_the_stop_distance() {
+    let p = SchemeParams {
+        safety_margin: 0.05,
+        damper_gain: 0.5,
+        stop_distance: None,
+        influence_distance: Some(0.25),
+        ..SchemeParams::default()
+    };
+    // −ξ (d − d_s)/(d_m − d_s) with d_s = 0.01, d_m = 0.05.
+    close(p.damper_rate(Scheme::Inequality, 0.05), -0.5, "at the margin");
+    close(p.damper_rate(Scheme::Inequality, 0.03), -0.25, "half way");
+    close(p.damper_rate(Scheme::Inequality, 0.01), 0.0, "at d_s");
+    close(p.damper_rate(Scheme::Inequality, 0.0), 0.125, "at contact");
+    // The damper's own: d_s = 0.05, d_i = 0.25.
+    close(p.damper_rate(Scheme::Damper, 0.15), -0.25, "damper half way");
+}
+
+// ---- names ----
+
+#[test]
+fn schemes_and_activations_by_name() {
+    let names = ["inequality", "damper", "sign", "equality", "none"];
+    for (s, name) in Scheme::ALL.into_iter().zip(names) {
+        assert_eq!(s.name(), name);
+        assert_eq!(s.to_string(), name);
+        assert_eq!(name.parse::<Scheme>(), Ok(s));
+    }
+    let e = "eq5".parse::<Scheme>().unwrap_err();
+    assert_eq!(
+        e,
+        "unknown scheme 'eq5'; expected one of: inequality, damper, sign, equality, none"
+    );
+    for (a, name) in Activation::ALL.into_iter().zip(["step", "smooth"]) {
+        assert_eq!(a.name(), name);
+        assert_eq!(a.to_string(), name);
+        assert_eq!(name.parse::<Activation>(), Ok(a));
+    }
+    assert!("linear".parse::<Activation>().unwrap_err().contains("'linear'"));
+}
+
+// ---- deliverable bounds: braking distance and the acceleration window ----
+
+/// deliverable for one joint of limits ±1 rad, 2 rad/s, accelerating at `a`.
+fn deliverable_one(q: f64, prev: f64, a: f64, dt: f64) -> (f64, f64) {
+    let b = JointRateBounds::deliverable(&[limits(-1.0, 1.0, 2.0)], &[q], dt, &[prev], &[a]);
+    (b.lower[0], b.upper[0])
+}
+
+#[test]
+fn deliverable_bounds_brake_within_the_room_left() {
+    // 0.01 rad below the upper limit at a = 10: it can still stop from √(2·10·0.01)
+    // = √0.2; one step would allow min(0.01/0.001, 2) = 2; the window 0.45 ± 0.01.
+    pair_close(
+        deliverable_one(0.99, 0.45, 10.0, 0.001),
+        (0.44, 0.2_f64.sqrt()),
+        "braking toward the upper limit",
+    );
+    // The mirror image near the lower limit.
+    pair_close(
+        deliverable_one(-0.99, -0.45, 10.0, 0.001),
+        (-(0.2_f64.sqrt()), -0.44),
+        "braking toward the lower limit",
+    );
+}
+
+#[test]
+fn a_command_the_window_cannot_reach_gets_the_hardest_braking() {
+    // Moving down at −1.9 rad/s, 0.001 rad above the lower limit: the position bound
+    // asks for at least −0.1 but the window is [−2.0, −1.8]; it brakes to −1.8.
+    pair_close(
+        deliverable_one(-0.999, -1.9, 10.0, 0.01),
+        (-1.8, -1.8),
+        "above the window",
+    );
+}
+
+#[test]
+fn exactly_v_dt_beyond_a_limit_the_only_rate_back_is_full_speed() {
+    // q = 2 above the upper limit 1 with v·dt = 1: reaching the limit in one step takes
+    // exactly −v, which is also the most the velocity limit allows.
+    pair_close(one(limits(-1.0, 1.0, 2.0), 2.0, 0.5), (-2.0, -2.0), "above");
+    pair_close(one(limits(-1.0, 1.0, 2.0), -2.0, 0.5), (2.0, 2.0), "below");
+}
