@@ -1,27 +1,80 @@
 #!/usr/bin/env bash
 # Mutation testing of the math with cargo-mutants (slow: not part of CI).
 #
-#   scripts/mutants.sh                       # the whole scope of .cargo/mutants.toml
-#   scripts/mutants.sh 'src/scheme/**'       # only these files (globs, as --file)
+#   scripts/mutants.sh                         # the whole scope, group by group
+#   scripts/mutants.sh 'src/scheme/**'         # only these files (globs, as --file)
 #   scripts/mutants.sh src/qp/problem.rs --list   # options go to cargo mutants as-is
-#                                            # (give their values as --opt=value)
+#                                              # (give their values as --opt=value)
 #
-# The scope, the test targets run for each mutant, the timeouts and the excluded
-# mutants are in .cargo/mutants.toml; the results go to mutants.out/ (gitignored) and
-# the last ones, with the mutants that survive on purpose, are in docs/mutants.md.
-# One mutant at a time unless MUTANTS_JOBS says otherwise; on a shared machine run it
-# under `nice`.
+# The scope, the timeouts and the mutants left out are in .cargo/mutants.toml. The
+# files run in four groups, each with the test targets that pin that code:
+#   scheme  src/scheme/**                     scheme_rows, hard_moments (the fast tests)
+#   robot   src/robot/{kinematics,dynamics}   robot, hard_moments
+#   qp      src/qp/**                         qp_math, qp_bad_input, scheme_rows
+#   solver  src/solver/**                     solvers, network, qp_bad_input, qp_math
+# Results go to mutants.out/<group>/mutants.out/ (gitignored); the last ones, and the
+# mutants that survive on purpose, are in docs/mutants.md. One mutant at a time unless
+# MUTANTS_JOBS says otherwise; on a shared machine run it under `nice`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+set -f # the globs are for cargo mutants, not the shell
 version=27.1.0
 if ! cargo mutants --version >/dev/null 2>&1; then
     cargo install cargo-mutants --locked --version "$version"
 fi
-args=()
+
+groups=(scheme robot qp solver)
+declare -A files=(
+    [scheme]='src/scheme/**'
+    [robot]='src/robot/kinematics.rs src/robot/dynamics.rs'
+    [qp]='src/qp/**'
+    [solver]='src/solver/**'
+)
+declare -A tests=(
+    [scheme]='scheme_rows hard_moments'
+    [robot]='robot hard_moments'
+    [qp]='qp_math qp_bad_input scheme_rows'
+    [solver]='solvers network qp_bad_input qp_math'
+)
+# The solver group's tests integrate networks for thousands of steps: a minute at
+# opt-level 0, seconds at 1 (for ~25 s more build per mutant). Same profile, same deps.
+declare -A opt_level=([scheme]=0 [robot]=0 [qp]=0 [solver]=1)
+
+group_of() {
+    case "$1" in
+        src/scheme/*) echo scheme ;;
+        src/robot/*) echo robot ;;
+        src/qp/*) echo qp ;;
+        src/solver/*) echo solver ;;
+        *) echo "mutants.sh: $1 is outside the scope (src/scheme, src/robot, src/qp, src/solver)" >&2
+           exit 2 ;;
+    esac
+}
+
+opts=()
+declare -A picked=()
 for a in "$@"; do
     case "$a" in
-        -*) args+=("$a") ;;
-        *) args+=(--file "$a") ;;
+        -*) opts+=("$a") ;;
+        *) g=$(group_of "$a"); picked[$g]+="$a " ;;
     esac
 done
-exec cargo mutants --jobs "${MUTANTS_JOBS:-1}" "${args[@]}"
+if [ ${#picked[@]} -eq 0 ]; then
+    for g in "${groups[@]}"; do picked[$g]=${files[$g]}; done
+fi
+
+for g in "${groups[@]}"; do
+    [ -n "${picked[$g]:-}" ] || continue
+    args=(--jobs "${MUTANTS_JOBS:-1}" --output "mutants.out/$g")
+    for f in ${picked[$g]}; do args+=(--file "$f"); done
+    for t in ${tests[$g]}; do args+=(--cargo-arg="--test=$t"); done
+    mkdir -p "mutants.out/$g"
+    echo "== $g: ${picked[$g]}" >&2
+    CARGO_PROFILE_MUTANTS_OPT_LEVEL=${opt_level[$g]} cargo mutants "${args[@]}" "${opts[@]}" ||
+        status=$?
+    # cargo-mutants exits 2 when mutants were missed, 3 on timeouts: keep going
+    if [ "${status:-0}" -ne 0 ] && [ "${status:-0}" -ne 2 ] && [ "${status:-0}" -ne 3 ]; then
+        exit "$status"
+    fi
+    unset status
+done

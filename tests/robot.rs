@@ -332,7 +332,7 @@ fn the_inertia_of_a_slider_on_a_turntable() {
 #[test]
 fn a_tumbling_link_feels_its_rotated_inertia() {
     // j1 about z, then a revolute j2 about y at height 1 with a 2 kg body on its axis,
-    // inertia diag(0.1, 0.2, 0.4). Turning j2 by φ tilts the body: about the world z
+    // inertia diag(0.1, 0.2, 0.25). Turning j2 by φ tilts the body: about the world z
     // axis it has Ixx sin²φ + Izz cos²φ (body x tilts into world z); about j2 its Iyy.
     let text = two_link(
         "revolute",
@@ -341,13 +341,13 @@ fn a_tumbling_link_feels_its_rotated_inertia() {
     .replace(
         r#"<link name="c"/>"#,
         r#"<link name="c"><inertial><mass value="2"/>
-        <inertia ixx="0.1" iyy="0.2" izz="0.4" ixy="0" ixz="0" iyz="0"/></inertial></link>"#,
+        <inertia ixx="0.1" iyy="0.2" izz="0.25" ixy="0" ixz="0" iyz="0"/></inertial></link>"#,
     );
     let r = load(&text, None, None).unwrap();
     for phi in [0.0, 0.4, 1.2] {
         let m = r.mass_matrix(&[0.7, phi]);
         let (s, c) = (f64::sin(phi), f64::cos(phi));
-        let m00 = 0.1 * s * s + 0.4 * c * c;
+        let m00 = 0.1 * s * s + 0.25 * c * c;
         assert!((m[(0, 0)] - m00).abs() < 1e-12, "φ {phi}: M = {m}");
         assert!((m[(1, 1)] - 0.2).abs() < 1e-12, "φ {phi}: M = {m}");
         assert!(m[(0, 1)].abs() < 1e-12 && m[(1, 0)].abs() < 1e-12, "{m}");

@@ -300,3 +300,26 @@ fn regression_power_iteration_started_in_the_null_space_of_g() {
         );
     }
 }
+
+#[test]
+fn solvers_and_statuses_by_name() {
+    for (kind, name) in SolverKind::ALL.into_iter().zip(["sdnn", "dnn", "clarabel"]) {
+        assert_eq!(kind.name(), name);
+        assert_eq!(kind.to_string(), name);
+        assert_eq!(name.parse::<SolverKind>(), Ok(kind));
+        // the solver built for a kind answers to its name
+        assert_eq!(kind.build(settings()).name(), name);
+    }
+    assert_eq!(
+        "osqp".parse::<SolverKind>(),
+        Err("unknown solver 'osqp'; expected one of: sdnn, dnn, clarabel".to_string())
+    );
+    for (status, name) in [
+        (Status::Solved, "solved"),
+        (Status::Infeasible, "infeasible"),
+        (Status::NotConverged, "not_converged"),
+        (Status::NotBuilt, "not_built"),
+    ] {
+        assert_eq!(status.to_string(), name);
+    }
+}
