@@ -202,8 +202,9 @@ fn with_q(q: &[f64]) -> Result<Qp, QpError> {
 
 #[test]
 fn the_symmetry_tolerance_scales_with_q() {
-    // 1e-12 of the largest entry (at least of 1).
+    // Up to 1e-12 of the largest entry (at least of 1), that much included.
     assert!(with_q(&[1.0, 0.0, 5e-13, 1.0]).is_ok(), "5e-13 on 1");
+    assert!(with_q(&[1.0, 0.0, 1e-12, 1.0]).is_ok(), "1e-12 on 1");
     assert_eq!(
         with_q(&[1.0, 0.0, 3e-12, 1.0]),
         Err(QpError::NotPositiveDefinite),
@@ -250,8 +251,13 @@ fn with_a(rows: usize, a: &[f64]) -> Result<Qp, QpError> {
 fn the_rank_test_is_relative_to_the_largest_singular_value() {
     // Square and full rank: accepted.
     assert!(with_a(2, &[1.0, 0.0, 0.0, 1.0]).is_ok());
-    // Singular values 1 and 1e-9 (ratio above 1e-10): accepted; 1e-11: dependent.
+    // Singular values 1 and 1e-9 (ratio above 1e-10): accepted; 1e-11: dependent; the
+    // ratio must exceed 1e-10, so exactly 1e-10 is dependent too.
     assert!(with_a(2, &[1.0, 0.0, 0.0, 1e-9]).is_ok());
+    assert_eq!(
+        with_a(2, &[1.0, 0.0, 0.0, 1e-10]),
+        Err(QpError::RankDeficient { rows: 2, cols: 2 })
+    );
     assert_eq!(
         with_a(2, &[1.0, 0.0, 0.0, 1e-11]),
         Err(QpError::RankDeficient { rows: 2, cols: 2 })
