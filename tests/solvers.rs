@@ -323,3 +323,72 @@ fn solvers_and_statuses_by_name() {
         assert_eq!(status.to_string(), name);
     }
 }
+
+#[test]
+fn both_networks_warm_start_and_forget_on_reset() {
+    let robot = pa10();
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let qp = random_qp(&robot, &mut rng, 4);
+    for kind in [SolverKind::Sdnn, SolverKind::Dnn] {
+        let mut s = kind.build(settings());
+        let first = s.solve(&qp);
+        assert_eq!(first.report.status, Status::Solved, "{kind}");
+        // Started from the previous equilibrium, the same QP is solved at once.
+        let second = s.solve(&qp);
+        assert_eq!(second.report.status, Status::Solved, "{kind}");
+        assert!(
+            second.report.iterations < first.report.iterations.max(2),
+            "{kind}: cold {}, warm {}",
+            first.report.iterations,
+            second.report.iterations
+        );
+        // reset() is a cold start again: the first solve's path, step for step.
+        s.reset();
+        assert_eq!(s.solve(&qp), first, "{kind} after reset");
+        // So is warm_start = false, every time.
+        let mut cold = kind.build(NetworkSettings {
+            warm_start: false,
+            ..settings()
+        });
+        assert_eq!(cold.solve(&qp), first, "{kind} cold");
+        assert_eq!(cold.solve(&qp), first, "{kind} cold, again");
+    }
+}
+
+#[test]
+fn qps_with_only_equalities_or_only_inequalities() {
+    // min ½‖x‖² s.t. x₀ + x₁ + x₂ = 3: x = (1, 1, 1), ½‖x‖² = 1.5 (no rows of F).
+    let eq_only = Qp::new(
+        DMatrix::from_row_slice(1, 3, &[1.0, 1.0, 1.0]),
+        DVector::from_element(1, 3.0),
+        DMatrix::zeros(0, 3),
+        DVector::zeros(0),
+        DVector::zeros(0),
+    )
+    .unwrap();
+    // min ½‖x‖² − x₀ − 4x₁ s.t. x ≤ (2, 3): unconstrained optimum (1, 4), so x = (1, 3),
+    // objective ½·10 − 1 − 12 = −8 (no rows of A).
+    let ineq_only = Qp::new(
+        DMatrix::zeros(0, 2),
+        DVector::zeros(0),
+        DMatrix::identity(2, 2),
+        DVector::from_element(2, f64::NEG_INFINITY),
+        DVector::from_row_slice(&[2.0, 3.0]),
+    )
+    .unwrap()
+    .with_cost(None, Some(DVector::from_row_slice(&[-1.0, -4.0])))
+    .unwrap();
+    for kind in SolverKind::ALL {
+        for (qp, x, objective) in [
+            (&eq_only, vec![1.0, 1.0, 1.0], 1.5),
+            (&ineq_only, vec![1.0, 3.0], -8.0),
+        ] {
+            let got = kind.build(settings()).solve(qp);
+            assert_eq!(got.report.status, Status::Solved, "{kind}: {:?}", got.report);
+            let dx = (&got.x - DVector::from_vec(x)).amax();
+            assert!(dx < 1e-7, "{kind}: x = {}", got.x);
+            assert!((got.report.objective - objective).abs() < 1e-7, "{kind}");
+            assert!(got.report.residual < 1e-7, "{kind}: {:?}", got.report);
+        }
+    }
+}
