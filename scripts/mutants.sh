@@ -11,7 +11,7 @@
 #   scheme  src/scheme/**                     scheme_rows, hard_moments (the fast tests)
 #   robot   src/robot/{kinematics,dynamics}   robot, hard_moments
 #   qp      src/qp/**                         qp_math, qp_bad_input, scheme_rows
-#   solver  src/solver/**                     solvers, network, qp_bad_input, qp_math
+#   solver  src/solver/**                     solvers, qp_bad_input, qp_math
 # Results go to mutants.out/<group>/mutants.out/ (gitignored); the last ones, and the
 # mutants that survive on purpose, are in docs/mutants.md. One mutant at a time unless
 # MUTANTS_JOBS says otherwise; on a shared machine run it under `nice`.
@@ -34,11 +34,12 @@ declare -A tests=(
     [scheme]='scheme_rows hard_moments'
     [robot]='robot hard_moments'
     [qp]='qp_math qp_bad_input scheme_rows'
-    [solver]='solvers network qp_bad_input qp_math'
+    [solver]='solvers qp_bad_input qp_math'
 )
-# The solver group's tests integrate networks for thousands of steps: a minute at
-# opt-level 0, seconds at 1 (for ~25 s more build per mutant). Same profile, same deps.
-declare -A opt_level=([scheme]=0 [robot]=0 [qp]=0 [solver]=1)
+# Optimization of the crate (same profile, same deps): 0 rebuilds in ~5 s. The solver
+# group's tests then take ~17 s (tests/network.rs's plain-Euler comparison would take
+# 45 s more: it is left to CI); at opt-level 1 they take 3 s but each build ~30 s.
+declare -A opt_level=([scheme]=0 [robot]=0 [qp]=0 [solver]=${MUTANTS_SOLVER_OPT_LEVEL:-0})
 
 group_of() {
     case "$1" in

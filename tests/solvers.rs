@@ -392,3 +392,46 @@ fn qps_with_only_equalities_or_only_inequalities() {
         }
     }
 }
+
+#[test]
+fn an_infeasible_qp_with_one_sided_and_idle_rows_is_certified() {
+    // x₀ ≥ 1 and x₀ ≤ 0 contradict each other; x₁ ≤ 5 and x₁ ≥ −5 (one-sided, their
+    // other bound infinite) are never active, so their multipliers stay exactly zero;
+    // the box rows −10 ≤ 2xⱼ ≤ 10 bound x. No equality rows, then one (x₀ + x₁ = 0,
+    // which does not help).
+    let inf = f64::INFINITY;
+    let f = DMatrix::from_row_slice(
+        6,
+        2,
+        &[1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 2.0, 0.0, 0.0, 2.0],
+    );
+    let lower = DVector::from_row_slice(&[1.0, -inf, -inf, -5.0, -10.0, -10.0]);
+    let upper = DVector::from_row_slice(&[inf, 0.0, 5.0, inf, 10.0, 10.0]);
+    let without_a = Qp::new(
+        DMatrix::zeros(0, 2),
+        DVector::zeros(0),
+        f.clone(),
+        lower.clone(),
+        upper.clone(),
+    )
+    .unwrap();
+    let with_a = Qp::new(
+        DMatrix::from_row_slice(1, 2, &[1.0, 1.0]),
+        DVector::zeros(1),
+        f,
+        lower,
+        upper,
+    )
+    .unwrap();
+    for (what, qp) in [("no equality", without_a), ("one equality", with_a)] {
+        for kind in SolverKind::ALL {
+            let got = kind.build(settings()).solve(&qp);
+            assert_eq!(
+                got.report.status,
+                Status::Infeasible,
+                "{kind}, {what}: {:?}",
+                got.report
+            );
+        }
+    }
+}
