@@ -15,6 +15,12 @@
 # Results go to mutants.out/<group>/mutants.out/ (gitignored); the last ones, and the
 # mutants that survive on purpose, are in docs/mutants.md. One mutant at a time unless
 # MUTANTS_JOBS says otherwise; on a shared machine run it under `nice`.
+#
+# With CARGO_TARGET_DIR set, the mutated copies build there and reuse the optimized
+# dependencies already built for the `mutants` profile (without it every group builds
+# them afresh, ~15 min). Cargo gives the copy's crate the same artifacts as the source
+# tree's, so do not build the `mutants` profile in the tree while a pass runs: the pass
+# could then test an unmutated crate (other profiles, e.g. --release, are safe).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 set -f # the globs are for cargo mutants, not the shell
