@@ -184,7 +184,10 @@ fn infinities_are_bounds_only_and_only_on_their_own_side() {
     let nan_cost = one(1.0, 0.0, 1.0, -1.0, 1.0)
         .unwrap()
         .with_cost(Some(DMatrix::from_element(1, 1, f64::NAN)), None);
-    assert!(matches!(nan_cost, Err(QpError::NotFinite { what: "Q", .. })));
+    assert!(matches!(
+        nan_cost,
+        Err(QpError::NotFinite { what: "Q", .. })
+    ));
     let inf_linear = one(1.0, 0.0, 1.0, -1.0, 1.0)
         .unwrap()
         .with_cost(None, Some(DVector::from_element(1, -INF)));

@@ -291,8 +291,14 @@ fn slider(inertial_b: &str, inertial_c: &str) -> Robot {
         "prismatic",
         r#"<limit lower="0" upper="0.5" velocity="2" effort="3"/>"#,
     )
-    .replace(r#"<link name="b"/>"#, &format!(r#"<link name="b">{inertial_b}</link>"#))
-    .replace(r#"<link name="c"/>"#, &format!(r#"<link name="c">{inertial_c}</link>"#));
+    .replace(
+        r#"<link name="b"/>"#,
+        &format!(r#"<link name="b">{inertial_b}</link>"#),
+    )
+    .replace(
+        r#"<link name="c"/>"#,
+        &format!(r#"<link name="c">{inertial_c}</link>"#),
+    );
     load(&text, None, None).unwrap()
 }
 
@@ -322,7 +328,10 @@ fn the_inertia_of_a_slider_on_a_turntable() {
     let massless = r#"<inertial><mass value="0"/>
         <inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>"#;
     let free = slider(massless, massless);
-    assert_eq!(free.mass_matrix(&[0.3, 0.25]), nalgebra::DMatrix::zeros(2, 2));
+    assert_eq!(
+        free.mass_matrix(&[0.3, 0.25]),
+        nalgebra::DMatrix::zeros(2, 2)
+    );
     assert_eq!(
         free.deliverable_acceleration(&[0.3, 0.25]),
         vec![f64::INFINITY; 2]

@@ -601,13 +601,22 @@ fn best_effort_puts_je_transpose_je_plus_damping_in_the_cost_and_drops_the_task_
     let mut x = nalgebra::DVector::zeros(N);
     x[6] = 1.0;
     let err = 0.5 * (0.09_f64.powi(2) + 0.18_f64.powi(2) + 0.33_f64.powi(2));
-    close(q.objective(&x), err + 0.25 - 0.5 * 0.0014, "objective at e₆");
+    close(
+        q.objective(&x),
+        err + 0.25 - 0.5 * 0.0014,
+        "objective at e₆",
+    );
 }
 
 #[test]
 fn exact_and_off_tracking_keep_the_identity_cost() {
     for track in [true, false] {
-        let q = qp(Scheme::Inequality, &[point(NORMAL, 0.02)], track, &params(true));
+        let q = qp(
+            Scheme::Inequality,
+            &[point(NORMAL, 0.02)],
+            track,
+            &params(true),
+        );
         assert!(q.cost.is_none() && q.linear.is_none(), "track {track}");
     }
 }
@@ -624,19 +633,32 @@ fn activation_stop_and_measuring_distances() {
     };
     // The damper acts within its influence distance, every other scheme within the margin.
     close(p.activation_distance(Scheme::Damper), 0.3, "damper d_i");
-    for s in [Scheme::Inequality, Scheme::Sign, Scheme::Equality, Scheme::None] {
+    for s in [
+        Scheme::Inequality,
+        Scheme::Sign,
+        Scheme::Equality,
+        Scheme::None,
+    ] {
         close(p.activation_distance(s), 0.05, &format!("{s} margin"));
         // d_s defaults to a fifth of the activation distance
         close(p.stop_distance_for(s), 0.01, &format!("{s} d_s"));
     }
     close(p.stop_distance_for(Scheme::Damper), 0.06, "damper d_s");
     // Distances are measured out to the farthest activation distance.
-    close(p.measuring_range(), 0.3, "measuring range, d_i beyond the margin");
+    close(
+        p.measuring_range(),
+        0.3,
+        "measuring range, d_i beyond the margin",
+    );
     let inside = SchemeParams {
         influence_distance: Some(0.02),
         ..p
     };
-    close(inside.measuring_range(), 0.05, "measuring range, d_i inside");
+    close(
+        inside.measuring_range(),
+        0.05,
+        "measuring range, d_i inside",
+    );
     let none = SchemeParams {
         influence_distance: None,
         ..p
@@ -665,12 +687,20 @@ fn the_damper_rate_falls_linearly_from_the_stop_distance() {
         ..SchemeParams::default()
     };
     // −ξ (d − d_s)/(d_m − d_s) with d_s = 0.01, d_m = 0.05.
-    close(p.damper_rate(Scheme::Inequality, 0.05), -0.5, "at the margin");
+    close(
+        p.damper_rate(Scheme::Inequality, 0.05),
+        -0.5,
+        "at the margin",
+    );
     close(p.damper_rate(Scheme::Inequality, 0.03), -0.25, "half way");
     close(p.damper_rate(Scheme::Inequality, 0.01), 0.0, "at d_s");
     close(p.damper_rate(Scheme::Inequality, 0.0), 0.125, "at contact");
     // The damper's own: d_s = 0.05, d_i = 0.25.
-    close(p.damper_rate(Scheme::Damper, 0.15), -0.25, "damper half way");
+    close(
+        p.damper_rate(Scheme::Damper, 0.15),
+        -0.25,
+        "damper half way",
+    );
 }
 
 // ---- names ----
@@ -693,7 +723,12 @@ fn schemes_and_activations_by_name() {
         assert_eq!(a.to_string(), name);
         assert_eq!(name.parse::<Activation>(), Ok(a));
     }
-    assert!("linear".parse::<Activation>().unwrap_err().contains("'linear'"));
+    assert!(
+        "linear"
+            .parse::<Activation>()
+            .unwrap_err()
+            .contains("'linear'")
+    );
 }
 
 // ---- deliverable bounds: braking distance and the acceleration window ----

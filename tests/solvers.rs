@@ -384,7 +384,12 @@ fn qps_with_only_equalities_or_only_inequalities() {
             (&ineq_only, vec![1.0, 3.0], -8.0),
         ] {
             let got = kind.build(settings()).solve(qp);
-            assert_eq!(got.report.status, Status::Solved, "{kind}: {:?}", got.report);
+            assert_eq!(
+                got.report.status,
+                Status::Solved,
+                "{kind}: {:?}",
+                got.report
+            );
             let dx = (&got.x - DVector::from_vec(x)).amax();
             assert!(dx < 1e-7, "{kind}: x = {}", got.x);
             assert!((got.report.objective - objective).abs() < 1e-7, "{kind}");
