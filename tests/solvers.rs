@@ -442,11 +442,10 @@ fn an_infeasible_qp_with_one_sided_and_idle_rows_is_certified() {
 }
 
 #[test]
-fn a_barely_infeasible_qp_is_certified_with_the_box_bound() {
+fn a_barely_infeasible_qp_is_certified() {
     // x₀ ≥ 1 and x₀ ≤ 1 − 1e-8 miss each other by 1e-8; the box −4 ≤ 2xⱼ ≤ 4 bounds
-    // ‖x‖∞ by 2. The certificate's gap is then about 1e-8, so its residual ‖r‖₁ must
-    // be below gap/X: 5e-9 with the box bound X = 2, but 1e-14 with the 1e6 assumed
-    // when no box is found — which a diverging network's drift does not reach.
+    // ‖x‖∞ by 2. The certificate's gap is then only about 1e-8 (above its 1e-9 floor),
+    // and the drift's residual still has to fall below gap/X.
     let inf = f64::INFINITY;
     let qp = Qp::new(
         DMatrix::zeros(0, 2),
@@ -458,6 +457,11 @@ fn a_barely_infeasible_qp_is_certified_with_the_box_bound() {
     .unwrap();
     for kind in [SolverKind::Sdnn, SolverKind::Dnn] {
         let got = kind.build(settings()).solve(&qp);
-        assert_eq!(got.report.status, Status::Infeasible, "{kind}: {:?}", got.report);
+        assert_eq!(
+            got.report.status,
+            Status::Infeasible,
+            "{kind}: {:?}",
+            got.report
+        );
     }
 }
