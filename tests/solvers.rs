@@ -369,3 +369,168 @@ fn dense_bench_sets_agree_with_clarabel_and_the_dnn_stays_under_its_cap() {
         }
     }
 }
+
+#[test]
+fn solvers_and_statuses_by_name() {
+    for (kind, name) in SolverKind::ALL.into_iter().zip(["sdnn", "dnn", "clarabel"]) {
+        assert_eq!(kind.name(), name);
+        assert_eq!(kind.to_string(), name);
+        assert_eq!(name.parse::<SolverKind>(), Ok(kind));
+        // the solver built for a kind answers to its name
+        assert_eq!(kind.build(settings()).name(), name);
+    }
+    assert_eq!(
+        "osqp".parse::<SolverKind>(),
+        Err("unknown solver 'osqp'; expected one of: sdnn, dnn, clarabel".to_string())
+    );
+    for (status, name) in [
+        (Status::Solved, "solved"),
+        (Status::Infeasible, "infeasible"),
+        (Status::NotConverged, "not_converged"),
+        (Status::NotBuilt, "not_built"),
+    ] {
+        assert_eq!(status.to_string(), name);
+    }
+}
+
+#[test]
+fn both_networks_warm_start_and_forget_on_reset() {
+    let robot = pa10();
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let qp = random_qp(&robot, &mut rng, 4);
+    for kind in [SolverKind::Sdnn, SolverKind::Dnn] {
+        let mut s = kind.build(settings());
+        let first = s.solve(&qp);
+        assert_eq!(first.report.status, Status::Solved, "{kind}");
+        // Started from the previous equilibrium, the same QP is solved at once.
+        let second = s.solve(&qp);
+        assert_eq!(second.report.status, Status::Solved, "{kind}");
+        assert!(
+            second.report.iterations < first.report.iterations.max(2),
+            "{kind}: cold {}, warm {}",
+            first.report.iterations,
+            second.report.iterations
+        );
+        // reset() is a cold start again: the first solve's path, step for step.
+        s.reset();
+        assert_eq!(s.solve(&qp), first, "{kind} after reset");
+        // So is warm_start = false, every time.
+        let mut cold = kind.build(NetworkSettings {
+            warm_start: false,
+            ..settings()
+        });
+        assert_eq!(cold.solve(&qp), first, "{kind} cold");
+        assert_eq!(cold.solve(&qp), first, "{kind} cold, again");
+    }
+}
+
+#[test]
+fn qps_with_only_equalities_or_only_inequalities() {
+    // min ½‖x‖² s.t. x₀ + x₁ + x₂ = 3: x = (1, 1, 1), ½‖x‖² = 1.5 (no rows of F).
+    let eq_only = Qp::new(
+        DMatrix::from_row_slice(1, 3, &[1.0, 1.0, 1.0]),
+        DVector::from_element(1, 3.0),
+        DMatrix::zeros(0, 3),
+        DVector::zeros(0),
+        DVector::zeros(0),
+    )
+    .unwrap();
+    // min ½‖x‖² − x₀ − 4x₁ s.t. x ≤ (2, 3): unconstrained optimum (1, 4), so x = (1, 3),
+    // objective ½·10 − 1 − 12 = −8 (no rows of A).
+    let ineq_only = Qp::new(
+        DMatrix::zeros(0, 2),
+        DVector::zeros(0),
+        DMatrix::identity(2, 2),
+        DVector::from_element(2, f64::NEG_INFINITY),
+        DVector::from_row_slice(&[2.0, 3.0]),
+    )
+    .unwrap()
+    .with_cost(None, Some(DVector::from_row_slice(&[-1.0, -4.0])))
+    .unwrap();
+    for kind in SolverKind::ALL {
+        for (qp, x, objective) in [
+            (&eq_only, vec![1.0, 1.0, 1.0], 1.5),
+            (&ineq_only, vec![1.0, 3.0], -8.0),
+        ] {
+            let got = kind.build(settings()).solve(qp);
+            assert_eq!(
+                got.report.status,
+                Status::Solved,
+                "{kind}: {:?}",
+                got.report
+            );
+            let dx = (&got.x - DVector::from_vec(x)).amax();
+            assert!(dx < 1e-7, "{kind}: x = {}", got.x);
+            assert!((got.report.objective - objective).abs() < 1e-7, "{kind}");
+            assert!(got.report.residual < 1e-7, "{kind}: {:?}", got.report);
+        }
+    }
+}
+
+#[test]
+fn an_infeasible_qp_with_one_sided_and_idle_rows_is_certified() {
+    // x₀ ≥ 1 and x₀ ≤ 0 contradict each other; x₁ ≤ 5 and x₁ ≥ −5 (one-sided, their
+    // other bound infinite) are never active, so their multipliers stay exactly zero;
+    // the box rows −10 ≤ 2xⱼ ≤ 10 bound x. No equality rows, then one (x₀ + x₁ = 0,
+    // which does not help).
+    let inf = f64::INFINITY;
+    let f = DMatrix::from_row_slice(
+        6,
+        2,
+        &[1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 2.0, 0.0, 0.0, 2.0],
+    );
+    let lower = DVector::from_row_slice(&[1.0, -inf, -inf, -5.0, -10.0, -10.0]);
+    let upper = DVector::from_row_slice(&[inf, 0.0, 5.0, inf, 10.0, 10.0]);
+    let without_a = Qp::new(
+        DMatrix::zeros(0, 2),
+        DVector::zeros(0),
+        f.clone(),
+        lower.clone(),
+        upper.clone(),
+    )
+    .unwrap();
+    let with_a = Qp::new(
+        DMatrix::from_row_slice(1, 2, &[1.0, 1.0]),
+        DVector::zeros(1),
+        f,
+        lower,
+        upper,
+    )
+    .unwrap();
+    for (what, qp) in [("no equality", without_a), ("one equality", with_a)] {
+        for kind in SolverKind::ALL {
+            let got = kind.build(settings()).solve(&qp);
+            assert_eq!(
+                got.report.status,
+                Status::Infeasible,
+                "{kind}, {what}: {:?}",
+                got.report
+            );
+        }
+    }
+}
+
+#[test]
+fn a_barely_infeasible_qp_is_certified() {
+    // x₀ ≥ 1 and x₀ ≤ 1 − 1e-8 miss each other by 1e-8; the box −4 ≤ 2xⱼ ≤ 4 bounds
+    // ‖x‖∞ by 2. The certificate's gap is then only about 1e-8 (above its 1e-9 floor),
+    // and the drift's residual still has to fall below gap/X.
+    let inf = f64::INFINITY;
+    let qp = Qp::new(
+        DMatrix::zeros(0, 2),
+        DVector::zeros(0),
+        DMatrix::from_row_slice(4, 2, &[1.0, 0.0, 1.0, 0.0, 2.0, 0.0, 0.0, 2.0]),
+        DVector::from_row_slice(&[1.0, -inf, -4.0, -4.0]),
+        DVector::from_row_slice(&[inf, 1.0 - 1e-8, 4.0, 4.0]),
+    )
+    .unwrap();
+    for kind in [SolverKind::Sdnn, SolverKind::Dnn] {
+        let got = kind.build(settings()).solve(&qp);
+        assert_eq!(
+            got.report.status,
+            Status::Infeasible,
+            "{kind}: {:?}",
+            got.report
+        );
+    }
+}
