@@ -4,8 +4,8 @@
 //! signed distance ≤ 0 on the same parry shapes Rapier uses.
 
 use super::{
-    Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, measure_pairs, measure_self,
-    self_touches_of, touches_of,
+    Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, measure_arm, measure_pairs,
+    touches_of,
 };
 use crate::control::Measurement;
 use crate::robot::Robot;
@@ -83,13 +83,7 @@ impl Engine for KinematicEngine {
             states[j].1
         });
         let touches = touches_of(&pairs);
-        let self_pairs = measure_self(
-            &self.shapes.links,
-            &link_poses,
-            &self.shapes.self_pairs,
-            range,
-        );
-        let self_touches = self_touches_of(&self_pairs);
+        let (self_pairs, self_touches) = measure_arm(&self.shapes, &link_poses, range);
         Measurement {
             time: self.time,
             joint_positions: self.q.clone(),

@@ -17,7 +17,9 @@ pub use engine::{Engine, build_engine};
 pub use kinematic::KinematicEngine;
 pub use obstacle::{Body, Obstacle, ObstacleShape, POINT_RADIUS};
 pub use rapier::RapierEngine;
-pub use self_distance::{measure_self, reference_pose, self_collision_pairs, self_touches_of};
+pub use self_distance::{
+    measure_arm, measure_self, reference_pose, self_collision_pairs, self_touches_of,
+};
 pub use shapes::{
     BodyShape, PlacedShape, SceneShapes, convexify_meshes, link_radius, link_shape, obstacle_shape,
 };

@@ -4,8 +4,8 @@
 
 use super::convert::{from_pose, from_vec, to_pose, to_vec};
 use super::{
-    Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, measure_pairs, measure_self,
-    self_touches_of, touches_of,
+    Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, measure_arm, measure_pairs,
+    touches_of,
 };
 use crate::control::{Measurement, Touch};
 use crate::robot::{JointKind, Robot};
@@ -349,13 +349,7 @@ impl Engine for RapierEngine {
                 }),
             }
         }
-        let self_pairs = measure_self(
-            &self.shapes.links,
-            &link_poses,
-            &self.shapes.self_pairs,
-            range,
-        );
-        let self_touches = self_touches_of(&self_pairs);
+        let (self_pairs, self_touches) = measure_arm(&self.shapes, &link_poses, range);
         Measurement {
             time: self.time,
             joint_positions: self.joint_positions(),

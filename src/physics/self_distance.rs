@@ -1,8 +1,8 @@
 //! Distances between the arm's own links: which pairs can collide, and their signed
 //! distances on the measured link poses each step.
 
-use super::PlacedShape;
 use super::distance::proximity;
+use super::{PlacedShape, SceneShapes};
 use crate::control::{FAR, Proximity, SelfDistance, SelfTouch};
 use crate::robot::Robot;
 use nalgebra::Isometry3;
@@ -107,6 +107,18 @@ pub fn measure_self(
         }
     }
     out
+}
+
+/// The arm's self distances and touches at `poses`, on the scene's self-collision
+/// pairs: what both engines add to a measurement.
+pub fn measure_arm(
+    shapes: &SceneShapes,
+    poses: &[Isometry3<f64>],
+    range: f64,
+) -> (Vec<SelfDistance>, Vec<SelfTouch>) {
+    let pairs = measure_self(&shapes.links, poses, &shapes.self_pairs, range);
+    let touches = self_touches_of(&pairs);
+    (pairs, touches)
 }
 
 /// The touching link pairs: signed distance ≤ 0.
