@@ -115,6 +115,19 @@ fn bad_stress_input_is_exit_2_with_a_message() {
     let o = clearance(&["stress", "worlds/stress_moving.toml", "--shard", "3/2"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("expected K/M with 0 ≤ K < M"));
+    let o = clearance(&[
+        "stress",
+        "worlds/stress_moving.toml",
+        "--shard",
+        "1/2",
+        "--shard-count",
+        "4",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr)
+            .contains("--shard-count gives the count to --shard auto")
+    );
     let o = clearance(&["stress-report", "/nonexistent-dir"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no runs.jsonl"));

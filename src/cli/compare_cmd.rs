@@ -24,7 +24,8 @@ pub(crate) struct CompareArgs {
     /// Solver for every scheme (default: the world's).
     #[arg(long)]
     solver: Option<String>,
-    /// Output directory (default: out/<world file stem>-compare).
+    /// Output directory (default: out/<world file stem>-compare, relative to the working
+    /// folder).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Figure format.

@@ -9,7 +9,9 @@ use std::process::ExitCode;
 pub(crate) struct RunArgs {
     /// The world file (TOML).
     world: PathBuf,
-    /// Where to write summary.json and trace.csv (default: out/<world name>).
+    /// Where to write summary.json, trace.csv and playback.json (default: out/<world
+    /// name>, relative to the working folder; the world file's own paths are relative to
+    /// the world file).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Override a world value, e.g. --set controller.scheme=none (repeatable).

@@ -257,6 +257,11 @@ fn write_comparison(out: &Path, variants: &[(String, Vec<String>, Vec<RunRecord>
 }
 
 pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
+    if a.shard_count.is_some() && a.shard.as_deref() != Some("auto") {
+        return Err(miette!(
+            "--shard-count gives the count to --shard auto (a Kubernetes Indexed Job); with --shard K/M the count is M"
+        ));
+    }
     let shard = a
         .shard
         .as_deref()
