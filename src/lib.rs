@@ -36,7 +36,7 @@ pub mod stress;
 pub mod trajectory;
 pub mod world;
 
-pub use control::{Command, Controller, ControllerSpec, Measurement, SafeAction};
+pub use control::{Command, Controller, ControllerSpec, Measurement, SafeAction, Sensing};
 pub use nalgebra::{Point3, Vector3};
 pub use physics::{Body, Engine, EngineKind, Obstacle, ObstacleShape, SimSpec};
 pub use qp::{Qp, QpError};
@@ -44,5 +44,5 @@ pub use robot::{Robot, RobotError};
 pub use run::{Runner, Summary, run, run_to_dir};
 pub use scheme::{Scheme, SchemeParams};
 pub use solver::{Solver, SolverKind, Status};
-pub use trajectory::{Motion, Task};
+pub use trajectory::{Goal, Motion, Orientation, Task};
 pub use world::{World, WorldError};
