@@ -75,36 +75,32 @@ fn shards_resume_and_report_merge() {
 
 #[test]
 fn an_emitted_world_checks_and_runs() {
-    let dir = tempfile::tempdir().unwrap();
-    let o = clearance(&[
-        "stress",
-        "worlds/stress_fast.toml",
-        "--emit-world",
-        "5002",
-        "--out",
-        dir.path().to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let emitted = dir.path().join("stress_fast_seed5002.toml");
-    let text = std::fs::read_to_string(&emitted).unwrap();
-    assert!(!text.contains("[stress]") && text.contains("[[obstacle]]"));
-    let o = clearance(&["check", emitted.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    // Paths are relative to the emitted file: a folder under the checkout, moved with
-    // the robot files, still loads. The Panda's package paths too.
+    // Outside the checkout, and in a folder under it (there the paths are relative to
+    // the emitted file, so the folder moves with the robot files; package paths too).
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let local = tempfile::tempdir_in(root.join("target")).unwrap();
-    let o = clearance(&[
-        "stress",
-        "worlds/stress_fast.toml",
-        "--emit-world",
-        "5002",
-        "--out",
-        local.path().to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let text = std::fs::read_to_string(local.path().join("stress_fast_seed5002.toml")).unwrap();
-    assert!(text.contains("urdf = \"../../urdf/pa10.urdf\""), "{text}");
+    let (away, local) = (
+        tempfile::tempdir().unwrap(),
+        tempfile::tempdir_in(root.join("target")).unwrap(),
+    );
+    for dir in [away.path(), local.path()] {
+        let o = clearance(&[
+            "stress",
+            "worlds/stress_fast.toml",
+            "--emit-world",
+            "5002",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let emitted = dir.join("stress_fast_seed5002.toml");
+        let text = std::fs::read_to_string(&emitted).unwrap();
+        assert!(!text.contains("[stress]") && text.contains("[[obstacle]]"));
+        let o = clearance(&["check", emitted.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        if dir == local.path() {
+            assert!(text.contains("urdf = \"../../urdf/pa10.urdf\""), "{text}");
+        }
+    }
 }
 
 #[test]

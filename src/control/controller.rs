@@ -1,14 +1,14 @@
 //! The controller: from one [`Measurement`] and the desired tool motion to the joint
 //! rates sent to the motors.
 
-use super::{ControllerSpec, Measurement};
+use super::{ControllerSpec, Measurement, Proximity};
 use crate::robot::{JointLimits, Robot};
 use crate::scheme::{
     CriticalPoint, JointRateBounds, Partner, Scheme, StepInput, Tracking, build_qp,
 };
 use crate::solver::{NetworkSettings, SolveReport, Solver, Status};
 use crate::trajectory::{Goal, rotation_error};
-use nalgebra::{DMatrix, DVector, Unit};
+use nalgebra::{DMatrix, DVector, Matrix3xX, Unit, Vector3};
 use serde::Serialize;
 
 /// What the arm was told to do when the QP was not solved.
@@ -68,6 +68,29 @@ pub struct Command {
     pub safe_action: SafeAction,
     /// Critical points that produced rows this step.
     pub critical_points: Vec<CriticalPoint>,
+}
+
+/// The critical point of a measured pair, or `None` when its normal is undefined or no
+/// joint can move C along it (the base): such a point gives no usable row.
+fn critical_point(
+    (link, partner): (usize, Partner),
+    p: &Proximity,
+    radius: f64,
+    jacobian: Matrix3xX<f64>,
+    obstacle_velocity: Vector3<f64>,
+) -> Option<CriticalPoint> {
+    let normal = Unit::try_new(p.normal, 1e-12)?;
+    ((normal.transpose() * &jacobian).norm() > 1e-9).then_some(CriticalPoint {
+        link,
+        partner,
+        link_point: p.point1,
+        obstacle_point: p.point2,
+        normal,
+        distance: p.distance,
+        radius,
+        jacobian,
+        obstacle_velocity,
+    })
 }
 
 /// The report of a QP that could not be built: no solver ran.
@@ -190,25 +213,14 @@ impl Controller {
             {
                 continue;
             }
-            let Some(normal) = Unit::try_new(pd.proximity.normal, 1e-12) else {
-                continue;
-            };
             let jacobian = frames.point_jacobian(pd.link, &pd.proximity.point1);
-            let cp = CriticalPoint {
-                link: pd.link,
-                partner: Partner::Obstacle(pd.obstacle),
-                link_point: pd.proximity.point1,
-                obstacle_point: pd.proximity.point2,
-                normal,
-                distance: pd.proximity.distance,
-                radius: pd.radius,
+            points.extend(critical_point(
+                (pd.link, Partner::Obstacle(pd.obstacle)),
+                &pd.proximity,
+                pd.radius,
                 jacobian,
-                obstacle_velocity: pd.obstacle_velocity,
-            };
-            // A point no joint can move (the base) gives no usable row.
-            if (normal.transpose() * &cp.jacobian).norm() > 1e-9 {
-                points.push(cp);
-            }
+                pd.obstacle_velocity,
+            ));
         }
         // Self-collision: link a kept from link b by the relative motion of C (on a)
         // and O (on b), J_a(C) − J_b(O); at least one of them a checked link.
@@ -224,24 +236,15 @@ impl Controller {
             {
                 continue;
             }
-            let Some(normal) = Unit::try_new(sd.proximity.normal, 1e-12) else {
-                continue;
-            };
             let jacobian = frames.point_jacobian(sd.link, &sd.proximity.point1)
                 - frames.point_jacobian(sd.other, &sd.proximity.point2);
-            if (normal.transpose() * &jacobian).norm() > 1e-9 {
-                points.push(CriticalPoint {
-                    link: sd.link,
-                    partner: Partner::Link(sd.other),
-                    link_point: sd.proximity.point1,
-                    obstacle_point: sd.proximity.point2,
-                    normal,
-                    distance: sd.proximity.distance,
-                    radius: sd.radius,
-                    jacobian,
-                    obstacle_velocity: nalgebra::Vector3::zeros(),
-                });
-            }
+            points.extend(critical_point(
+                (sd.link, Partner::Link(sd.other)),
+                &sd.proximity,
+                sd.radius,
+                jacobian,
+                Vector3::zeros(),
+            ));
         }
         let bounds = match &self.spec.max_joint_acceleration {
             None => JointRateBounds::with_positions(&self.limits, q, self.dt),

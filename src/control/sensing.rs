@@ -33,6 +33,11 @@ fn normal3(rng: &mut ChaCha8Rng, sigma: f64) -> Vector3<f64> {
 }
 
 impl Sensing {
+    /// True when the controller sees the truth at once (no delay, no noise).
+    pub fn is_exact(&self) -> bool {
+        self.latency_steps == 0 && self.distance_noise == 0.0 && self.velocity_noise == 0.0
+    }
+
     /// The measurement as the sensors report it: `m` with noise from `rng` on every
     /// link–obstacle and link–link distance, their closest points, and obstacle
     /// velocities. Joint positions and rates (encoders) are exact.

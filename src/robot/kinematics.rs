@@ -76,15 +76,17 @@ impl Frames {
         Point3::from(self.links[i].translation.vector)
     }
 
+    /// The movable joints (joint-vector order) that move link `link`: those up the chain
+    /// from it.
+    fn moving(&self, link: usize) -> impl Iterator<Item = usize> + '_ {
+        (0..self.axes.len()).take_while(move |&k| self.child[k] <= link)
+    }
+
     /// 3×n Jacobian of the world point `p` rigidly attached to link `link`:
     /// ṗ = J θ̇. Columns of joints that do not move `link` are zero (the paper's Jc).
     pub fn point_jacobian(&self, link: usize, p: &Point3<f64>) -> Matrix3xX<f64> {
-        let n = self.axes.len();
-        let mut j = Matrix3xX::zeros(n);
-        for k in 0..n {
-            if self.child[k] > link {
-                break;
-            }
+        let mut j = Matrix3xX::zeros(self.axes.len());
+        for k in self.moving(link) {
             let col = if self.rotary[k] {
                 self.axes[k].cross(&(p - self.origins[k]))
             } else {
@@ -98,15 +100,9 @@ impl Frames {
     /// 3×n angular Jacobian of link `link`: ω = Jω θ̇ (world frame). A revolute joint
     /// that moves the link contributes its world axis, a prismatic joint nothing.
     pub fn angular_jacobian(&self, link: usize) -> Matrix3xX<f64> {
-        let n = self.axes.len();
-        let mut j = Matrix3xX::zeros(n);
-        for k in 0..n {
-            if self.child[k] > link {
-                break;
-            }
-            if self.rotary[k] {
-                j.set_column(k, &self.axes[k]);
-            }
+        let mut j = Matrix3xX::zeros(self.axes.len());
+        for k in self.moving(link).filter(|&k| self.rotary[k]) {
+            j.set_column(k, &self.axes[k]);
         }
         j
     }

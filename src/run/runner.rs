@@ -50,6 +50,7 @@ pub struct Runner<'w> {
     min_self_clearance: f64,
     last: Measurement,
     /// What the controller sees: the sensed measurements of the last latency + 1 steps,
+    /// empty when sensing is exact (the controller then sees `last` itself),
     /// oldest first.
     sensed: VecDeque<Measurement>,
     noise: ChaCha8Rng,
@@ -94,8 +95,12 @@ impl<'w> Runner<'w> {
         // Stream 1 of the seed: independent of the scenario drawn from stream 0.
         let mut noise = ChaCha8Rng::seed_from_u64(w.sensing.seed);
         noise.set_stream(1);
-        let first = w.sensing.corrupt(&last, &mut noise);
-        let sensed = std::iter::repeat_n(first, w.sensing.latency_steps + 1).collect();
+        let sensed = if w.sensing.is_exact() {
+            VecDeque::new()
+        } else {
+            let first = w.sensing.corrupt(&last, &mut noise);
+            std::iter::repeat_n(first, w.sensing.latency_steps + 1).collect()
+        };
         Runner {
             world: w,
             engine,
@@ -188,7 +193,7 @@ impl<'w> Runner<'w> {
     /// time. Moves nothing.
     pub fn control(&mut self) -> Command {
         // The goal runs on the controller's own clock: the present.
-        let view = &self.sensed[0];
+        let view = self.sensed.front().unwrap_or(&self.last);
         let goal = self.goal(self.last.time);
         let t = Instant::now();
         let c = self.ctrl.step(view, &goal);
@@ -231,9 +236,10 @@ impl<'w> Runner<'w> {
                 },
             };
         }
-        self.sensed.pop_front();
-        self.sensed
-            .push_back(self.world.sensing.corrupt(&measured, &mut self.noise));
+        if self.sensed.pop_front().is_some() {
+            self.sensed
+                .push_back(self.world.sensing.corrupt(&measured, &mut self.noise));
+        }
         self.last = measured;
         self.done += 1;
         let goal = self.goal(self.last.time);
@@ -319,7 +325,7 @@ impl<'w> Runner<'w> {
     /// What the controller sees at its next step: the measurement of `latency_steps`
     /// steps ago, with the sensing noise.
     pub fn view(&self) -> &Measurement {
-        &self.sensed[0]
+        self.sensed.front().unwrap_or(&self.last)
     }
 
     /// The world's goal at `t`, from the tool's measured start pose.

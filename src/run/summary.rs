@@ -185,62 +185,68 @@ pub(super) const COMPLETED: &str = "completed";
 /// See [`COMPLETED`].
 pub(super) const DIVERGED: &str = "diverged";
 
+impl Expectation {
+    /// A yes/no expectation: the run's flag must equal the world's.
+    fn flag(name: &str, expected: bool, actual: bool) -> Self {
+        Expectation {
+            name: name.into(),
+            relation: "=".into(),
+            expected: f64::from(u8::from(expected)),
+            actual: f64::from(u8::from(actual)),
+            pass: expected == actual,
+        }
+    }
+
+    /// A bound: the run's figure must be ≤ (`upper`) or ≥ the world's.
+    fn bound(name: &str, upper: bool, expected: f64, actual: f64) -> Self {
+        Expectation {
+            name: name.into(),
+            relation: if upper { "≤" } else { "≥" }.into(),
+            expected,
+            actual,
+            pass: if upper {
+                actual <= expected
+            } else {
+                actual >= expected
+            },
+        }
+    }
+}
+
 pub(super) fn expectations(e: &Expect, s: &Summary) -> Vec<Expectation> {
     let mut out = Vec::new();
     if s.divergence.is_some() {
-        out.push(Expectation {
-            name: "finite".into(),
-            relation: "=".into(),
-            expected: 1.0,
-            actual: 0.0,
-            pass: false,
-        });
+        out.push(Expectation::flag("finite", true, false));
     }
     if let Some(cf) = e.collision_free {
-        out.push(Expectation {
-            name: "collision_free".into(),
-            relation: "=".into(),
-            expected: f64::from(u8::from(cf)),
-            actual: f64::from(u8::from(s.collision_free)),
-            pass: cf == s.collision_free,
-        });
+        out.push(Expectation::flag("collision_free", cf, s.collision_free));
     }
     if let Some(m) = e.max_tracking_error {
-        out.push(Expectation {
-            name: "max_tracking_error".into(),
-            relation: "≤".into(),
-            expected: m,
-            actual: s.max_tracking_error,
-            pass: s.max_tracking_error <= m,
-        });
+        out.push(Expectation::bound(
+            "max_tracking_error",
+            true,
+            m,
+            s.max_tracking_error,
+        ));
     }
     if let Some(cf) = e.self_collision_free {
-        out.push(Expectation {
-            name: "self_collision_free".into(),
-            relation: "=".into(),
-            expected: f64::from(u8::from(cf)),
-            actual: f64::from(u8::from(s.self_collision_free)),
-            pass: cf == s.self_collision_free,
-        });
+        out.push(Expectation::flag(
+            "self_collision_free",
+            cf,
+            s.self_collision_free,
+        ));
     }
     if let Some(m) = e.max_orientation_error {
         let actual = s.max_orientation_error.unwrap_or(f64::INFINITY);
-        out.push(Expectation {
-            name: "max_orientation_error".into(),
-            relation: "≤".into(),
-            expected: m,
-            actual,
-            pass: actual <= m,
-        });
+        out.push(Expectation::bound("max_orientation_error", true, m, actual));
     }
     if let Some(m) = e.min_clearance {
-        out.push(Expectation {
-            name: "min_clearance".into(),
-            relation: "≥".into(),
-            expected: m,
-            actual: s.min_clearance.overall,
-            pass: s.min_clearance.overall >= m,
-        });
+        out.push(Expectation::bound(
+            "min_clearance",
+            false,
+            m,
+            s.min_clearance.overall,
+        ));
     }
     out
 }
