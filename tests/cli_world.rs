@@ -63,7 +63,7 @@ fn unknown_key_is_located() {
     assert_bad(
         &GOOD.replace("duration = 1.0", "duration = 1.0\nspeed = 3"),
         8,
-        "unknown field `speed`",
+        "unknown key `speed` in [task]",
     );
 }
 

@@ -39,3 +39,79 @@ impl WorldError {
         }
     }
 }
+
+/// A TOML or serde message in world-file words: keys and tables, numbers and arrays,
+/// never Rust type names; an unknown or missing key also names the table it is in.
+pub(super) fn in_world_words(message: &str, text: &str, span: Option<&Range<usize>>) -> String {
+    let mut m = message.trim().to_string();
+    for (from, to) in [
+        ("unknown field", "unknown key"),
+        ("missing field", "missing key"),
+        ("expected f64", "expected a number"),
+        ("expected i64", "expected a whole number"),
+        ("expected a boolean", "expected true or false"),
+        ("invalid type: sequence", "invalid type: an array"),
+        ("expected a sequence", "expected an array"),
+        ("invalid type: map", "invalid type: a table"),
+        ("expected a map", "expected a table"),
+        (
+            "expected an array of length",
+            "expected an array of exactly",
+        ),
+    ] {
+        m = m.replace(from, to);
+    }
+    if (m.starts_with("unknown key") || m.starts_with("missing key"))
+        && let Some(table) = span.and_then(|s| table_at(text, s.start))
+    {
+        if let Some((head, rest)) = m.split_once(", expected") {
+            return format!("{head} in {table}; expected{rest}");
+        }
+        return format!("{m} in {table}");
+    }
+    m
+}
+
+/// The table a byte offset lies in, as the file writes it: `[controller]`, `[[obstacle]]`,
+/// `[[obstacle]] shape` for an inline table.
+fn table_at(text: &str, pos: usize) -> Option<String> {
+    let pos = pos.min(text.len());
+    let before = &text[..pos];
+    let line_end = text[pos..].find('\n').map_or(text.len(), |e| pos + e);
+    let header = text[..line_end]
+        .lines()
+        .map(str::trim)
+        .filter(|l| l.starts_with('['))
+        .last()
+        .and_then(|l| l.find(']').map(|e| &l[..=e]))
+        .map(|h| {
+            if h.starts_with("[[") {
+                format!("{h}]")
+            } else {
+                h.to_string()
+            }
+        });
+    let line = before.rsplit('\n').next().unwrap_or("");
+    if line.trim_start().starts_with('[') {
+        // The key is a table header itself: it lives in the table its dotted name is in.
+        let name = line.trim_start().trim_start_matches('[');
+        return Some(match name.rsplit_once('.') {
+            Some((parent, _)) => format!("[{parent}]"),
+            None => "the file's top level (before any table)".to_string(),
+        });
+    }
+    let inline = line
+        .rfind('{')
+        .filter(|&o| !line[o..].contains('}'))
+        .and_then(|o| {
+            let key = line[..o].trim_end().strip_suffix('=')?.trim();
+            let key = key.rsplit([',', '{']).next()?.trim();
+            (!key.is_empty()).then(|| key.to_string())
+        });
+    match (header, inline) {
+        (Some(h), Some(k)) => Some(format!("{h} {k}")),
+        (None, Some(k)) => Some(k),
+        (Some(h), None) => Some(h),
+        (None, None) => Some("the file's top level (before any table)".to_string()),
+    }
+}

@@ -2,6 +2,7 @@
 //! no obstacle starts inside the arm.
 
 use super::ctx::{Ctx, is_plain_name};
+use super::error::in_world_words;
 use super::obstacles::build_obstacle;
 use super::overrides::{apply_overrides, blame};
 use super::raw::RawWorld;
@@ -45,7 +46,11 @@ impl World {
             )
         };
         let parsed = toml::from_str::<RawWorld>(text)
-            .map_err(|e| WorldError::at(&label, text, e.span(), e.message().trim().to_string()))
+            .map_err(|e| {
+                let span = e.span();
+                let message = in_world_words(e.message(), text, span.as_ref());
+                WorldError::at(&label, text, span, message)
+            })
             .and_then(|raw| build(&Ctx { file: &label, text }, &file, raw));
         parsed.map_err(|e| blame(text, sets, e))
     }

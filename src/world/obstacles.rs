@@ -73,7 +73,12 @@ fn build_motion(ctx: &Ctx, m: &S<RawMotion>, p0: &Point3<f64>) -> Result<Motion,
             return Err(ctx.err(
                 m.kind.span(),
                 format!(
-                    "unknown motion type '{kind}'; expected one of: linear, circle, sine, waypoints"
+                    "unknown motion type '{kind}'; expected one of: linear, circle, sine, waypoints{}",
+                    if ["crossing", "orbit", "oscillation", "thrown"].contains(&kind) {
+                        " (crossing, orbit, oscillation and thrown are [stress] motions, drawn by `clearance stress`)"
+                    } else {
+                        ""
+                    }
                 ),
             ));
         }

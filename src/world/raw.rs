@@ -24,7 +24,10 @@ impl<'de, const N: usize> Deserialize<'de> for Numbers<N> {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a world file: tables [robot], [task] and optional [controller], [sim], [[obstacle]], [expect], [stress]"
+)]
 pub(super) struct RawWorld {
     pub name: S<String>,
     #[serde(default)]
@@ -44,7 +47,7 @@ pub(super) struct RawWorld {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a [stress] table")]
 pub(super) struct RawStress {
     pub seed: Option<S<i64>>,
     pub obstacles: S<[i64; 2]>,
@@ -59,7 +62,10 @@ pub(super) struct RawStress {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a [robot] table with urdf and initial_joints"
+)]
 pub(super) struct RawRobot {
     pub urdf: S<String>,
     #[serde(default)]
@@ -76,7 +82,10 @@ pub(super) struct RawRobot {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a [task] table with type = \"circle\", \"line\", \"waypoints\" or \"hold\""
+)]
 pub(super) struct RawTask {
     #[serde(rename = "type")]
     pub kind: S<String>,
@@ -90,7 +99,7 @@ pub(super) struct RawTask {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a [controller] table")]
 pub(super) struct RawController {
     pub scheme: Option<S<String>>,
     pub solver: Option<S<String>>,
@@ -115,7 +124,7 @@ pub(super) struct RawController {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a [sim] table")]
 pub(super) struct RawSim {
     pub engine: Option<S<String>>,
     pub dt: Option<S<f64>>,
@@ -129,7 +138,10 @@ pub(super) struct RawSim {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a shape table such as { type = \"ball\", radius = 0.05 } (type: ball, cuboid, capsule or point)"
+)]
 pub(super) struct RawShape {
     #[serde(rename = "type")]
     pub kind: S<String>,
@@ -139,7 +151,10 @@ pub(super) struct RawShape {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a motion table such as { type = \"linear\", velocity = [0.0, 0.1, 0.0] } (type: linear, circle, sine or waypoints; crossing, orbit, oscillation and thrown are [stress] motions, not world motions)"
+)]
 pub(super) struct RawMotion {
     #[serde(rename = "type")]
     pub kind: S<String>,
@@ -153,7 +168,10 @@ pub(super) struct RawMotion {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "an [[obstacle]] table with name, shape and position"
+)]
 pub(super) struct RawObstacle {
     pub name: S<String>,
     pub shape: S<RawShape>,
@@ -167,7 +185,7 @@ pub(super) struct RawObstacle {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "an [expect] table")]
 pub(super) struct RawExpect {
     pub collision_free: Option<bool>,
     pub max_tracking_error: Option<S<f64>>,
