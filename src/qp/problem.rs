@@ -17,6 +17,27 @@ pub const MAX_ROWS: usize = 10_000;
 pub const MAX_MAGNITUDE: f64 = 1e150;
 
 /// A validated convex QP. Build it with [`Qp::new`]; `Q = I` and `q = 0` unless set.
+///
+/// Minimize ½‖x‖² subject to x₁ + x₂ = 1 and x₁ ≥ 0.7, with the SDNN:
+///
+/// ```
+/// use clearance::solver::NetworkSettings;
+/// use clearance::{Qp, SolverKind, Status};
+/// use nalgebra::{DMatrix, DVector};
+///
+/// let qp = Qp::new(
+///     DMatrix::from_row_slice(1, 2, &[1.0, 1.0]),   // A
+///     DVector::from_vec(vec![1.0]),                // b
+///     DMatrix::identity(2, 2),                     // F
+///     DVector::from_vec(vec![0.7, f64::NEG_INFINITY]), // lower
+///     DVector::from_vec(vec![f64::INFINITY, f64::INFINITY]), // upper
+/// )?;
+/// let mut sdnn = SolverKind::Sdnn.build(NetworkSettings::default());
+/// let s = sdnn.solve(&qp);
+/// assert_eq!(s.report.status, Status::Solved);
+/// assert!((s.x[0] - 0.7).abs() < 1e-8 && (s.x[1] - 0.3).abs() < 1e-8);
+/// # Ok::<(), clearance::QpError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Qp {
     /// Quadratic cost Q (n×n, symmetric positive definite); `None` means identity.

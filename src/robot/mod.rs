@@ -141,6 +141,21 @@ pub struct Link {
 }
 
 /// A serial chain from a base link to a tip link.
+///
+/// ```
+/// use clearance::{Point3, Robot};
+///
+/// let pa10 = Robot::from_urdf_file("urdf/pa10.urdf", None, Some("tool"))?;
+/// let q0 = [0.0, -std::f64::consts::FRAC_PI_4, 0.0, std::f64::consts::FRAC_PI_2, 0.0,
+///           -std::f64::consts::FRAC_PI_4, 0.0];
+/// // The paper's start pose puts the tool at (0.0212, 0, 1.0446) m.
+/// let tool = pa10.end_effector(&q0);
+/// assert!((tool - Point3::new(0.0212, 0.0, 1.0446)).norm() < 1e-4);
+/// // The tool point's Jacobian Je: 3 rows, one column per joint.
+/// let je = pa10.forward(&q0).point_jacobian(pa10.tip(), &tool);
+/// assert_eq!(je.shape(), (3, 7));
+/// # Ok::<(), clearance::RobotError>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Robot {
     /// The URDF robot name.

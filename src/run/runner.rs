@@ -41,6 +41,23 @@ pub struct StepRecord {
 
 /// A world being run step by step: the engine, the controller, the last measurement,
 /// and the running statistics that become the [`Summary`].
+///
+/// Step a world yourself, e.g. to look at each step's command and clearances:
+///
+/// ```
+/// use clearance::{Runner, World};
+///
+/// let world = World::load_with("worlds/crossing.toml", &["sim.duration=0.5".into()])?;
+/// let mut runner = Runner::new(&world);
+/// let mut closest = f64::INFINITY;
+/// while !runner.finished() {
+///     let record = runner.step();
+///     closest = record.clearance.iter().copied().fold(closest, f64::min);
+/// }
+/// let summary = runner.finish();
+/// assert_eq!(summary.min_clearance.overall, closest);
+/// # Ok::<(), clearance::WorldError>(())
+/// ```
 pub struct Runner<'w> {
     world: &'w World,
     engine: Box<dyn Engine>,

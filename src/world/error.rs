@@ -81,8 +81,7 @@ fn table_at(text: &str, pos: usize) -> Option<String> {
     let header = text[..line_end]
         .lines()
         .map(str::trim)
-        .filter(|l| l.starts_with('['))
-        .last()
+        .rfind(|l| l.starts_with('['))
         .and_then(|l| l.find(']').map(|e| &l[..=e]))
         .map(|h| {
             if h.starts_with("[[") {

@@ -6,6 +6,7 @@
 
 mod ctx;
 mod error;
+mod in_code;
 mod load;
 mod obstacles;
 mod overrides;

@@ -1,0 +1,141 @@
+//! A world built in code, without a world file: the same defaults as an empty table,
+//! and the same start checks as the loader (joints within limits, nothing inside the arm).
+
+use super::ctx::is_plain_name;
+use super::{Expect, World, WorldError};
+use crate::control::{ControllerSpec, Sensing};
+use crate::physics::{
+    Obstacle, ObstacleShape, SceneShapes, SimSpec, convexify_meshes, measure_self, self_touches_of,
+};
+use crate::robot::Robot;
+use crate::trajectory::{Orientation, Task};
+use std::path::PathBuf;
+
+impl World {
+    /// A world of `robot` starting at `initial_joints` [rad or m] and moving its tool along
+    /// `task`, with every default of a world file that gives only `[robot]` and `[task]`
+    /// (controller as [`ControllerSpec::for_robot`], [`SimSpec::for_duration`] of the task,
+    /// exact sensing, no obstacle, nothing expected). Change the public fields to taste;
+    /// add obstacles with [`World::with_obstacle`], which checks them.
+    ///
+    /// ```
+    /// use clearance::{Point3, Robot, Task, World};
+    ///
+    /// let robot = Robot::from_urdf_file("urdf/pa10.urdf", None, Some("tool"))?;
+    /// let q0 = [0.0, -0.785, 0.0, 1.571, 0.0, -0.785, 0.0];
+    /// let task = Task::Line { to: Point3::new(0.1, 0.1, 1.0), duration: 1.0 };
+    /// let world = World::new("line", robot, &q0, task)?;
+    /// assert_eq!(world.sim.duration, 1.0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn new(
+        name: &str,
+        mut robot: Robot,
+        initial_joints: &[f64],
+        task: Task,
+    ) -> Result<World, WorldError> {
+        let fail = |message: String| WorldError::at(&in_code(name), "", None, message);
+        if !is_plain_name(name) {
+            return Err(fail(format!(
+                "name '{}' names the output folder; expected 1 to 64 letters, digits, '_', '-' or '.' (not first)",
+                name.escape_debug()
+            )));
+        }
+        if initial_joints.len() != robot.dof() {
+            return Err(fail(format!(
+                "{} initial joint values for {} movable joints",
+                initial_joints.len(),
+                robot.dof()
+            )));
+        }
+        for (v, (j, l)) in initial_joints
+            .iter()
+            .zip(robot.movable_joints().zip(robot.limits()))
+        {
+            if !v.is_finite() || *v < l.lower || *v > l.upper {
+                return Err(fail(format!(
+                    "initial value {v} of joint '{}' is outside its limits [{}, {}]",
+                    j.name, l.lower, l.upper
+                )));
+            }
+        }
+        convexify_meshes(&mut robot, false);
+        let frames = robot.forward(initial_joints);
+        let shapes = SceneShapes::new(&robot, &[]);
+        let start_self = measure_self(&shapes.links, &frames.links, &shapes.self_pairs, 0.0);
+        if let Some(t) = self_touches_of(&start_self).first() {
+            return Err(fail(format!(
+                "the initial joints put link '{}' inside link '{}'",
+                robot.links[t.link].name, robot.links[t.other].name
+            )));
+        }
+        Ok(World {
+            name: name.to_string(),
+            description: String::new(),
+            file: in_code(name),
+            controller: ControllerSpec::for_robot(&robot),
+            sim: SimSpec::for_duration(task.duration()),
+            robot,
+            initial_joints: initial_joints.to_vec(),
+            task,
+            orientation: Orientation::Free,
+            sensing: Sensing::default(),
+            obstacles: Vec::new(),
+            expect: Expect::default(),
+            stress: None,
+            source: String::new(),
+        })
+    }
+
+    /// The world with `obstacle` added; refused when its name is not a plain name or is
+    /// taken, its position or sizes are not finite and positive, or it starts inside the
+    /// arm. (A motion's numbers are not checked here: a non-finite one stops the run as
+    /// diverged.)
+    pub fn with_obstacle(mut self, obstacle: Obstacle) -> Result<World, WorldError> {
+        let fail = |message: String| WorldError::at(&self.file, "", None, message);
+        if !is_plain_name(&obstacle.name) {
+            return Err(fail(format!(
+                "obstacle name '{}' becomes a trace.csv column; expected 1 to 64 letters, digits, '_', '-' or '.' (not first)",
+                obstacle.name.escape_debug()
+            )));
+        }
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        let sizes_ok = match obstacle.shape {
+            ObstacleShape::Ball { radius } => positive(radius),
+            ObstacleShape::Cuboid { half_extents } => half_extents.iter().all(|&h| positive(h)),
+            // A capsule's half height may be 0 (a ball), never negative.
+            ObstacleShape::Capsule {
+                half_height,
+                radius,
+            } => positive(radius) && half_height.is_finite() && half_height >= 0.0,
+            ObstacleShape::Point => true,
+        };
+        if !sizes_ok || !obstacle.position.iter().all(|x| x.is_finite()) {
+            return Err(fail(format!(
+                "obstacle '{}': expected a finite position and sizes > 0, got {:?} at {:?}",
+                obstacle.name, obstacle.shape, obstacle.position
+            )));
+        }
+        if self.obstacles.iter().any(|o| o.name == obstacle.name) {
+            return Err(fail(format!(
+                "obstacle name '{}' is used twice",
+                obstacle.name
+            )));
+        }
+        if let Some((d, li)) = self.clearance_at_start(&obstacle)
+            && d <= 0.0
+        {
+            return Err(fail(format!(
+                "obstacle '{}' starts inside link '{}' (penetration {:.4} m)",
+                obstacle.name, self.robot.links[li].name, -d
+            )));
+        }
+        self.obstacles.push(obstacle);
+        Ok(self)
+    }
+}
+
+/// What errors name as the file of a world built in code.
+fn in_code(name: &str) -> PathBuf {
+    PathBuf::from(format!("world '{name}' (built in code)"))
+}
