@@ -141,6 +141,7 @@ impl<'w> Runner<'w> {
                 scheme: w.controller.scheme.to_string(),
                 solver: w.controller.solver.to_string(),
                 engine: w.sim.engine.to_string(),
+                joints: w.robot.movable_joints().map(|j| j.name.clone()).collect(),
                 steps,
                 dt: w.sim.dt,
                 safety_margin: w.controller.params.safety_margin,

@@ -89,6 +89,9 @@ pub struct Summary {
     pub solver: String,
     /// Engine that moved the bodies ("rapier" or "kinematic").
     pub engine: String,
+    /// The URDF's movable joint names, base to tip: the order of every per-joint list
+    /// (and of trace.csv's joint columns).
+    pub joints: Vec<String>,
     /// Steps simulated.
     pub steps: usize,
     /// Time step [s].

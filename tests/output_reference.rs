@@ -1,0 +1,258 @@
+//! docs/outputs.md against the files: every field a run or a sweep writes is named in
+//! the reference, and every field the reference names is written (nested fields where
+//! their parent is present).
+
+mod common;
+
+use common::clearance;
+use serde_json::Value;
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn reference() -> String {
+    std::fs::read_to_string(Path::new(ROOT).join("docs/outputs.md")).unwrap()
+}
+
+/// The first cells (backticked) of the table rows in the section whose heading holds
+/// `heading`, up to the next heading.
+fn documented(doc: &str, heading: &str) -> BTreeSet<String> {
+    let start = doc
+        .lines()
+        .position(|l| l.starts_with('#') && l.contains(heading))
+        .unwrap_or_else(|| panic!("no section {heading} in docs/outputs.md"));
+    doc.lines()
+        .skip(start + 1)
+        .take_while(|l| !l.starts_with('#'))
+        .filter_map(|l| l.strip_prefix("| `"))
+        .filter_map(|l| l.split_once("` |").map(|(k, _)| k.to_string()))
+        .flat_map(|k| {
+            // "`rd_x`, `rd_y`, `rd_z`" rows name several columns.
+            k.split("`, `").map(str::to_string).collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// The dotted paths of a JSON value's fields; `leaf(path)` stops the descent (maps
+/// keyed by names, percentiles); an array of objects is described by its first element.
+fn paths(v: &Value, at: &str, leaf: &dyn Fn(&str) -> bool, out: &mut BTreeSet<String>) {
+    let join = |k: &str| {
+        if at.is_empty() {
+            k.to_string()
+        } else {
+            format!("{at}.{k}")
+        }
+    };
+    match v {
+        Value::Object(m) if at.is_empty() || !leaf(at) => {
+            for (k, x) in m {
+                let p = join(k);
+                out.insert(p.clone());
+                paths(x, &p, leaf, out);
+            }
+        }
+        Value::Array(items) if !leaf(at) => {
+            if let Some(first @ Value::Object(_)) = items.first() {
+                paths(first, at, leaf, out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// The documented fields whose type column says they are maps, percentiles or pairs:
+/// their inner keys are data, not fields.
+fn leaves(doc: &str, heading: &str) -> BTreeSet<String> {
+    let start = doc
+        .lines()
+        .position(|l| l.starts_with('#') && l.contains(heading))
+        .unwrap();
+    doc.lines()
+        .skip(start + 1)
+        .take_while(|l| !l.starts_with('#'))
+        .filter_map(|l| l.strip_prefix("| `"))
+        .filter_map(|l| {
+            let (k, rest) = l.split_once("` |")?;
+            let ty = rest.split('|').next()?.trim();
+            (ty.starts_with("map") || ty.starts_with("percentiles")).then(|| k.to_string())
+        })
+        .collect()
+}
+
+fn read_json(p: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+/// Asserts the fields seen equal the documented ones, apart from documented fields
+/// under a parent that was null or absent in every file (`optional` prefixes).
+fn assert_same(what: &str, seen: &BTreeSet<String>, doc: &BTreeSet<String>, optional: &[&str]) {
+    let undocumented: Vec<_> = seen.difference(doc).collect();
+    let unseen: Vec<_> = doc
+        .difference(seen)
+        .filter(|k| !optional.iter().any(|o| k.starts_with(o)))
+        .collect();
+    assert!(
+        undocumented.is_empty() && unseen.is_empty(),
+        "{what}: written but not in docs/outputs.md: {undocumented:?}; in docs/outputs.md \
+         but not written: {unseen:?}"
+    );
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("clearance-outref-{}-{name}", std::process::id()));
+    std::fs::remove_dir_all(&d).ok();
+    d
+}
+
+/// Runs `world` with `sets` into a fresh folder.
+fn run(world: &str, sets: &[&str], name: &str) -> PathBuf {
+    let dir = out_dir(name);
+    let mut args = vec!["run", world, "--out", dir.to_str().unwrap()];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    let o = clearance(&args);
+    assert!(
+        o.status.code().is_some_and(|c| c <= 1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    dir
+}
+
+#[test]
+fn summary_json_fields_are_the_documented_ones() {
+    let doc = reference();
+    let heading = "summary.json";
+    let documented = documented(&doc, "`clearance run`: summary.json");
+    let leaves = leaves(&doc, "`clearance run`: summary.json");
+    let leaf = |p: &str| leaves.contains(p);
+    let mut seen = BTreeSet::new();
+    // A contact and a held orientation; a self-contact.
+    for (world, sets, name) in [
+        (
+            "worlds/crossing.toml",
+            &[
+                "controller.scheme=none",
+                "sim.engine=kinematic",
+                "task.orientation=hold",
+            ][..],
+            "contact",
+        ),
+        (
+            "worlds/panda_self.toml",
+            &["controller.self_collision=false", "sim.engine=kinematic"][..],
+            "self",
+        ),
+    ] {
+        let dir = run(world, sets, name);
+        paths(&read_json(&dir.join(heading)), "", &leaf, &mut seen);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+    assert_same(heading, &seen, &documented, &["divergence."]);
+}
+
+#[test]
+fn sweep_files_fields_are_the_documented_ones() {
+    let doc = reference();
+    let dir = out_dir("sweep");
+    let o = clearance(&[
+        "stress",
+        "worlds/stress_moving.toml",
+        "--runs",
+        "4",
+        "--set",
+        "sim.duration=0.5",
+        "--set",
+        "sim.engine=kinematic",
+        "--vary",
+        "controller.scheme=inequality,none",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let variant = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.join("runs.jsonl").is_file())
+        .expect("a variant folder");
+
+    // runs.jsonl: every record.
+    let (documented_runs, leaves_runs) = (
+        documented(&doc, "### runs.jsonl"),
+        leaves(&doc, "### runs.jsonl"),
+    );
+    let mut seen = BTreeSet::new();
+    for line in std::fs::read_to_string(variant.join("runs.jsonl"))
+        .unwrap()
+        .lines()
+    {
+        let v: Value = serde_json::from_str(line).unwrap();
+        paths(&v, "", &|p| leaves_runs.contains(p), &mut seen);
+    }
+    // No run in a 0.5 s sweep needs to touch: the contact's fields are documented as
+    // summary.json's.
+    assert_same("runs.jsonl", &seen, &documented_runs, &["first_contact."]);
+
+    // summary.json of a sweep: its bins are documented once, as `bin.…`.
+    let h = "### summary.json of a sweep";
+    let (documented_sum, leaves_sum) = (documented(&doc, h), leaves(&doc, h));
+    let mut seen = BTreeSet::new();
+    let v = read_json(&variant.join("summary.json"));
+    let mut raw = BTreeSet::new();
+    let bin_leaf = |p: &str| {
+        let p = bin_path(p);
+        leaves_sum.contains(&p)
+    };
+    paths(&v, "", &bin_leaf, &mut raw);
+    for p in raw {
+        seen.insert(bin_path(&p));
+        if let Some((parent, _)) = p.split_once('.') {
+            seen.insert(parent.to_string());
+        }
+    }
+    assert_same(h, &seen, &documented_sum, &[]);
+
+    // sweep.json.
+    let mut top = BTreeSet::new();
+    if let Value::Object(m) = read_json(&variant.join("sweep.json")) {
+        top.extend(m.keys().cloned());
+    }
+    assert_same("sweep.json", &top, &documented(&doc, "### sweep.json"), &[]);
+
+    // comparison.json: rows documented once, as `row.…`.
+    let h = "### comparison.json";
+    let (documented_cmp, leaves_cmp) = (documented(&doc, h), leaves(&doc, h));
+    let mut raw = BTreeSet::new();
+    let row_leaf = |p: &str| leaves_cmp.contains(&row_path(p));
+    paths(
+        &read_json(&dir.join("comparison.json")),
+        "",
+        &row_leaf,
+        &mut raw,
+    );
+    let seen: BTreeSet<String> = raw.iter().map(|p| row_path(p)).collect();
+    assert_same(h, &seen, &documented_cmp, &[]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `overall.runs`, `by_speed.runs`, `by_count.runs` → `bin.runs`.
+fn bin_path(p: &str) -> String {
+    for b in ["overall.", "by_speed.", "by_count."] {
+        if let Some(rest) = p.strip_prefix(b) {
+            return format!("bin.{rest}");
+        }
+    }
+    p.to_string()
+}
+
+/// `variants.overall.runs`, `variants.by_speed.runs` → `row.runs`.
+fn row_path(p: &str) -> String {
+    for b in ["variants.overall.", "variants.by_speed."] {
+        if let Some(rest) = p.strip_prefix(b) {
+            return format!("row.{rest}");
+        }
+    }
+    p.to_string()
+}
