@@ -73,3 +73,26 @@ fn shape_errors_are_reported_with_the_line() {
     let (_, _, code) = run_qp("sdnn", &format!("{GOOD}\n"));
     assert_eq!(code, 0);
 }
+
+#[test]
+fn type_errors_speak_the_line_format_words() {
+    let lines = [
+        (r#"{"A": 3}"#, "A: invalid type: integer `3`, expected a list"),
+        (
+            r#"{"A": [["a"]], "b": [1], "F": [[1]], "lower": [0], "upper": [1]}"#,
+            "A[0][0]: invalid type: string \"a\", expected a number",
+        ),
+        (
+            r#"{"A": [[1]], "b": [1], "F": [[1]], "lower": [0], "upper": [1], "x": 1}"#,
+            "unknown key `x`",
+        ),
+    ];
+    for (line, wanted) in lines {
+        let (_, err, code) = run_qp("sdnn", line);
+        assert_eq!(code, 2, "{line}: {err}");
+        assert!(err.contains(wanted), "{line}: {err:?} lacks {wanted:?}");
+        for rust in ["sequence", "f64", "struct", "field"] {
+            assert!(!err.contains(rust), "{line}: {err:?} says {rust:?}");
+        }
+    }
+}

@@ -13,7 +13,10 @@ pub const MAX_LINE_BYTES: usize = 16 << 20;
 
 /// One problem line: `A` and `F` as lists of rows; `null` in `lower`/`upper` is unbounded.
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a QP object: {\"A\": [[...]], \"b\": [...], \"F\": [[...]], \"lower\": [...], \"upper\": [...]} (\"Q\" and \"q\" optional)"
+)]
 pub struct QpJson {
     /// Equality rows.
     #[serde(rename = "A", default)]
@@ -89,6 +92,22 @@ fn rows_in_range(what: &str, rows: &[Vec<f64>]) -> Result<(), String> {
     Ok(())
 }
 
+/// A serde message in the words of the line format (lists, objects, numbers), not
+/// Rust's (sequence, map, f64, struct).
+fn in_json_words(message: &str) -> String {
+    [
+        ("expected a sequence", "expected a list"),
+        ("invalid type: sequence", "invalid type: a list"),
+        ("expected a map", "expected an object"),
+        ("invalid type: map", "invalid type: an object"),
+        ("expected f64", "expected a number"),
+        ("unknown field", "unknown key"),
+        ("missing field", "missing key"),
+    ]
+    .iter()
+    .fold(message.to_string(), |m, (from, to)| m.replace(from, to))
+}
+
 impl QpJson {
     /// Parses one line. A syntax or type error names where it is, e.g.
     /// `b[0]: number out of range at line 1 column 23` for `1e999`.
@@ -99,11 +118,12 @@ impl QpJson {
                 .path()
                 .iter()
                 .any(|s| !matches!(s, serde_path_to_error::Segment::Unknown));
-            if known {
+            let message = if known {
                 format!("{}: {}", e.path(), e.inner())
             } else {
                 e.into_inner().to_string()
-            }
+            };
+            in_json_words(&message)
         })?;
         de.end().map_err(|e| e.to_string())?;
         Ok(parsed)
