@@ -534,3 +534,28 @@ fn a_barely_infeasible_qp_is_certified() {
         );
     }
 }
+
+#[test]
+fn the_active_set_ends_every_cold_bench_qp_in_a_few_changes() {
+    // Cold from u = 0, the dual active set adds (and rarely drops) one row per change:
+    // on the bench sets it should settle without the network's Euler steps, whose
+    // count runs to hundreds on these QPs (README, "Active set").
+    let robot = pa10();
+    for rows in [2, 8, 32] {
+        let set = samples::random_set(&robot, 42 + rows as u64, rows, 200);
+        let mut sdnn = SolverKind::Sdnn.build(NetworkSettings::default());
+        for (k, qp) in set.iter().enumerate() {
+            sdnn.reset();
+            let s = sdnn.solve(qp);
+            assert_eq!(s.report.status, Status::Solved);
+            // Measured: at most 3, 10 and 16 changes for 2, 8 and 32 obstacle rows
+            // (12, 17 and 42 rows in all); one change per row is the bound asserted.
+            let all_rows = qp.m() + qp.p();
+            assert!(
+                s.report.iterations <= all_rows,
+                "{rows} obstacle rows, QP {k}: {} iterations for {all_rows} rows",
+                s.report.iterations
+            );
+        }
+    }
+}
