@@ -21,7 +21,8 @@ pub fn run_recorded(
     if let Some(t) = trace.as_mut() {
         writeln!(t, "{}", trace::header(w))?;
     }
-    let mut playback = record.then(|| Playback::new(w, runner.engine().shapes()));
+    let mut playback =
+        record.then(|| Playback::starting(w, runner.engine().shapes(), runner.measurement()));
     let mut line = String::new();
     while !runner.finished() {
         let r = runner.step();

@@ -1,14 +1,18 @@
 //! What a 3D playback needs from a run, recorded from the simulated bodies: link and
-//! obstacle shapes once, then per frame their poses, the desired and actual end-effector
-//! positions, the critical points, and the touching pairs. Written as `playback.json`.
+//! obstacle shapes (and the obstacles' safety-margin shells) once, then per frame their
+//! poses, the desired and actual end-effector positions, the critical points, the
+//! clearances and the touching pairs, from the start (t = 0) on. Written as
+//! `playback.json`.
 
 use super::StepRecord;
-use crate::control::Measurement;
-use crate::physics::{SceneShapes, from_vec};
+use crate::control::{FAR, Measurement};
+use crate::physics::{ObstacleShape, SceneShapes, clearances, from_vec};
+use crate::trajectory::Goal;
 use crate::world::World;
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use rapier3d_f64::parry::shape::SharedShape;
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use rapier3d_f64::parry::shape::{Ball, Capsule, SharedShape};
 use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
 
 /// A pose as [x, y, z, qx, qy, qz, qw].
 pub type PackedPose = [f32; 7];
@@ -22,7 +26,9 @@ fn pose(iso: &Isometry3<f64>) -> PackedPose {
 /// hull as its triangles.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ShapeView {
-    /// "ball", "capsule", "cylinder", "cuboid" or "hull".
+    /// "ball", "point" (a point obstacle: a ball of radius
+    /// [`POINT_RADIUS`](crate::physics::POINT_RADIUS)), "capsule", "cylinder", "cuboid"
+    /// or "hull".
     pub kind: String,
     /// Radius [m] (ball, capsule, cylinder).
     pub radius: f32,
@@ -47,9 +53,16 @@ pub struct BodyView {
     pub name: String,
     /// Its shapes.
     pub shapes: Vec<ShapeView>,
+    /// An obstacle's shapes grown by the safety margin, in the body frame: where a link
+    /// surface may not enter. A ball (or point) of radius r gives a ball of radius
+    /// r + margin and a capsule one of radius r + margin (both exact); a cuboid gives the
+    /// hull of its corners offset by the margin in 114 directions (the rounded box,
+    /// inscribed, within 4 % of the margin). Empty for links.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub margin_shell: Vec<ShapeView>,
 }
 
-/// One frame.
+/// One frame: the state measured at `t` (the first frame at t = 0, before any step).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Frame {
     /// Simulated time [s].
@@ -58,18 +71,25 @@ pub struct Frame {
     pub links: Vec<PackedPose>,
     /// PackedPose of each obstacle.
     pub obstacles: Vec<PackedPose>,
-    /// Desired end-effector position.
+    /// Desired end-effector position [m].
     pub desired: [f32; 3],
-    /// Simulated end-effector position.
+    /// Simulated end-effector position [m].
     pub actual: [f32; 3],
-    /// Critical points used by the QP of this step: [link point xyz, obstacle point xyz].
+    /// Critical points used by the QP of the step that ended at `t` (so computed from
+    /// what the controller saw a step earlier): [link point xyz, partner point xyz] [m],
+    /// the partner an obstacle or, for self pairs, another link. At t = 0 those of the
+    /// first command, which is computed from the t = 0 measurement.
     pub critical: Vec<[f32; 6]>,
     /// Touching pairs: [index into links, obstacle index].
     pub contacts: Vec<[usize; 2]>,
-    /// Tracking error [m].
+    /// Tracking error |desired − actual| [m].
     pub tracking_error: f32,
-    /// Smallest clearance [m].
+    /// Smallest clearance over the obstacles [m] (100 m, the cap, without obstacles).
     pub clearance: f32,
+    /// Clearance per obstacle, in the order of [`Playback::obstacles`] [m] (capped at
+    /// 100 m).
+    #[serde(default)]
+    pub clearances: Vec<f32>,
 }
 
 /// A run's playback.
@@ -85,7 +105,8 @@ pub struct Playback {
     pub links: Vec<BodyView>,
     /// Obstacles.
     pub obstacles: Vec<BodyView>,
-    /// Frames, at most [`Playback::FPS`] per simulated second plus every touching step.
+    /// Frames: the start (t = 0), then at most [`Playback::FPS`] per simulated second
+    /// plus every touching step.
     pub frames: Vec<Frame>,
     #[serde(skip)]
     link_index: Vec<usize>,
@@ -137,6 +158,50 @@ fn shape_view(shape: &SharedShape, local: &Isometry3<f64>) -> ShapeView {
     v
 }
 
+/// The direction set of the cuboid shell: 7 rings of 16 (every π/8 in latitude and
+/// longitude) and the two poles, so the six face normals are among them.
+fn shell_directions() -> Vec<Vector3<f64>> {
+    let mut d = vec![Vector3::z(), -Vector3::z()];
+    for i in -3..=3 {
+        let lat = f64::from(i) * PI / 8.0;
+        for j in 0..16 {
+            let lon = f64::from(j) * PI / 8.0;
+            d.push(Vector3::new(
+                lat.cos() * lon.cos(),
+                lat.cos() * lon.sin(),
+                lat.sin(),
+            ));
+        }
+    }
+    d
+}
+
+/// An obstacle shape grown by `margin` (see [`BodyView::margin_shell`]).
+fn margin_shell(shape: &SharedShape, margin: f64) -> Option<ShapeView> {
+    let local = Isometry3::identity();
+    let grown = if let Some(b) = shape.as_ball() {
+        SharedShape::new(Ball::new(b.radius + margin))
+    } else if let Some(c) = shape.as_capsule() {
+        SharedShape::new(Capsule::new(c.segment.a, c.segment.b, c.radius + margin))
+    } else if let Some(c) = shape.as_cuboid() {
+        let h = from_vec(c.half_extents);
+        let dirs = shell_directions();
+        let mut points = Vec::with_capacity(8 * dirs.len());
+        for corner in 0..8 {
+            let sign = |k: usize| if corner >> k & 1 == 1 { 1.0 } else { -1.0 };
+            let v = Vector3::new(sign(0) * h.x, sign(1) * h.y, sign(2) * h.z);
+            points.extend(dirs.iter().map(|u| {
+                let p = v + u * margin;
+                rapier3d_f64::math::Vector::new(p.x, p.y, p.z)
+            }));
+        }
+        SharedShape::convex_hull(&points)?
+    } else {
+        return None;
+    };
+    Some(shape_view(&grown, &local))
+}
+
 impl Playback {
     /// Frames per simulated second kept (touching steps are always kept).
     pub const FPS: f64 = 50.0;
@@ -154,6 +219,7 @@ impl Playback {
                 links.push(BodyView {
                     name: l.name.clone(),
                     shapes,
+                    margin_shell: Vec::new(),
                 });
                 link_index.push(i);
             }
@@ -162,9 +228,18 @@ impl Playback {
             .obstacles
             .iter()
             .zip(&scene.obstacles)
-            .map(|(o, s)| BodyView {
-                name: o.name.clone(),
-                shapes: vec![shape_view(&s.shape, &Isometry3::identity())],
+            .map(|(o, s)| {
+                let mut view = shape_view(&s.shape, &Isometry3::identity());
+                if o.shape == ObstacleShape::Point {
+                    view.kind = "point".into();
+                }
+                BodyView {
+                    name: o.name.clone(),
+                    shapes: vec![view],
+                    margin_shell: margin_shell(&s.shape, w.controller.params.safety_margin)
+                        .into_iter()
+                        .collect(),
+                }
             })
             .collect();
         Playback {
@@ -180,39 +255,78 @@ impl Playback {
         }
     }
 
+    /// As [`Playback::new`], with the start frame: `m`, the measurement at t = 0 before
+    /// any step (its critical points come with the first [`Playback::record`]).
+    pub fn starting(w: &World, scene: &SceneShapes, m: &Measurement) -> Playback {
+        let mut p = Playback::new(w, scene);
+        let tip = w.robot.tip();
+        let actual = m.tool_position(&w.robot);
+        let desired = Goal::at(&w.task, &w.orientation, &m.link_poses[tip], m.time).position;
+        let mut contacts: Vec<(usize, usize)> =
+            m.touches.iter().map(|t| (t.link, t.obstacle)).collect();
+        contacts.sort_unstable();
+        let frame = p.frame(m, &desired, &actual, &[], &contacts, &clearances(scene, m));
+        p.frames.push(frame);
+        p
+    }
+
     /// Records the state measured after a step (every n-th step, and every touching one).
     pub fn record(&mut self, m: &Measurement, r: &StepRecord) {
         self.step += 1;
+        let critical = r.command.critical_points.iter().map(|c| {
+            let (a, b) = (c.link_point, c.obstacle_point);
+            [a.x, a.y, a.z, b.x, b.y, b.z].map(|v| v as f32)
+        });
+        if self.step == 1
+            && let Some(start) = self.frames.first_mut()
+        {
+            // the first command is computed from the start measurement
+            start.critical = critical.clone().collect();
+        }
         if !self.step.is_multiple_of(self.every) && r.contacts.is_empty() {
             return;
         }
-        let f = |p: &nalgebra::Point3<f64>| [p.x as f32, p.y as f32, p.z as f32];
-        self.frames.push(Frame {
-            t: r.time as f32,
+        let critical: Vec<[f32; 6]> = critical.collect();
+        let frame = self.frame(
+            m,
+            &r.desired,
+            &r.actual,
+            &critical,
+            &r.contacts,
+            &r.clearance,
+        );
+        self.frames.push(frame);
+    }
+
+    /// A frame of `m` with what the run judged of it.
+    fn frame(
+        &self,
+        m: &Measurement,
+        desired: &Point3<f64>,
+        actual: &Point3<f64>,
+        critical: &[[f32; 6]],
+        contacts: &[(usize, usize)],
+        clearance: &[f64],
+    ) -> Frame {
+        let f = |p: &Point3<f64>| [p.x as f32, p.y as f32, p.z as f32];
+        Frame {
+            t: m.time as f32,
             links: self
                 .link_index
                 .iter()
                 .map(|&i| pose(&m.link_poses[i]))
                 .collect(),
             obstacles: m.obstacle_poses.iter().map(pose).collect(),
-            desired: f(&r.desired),
-            actual: f(&r.actual),
-            critical: r
-                .command
-                .critical_points
-                .iter()
-                .map(|c| {
-                    let (a, b) = (f(&c.link_point), f(&c.obstacle_point));
-                    [a[0], a[1], a[2], b[0], b[1], b[2]]
-                })
-                .collect(),
-            contacts: r
-                .contacts
+            desired: f(desired),
+            actual: f(actual),
+            critical: critical.to_vec(),
+            contacts: contacts
                 .iter()
                 .filter_map(|&(l, o)| self.link_index.iter().position(|&i| i == l).map(|k| [k, o]))
                 .collect(),
-            tracking_error: r.tracking_error as f32,
-            clearance: r.clearance.iter().copied().fold(f64::INFINITY, f64::min) as f32,
-        });
+            tracking_error: (desired - actual).norm() as f32,
+            clearance: clearance.iter().copied().fold(FAR, f64::min) as f32,
+            clearances: clearance.iter().map(|&c| c as f32).collect(),
+        }
     }
 }
