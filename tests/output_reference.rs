@@ -129,6 +129,7 @@ fn summary_json_fields_are_the_documented_ones() {
     let leaves = leaves(&doc, "`clearance run`: summary.json");
     let leaf = |p: &str| leaves.contains(p);
     let mut seen = BTreeSet::new();
+    let mut playback = BTreeSet::new();
     // A contact and a held orientation; a self-contact.
     for (world, sets, name) in [
         (
@@ -148,9 +149,31 @@ fn summary_json_fields_are_the_documented_ones() {
     ] {
         let dir = run(world, sets, name);
         paths(&read_json(&dir.join(heading)), "", &leaf, &mut seen);
+        let mut raw = BTreeSet::new();
+        paths(
+            &read_json(&dir.join("playback.json")),
+            "",
+            &|_| false,
+            &mut raw,
+        );
+        playback.extend(raw.iter().map(|p| shape_path(p)));
         std::fs::remove_dir_all(&dir).ok();
     }
     assert_same(heading, &seen, &documented, &["divergence."]);
+    // The PA10's capsules and the Panda's hulls; a ball obstacle (no cuboid here).
+    let h = "`clearance run`: playback.json";
+    assert_same(h, &playback, &self::documented(&doc, h), &[]);
+}
+
+/// `links.shapes.kind`, `obstacles.margin_shell.kind` → `shapes.kind`: every shape list
+/// holds the same shapes, documented once.
+fn shape_path(p: &str) -> String {
+    for list in [".shapes.", ".margin_shell."] {
+        if let Some((_, rest)) = p.split_once(list) {
+            return format!("shapes.{rest}");
+        }
+    }
+    p.to_string()
 }
 
 #[test]
