@@ -592,6 +592,26 @@ fn duplicate_link_and_joint_names_are_refused() {
     assert!(matches!(e, RobotError::DuplicateJoint { .. }), "{e:?}");
 }
 
+#[test]
+fn movable_joint_names_that_would_break_a_trace_column_are_refused() {
+    for bad in ["a,b", "a\"b", "a[1]", "a]", "a&#10;b", " a", ""] {
+        let text = arm(&[]).replace(
+            r#"joint name="shoulder""#,
+            &format!(r#"joint name="{bad}""#),
+        );
+        let e = refused(&text, None, &["becomes a trace.csv column"]);
+        assert!(matches!(e, RobotError::JointName { .. }), "{bad}: {e:?}");
+    }
+    // a fixed joint never heads a column; dots, dashes and spaces inside are fine
+    let text = arm(&[]).replace(r#"joint name="shoulder""#, r#"joint name="S 1.a-b""#);
+    assert_eq!(load(&text).unwrap().dof(), 1);
+    let text = arm(&[]).replace(
+        "</robot>",
+        r#"<link name="hand"/><joint name="x,y" type="fixed"><parent link="arm"/><child link="hand"/></joint></robot>"#,
+    );
+    assert_eq!(load(&text).unwrap().dof(), 1);
+}
+
 // property: random mutations of the bundled PA10
 
 const PA10: &str = include_str!("../urdf/pa10.urdf");

@@ -197,10 +197,11 @@ pub fn compare(
         .collect();
     let ext = format.ext();
     let mut files = Vec::new();
-    for (file, chart) in [
+    for (file, mut chart) in [
         ("fig7_clearance", plot::clearance_chart(&labelled)?),
         ("fig9_objective", plot::objective_chart(&labelled)?),
     ] {
+        chart.title = format!("{} — {name}, solver {solver_name}", chart.title);
         let p = out.join(format!("{file}.{ext}"));
         plot::render(&chart, &p, format)?;
         files.push(p);

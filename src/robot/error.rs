@@ -86,6 +86,10 @@ pub enum RobotError {
         joint: String,
         kind: String,
     },
+    /// A movable joint's name cannot head a trace.csv column (`q[NAME]`): empty, with
+    /// a comma, quote, bracket or control character, or with surrounding whitespace.
+    #[error("{}: joint name {joint:?} becomes a trace.csv column; expected a non-empty name without ',', '\"', '[', ']', control characters or surrounding spaces", file.display())]
+    JointName { file: PathBuf, joint: String },
     /// A movable joint without usable limits.
     #[error("{}: joint '{joint}': missing or invalid <limit>: {problem}", file.display())]
     Limit {

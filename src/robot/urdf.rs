@@ -487,6 +487,15 @@ impl Loader<'_> {
                 });
             }
         };
+        let bad = |c: char| matches!(c, ',' | '"' | '[' | ']') || c.is_control();
+        if kind.is_movable()
+            && (j.name.is_empty() || j.name.trim() != j.name || j.name.contains(bad))
+        {
+            return Err(RobotError::JointName {
+                file: self.file.clone(),
+                joint: j.name.clone(),
+            });
+        }
         if let Some((name, got)) = non_finite_origin(&j.origin) {
             return Err(RobotError::NonFiniteJoint {
                 file: self.file.clone(),

@@ -6,7 +6,7 @@ use crate::world::World;
 use std::io::Write;
 use std::path::Path;
 
-/// Runs the world; writes one CSV row per step to `trace` when given.
+/// Runs the world; writes the t = 0 row and one CSV row per step to `trace` when given.
 pub fn run(w: &World, trace: Option<&mut dyn Write>) -> std::io::Result<Summary> {
     Ok(run_recorded(w, trace, false)?.0)
 }
@@ -18,11 +18,13 @@ pub fn run_recorded(
     record: bool,
 ) -> std::io::Result<(Summary, Option<Playback>)> {
     let mut runner = Runner::new(w);
+    let mut line = String::new();
     if let Some(t) = trace.as_mut() {
         writeln!(t, "{}", trace::header(w))?;
+        trace::start_row(&mut line, &runner.start_record(), runner.measurement());
+        writeln!(t, "{line}")?;
     }
     let mut playback = record.then(|| Playback::new(w, runner.engine().shapes()));
-    let mut line = String::new();
     while !runner.finished() {
         let r = runner.step();
         if runner.diverged() {

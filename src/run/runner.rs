@@ -9,7 +9,7 @@ use super::summary::{
 };
 use crate::control::{Command, Controller, FAR, Measurement, SafeAction};
 use crate::physics::{Engine, build_engine, clearances};
-use crate::solver::Status;
+use crate::solver::{SolveReport, Status};
 use crate::trajectory::{Goal, Orientation, rotation_error};
 use crate::world::World;
 use nalgebra::{Isometry3, Point3};
@@ -217,24 +217,7 @@ impl<'w> Runner<'w> {
                 time: measured.time,
                 what,
             });
-            let m = &self.last;
-            let actual = m.tool_position(robot);
-            let desired = self.goal(m.time).position;
-            return StepRecord {
-                time: m.time,
-                command,
-                desired,
-                actual,
-                tracking_error: (desired - actual).norm(),
-                clearance: clearances(self.engine.shapes(), m),
-                contacts: Vec::new(),
-                metrics: StepMetrics {
-                    row_switch: false,
-                    joint_acceleration: 0.0,
-                    rate_error: 0.0,
-                    saturated: false,
-                },
-            };
+            return self.record_of_last(command);
         }
         if self.sensed.pop_front().is_some() {
             self.sensed
@@ -319,6 +302,60 @@ impl<'w> Runner<'w> {
             clearance: clear,
             contacts,
             metrics,
+        }
+    }
+
+    /// The record of the start, before any step (trace.csv's t = 0 row): the first
+    /// measurement, judged as every step is, under the motors' targets before the first
+    /// command — zero, as both engines start their motors at rest — with no solve.
+    pub fn start_record(&self) -> StepRecord {
+        let n = self.world.robot.dof();
+        self.record_of_last(Command {
+            rates: vec![0.0; n],
+            report: SolveReport {
+                status: Status::Solved,
+                iterations: 0,
+                residual: 0.0,
+                objective: 0.0,
+            },
+            fallback: None,
+            objective: 0.0,
+            safe_action: SafeAction::None,
+            critical_points: Vec::new(),
+        })
+    }
+
+    /// The record of the last measurement under `command`, with no step to judge: the
+    /// tracking error, clearances and contacts of that state, no row switch, no jump,
+    /// and the rate error of `command` against the measured rates.
+    fn record_of_last(&self, command: Command) -> StepRecord {
+        let m = &self.last;
+        let actual = m.tool_position(&self.world.robot);
+        let desired = self.goal(m.time).position;
+        let mut contacts: Vec<(usize, usize)> =
+            m.touches.iter().map(|t| (t.link, t.obstacle)).collect();
+        contacts.sort_unstable();
+        let n = command.rates.len().max(1) as f64;
+        let sq: f64 = command
+            .rates
+            .iter()
+            .zip(&m.joint_rates)
+            .map(|(c, v)| (c - v).powi(2))
+            .sum();
+        StepRecord {
+            time: m.time,
+            desired,
+            actual,
+            tracking_error: (desired - actual).norm(),
+            clearance: clearances(self.engine.shapes(), m),
+            contacts,
+            metrics: StepMetrics {
+                row_switch: false,
+                joint_acceleration: 0.0,
+                rate_error: (sq / n).sqrt(),
+                saturated: false,
+            },
+            command,
         }
     }
 

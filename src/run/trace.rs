@@ -8,14 +8,24 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 /// The column names of trace.csv, for the writer and every reader.
+///
+/// Row 0 is the start (t = 0, before any step): the first measurement, the desired
+/// position equal to the measured start tool position, and no command yet — its command
+/// columns hold the motors' targets before the first command (0: both engines start
+/// their motors at rest), `objective` and `iterations` 0, `status` `start` (that row
+/// only), `safe_action` `none`, and the step columns (`critical_points`, `row_switch`,
+/// `joint_acceleration`, `saturated`) 0. Row k ≥ 1 (t = k·dt) holds the state measured
+/// after step k and the command applied over that step.
 pub mod col {
     /// Simulated time [s].
     pub const TIME: &str = "time";
-    /// Prefix of the measured joint positions q0…q(n−1) [rad or m].
+    /// Prefix of the measured joint positions, one column per movable URDF joint:
+    /// `q[S1]` [rad or m].
     pub const JOINT_POSITION: &str = "q";
-    /// Prefix of the measured joint rates [rad/s or m/s].
+    /// Prefix of the measured joint rates: `qdot[S1]` [rad/s or m/s].
     pub const JOINT_RATE: &str = "qdot";
-    /// Prefix of the commanded joint rates [rad/s or m/s].
+    /// Prefix of the commanded joint rates: `qdot_cmd[S1]` [rad/s or m/s]; at t = 0 the
+    /// motors' targets before the first command (0).
     pub const JOINT_RATE_COMMANDED: &str = "qdot_cmd";
     /// Prefix of the desired tool position rd_x, rd_y, rd_z [m].
     pub const DESIRED: &str = "rd";
@@ -25,12 +35,14 @@ pub mod col {
     pub const TRACKING_ERROR: &str = "tracking_error";
     /// Prefix of each obstacle's clearance, followed by its name [m].
     pub const CLEARANCE: &str = "clearance_";
-    /// ½‖θ̇‖² of the commanded rates.
+    /// ½‖θ̇‖² of the commanded rates [rad²/s²]; 0 at t = 0.
     pub const OBJECTIVE: &str = "objective";
-    /// Iterations of the main solve.
+    /// Iterations of the main solve; 0 at t = 0.
     pub const ITERATIONS: &str = "iterations";
-    /// How the main solve ended (a word).
+    /// How the main solve ended (a word); [`START`] at t = 0.
     pub const STATUS: &str = "status";
+    /// The status word of the t = 0 row, which has no solve.
+    pub const START: &str = "start";
     /// The safe action taken (a word).
     pub const SAFE_ACTION: &str = "safe_action";
     /// Number of critical points that produced rows.
@@ -48,9 +60,18 @@ pub mod col {
     /// Axis suffixes of a position's three columns.
     pub const AXES: [&str; 3] = ["x", "y", "z"];
 
-    /// The name of joint `k`'s column of `prefix` (`q3`).
-    pub fn joint(prefix: &str, k: usize) -> String {
-        format!("{prefix}{k}")
+    /// The name of joint `name`'s column of `prefix` (`q[S1]`); the brackets keep every
+    /// prefix from being a prefix of another (`q[` vs `qdot[`).
+    pub fn joint(prefix: &str, name: &str) -> String {
+        format!("{prefix}[{name}]")
+    }
+
+    /// The joint name in `column` when it is a column of `prefix` (`q[S1]` → `S1`).
+    pub fn joint_name<'a>(prefix: &str, column: &'a str) -> Option<&'a str> {
+        column
+            .strip_prefix(prefix)?
+            .strip_prefix('[')?
+            .strip_suffix(']')
     }
 
     /// The name of obstacle `name`'s clearance column.
@@ -61,14 +82,17 @@ pub mod col {
 
 /// The header line of `w`'s trace.
 pub(super) fn header(w: &World) -> String {
-    let n = w.robot.dof();
     let mut h = vec![col::TIME.to_string()];
     for prefix in [
         col::JOINT_POSITION,
         col::JOINT_RATE,
         col::JOINT_RATE_COMMANDED,
     ] {
-        h.extend((0..n).map(|k| col::joint(prefix, k)));
+        h.extend(
+            w.robot
+                .movable_joints()
+                .map(|j| col::joint(prefix, &j.name)),
+        );
     }
     for p in [col::DESIRED, col::ACTUAL] {
         h.extend(col::AXES.iter().map(|a| format!("{p}_{a}")));
@@ -92,9 +116,19 @@ pub(super) fn header(w: &World) -> String {
     h.join(",")
 }
 
-/// Formats one trace row (columns as in [`header`]) into `line`, from the step's record
-/// and the measurement taken after it.
+/// Formats one step's trace row (columns as in [`header`]) into `line`, from the step's
+/// record and the measurement taken after it.
 pub(super) fn row(line: &mut String, r: &StepRecord, m: &Measurement) {
+    write_row(line, r, m, &r.command.report.status);
+}
+
+/// Formats the t = 0 row into `line`, from the start record and the first measurement
+/// (status [`col::START`]: no solve yet).
+pub(super) fn start_row(line: &mut String, r: &StepRecord, m: &Measurement) {
+    write_row(line, r, m, &col::START);
+}
+
+fn write_row(line: &mut String, r: &StepRecord, m: &Measurement, status: &dyn std::fmt::Display) {
     use std::fmt::Write as _;
     line.clear();
     let _ = write!(line, "{:.6}", r.time);
@@ -118,7 +152,7 @@ pub(super) fn row(line: &mut String, r: &StepRecord, m: &Measurement) {
         ",{:.9e},{},{},{},{},{},{:.6e},{:.6e},{}",
         c.objective,
         c.report.iterations,
-        c.report.status,
+        status,
         c.safe_action,
         c.critical_points.len(),
         u8::from(h.row_switch),
@@ -223,7 +257,10 @@ impl Trace {
             }
         }
         if trace.is_empty() {
-            return Err(fail(2, "no rows; expected one per simulated step".into()));
+            return Err(fail(
+                2,
+                "no rows; expected the start and one per simulated step".into(),
+            ));
         }
         Ok(trace)
     }
@@ -248,15 +285,12 @@ impl Trace {
         self.text.get(name).map(Vec::as_slice)
     }
 
-    /// Columns named `prefix` + an index (`q0`, `q1`, ... for prefix `q`), in file order.
-    pub fn indexed(&self, prefix: &str) -> Vec<String> {
+    /// The joint columns of `prefix` with their joint names (`q[S1]` → `S1` for prefix
+    /// `q`), in file order.
+    pub fn joints(&self, prefix: &str) -> Vec<(String, String)> {
         self.names
             .iter()
-            .filter(|n| {
-                n.strip_prefix(prefix)
-                    .is_some_and(|r| r.parse::<usize>().is_ok())
-            })
-            .cloned()
+            .filter_map(|n| col::joint_name(prefix, n).map(|j| (n.clone(), j.to_string())))
             .collect()
     }
 

@@ -24,10 +24,12 @@ impl Comparison {
                         .map(|r| (r.mean_max_speed, r.collision_rate))
                         .collect(),
                     color: i,
-                    thin: false,
+                    dashed: false,
+                    pale: false,
                 })
                 .collect(),
             hlines: Vec::new(),
+            keys: Vec::new(),
         }
     }
 }

@@ -2,6 +2,7 @@
 //! so all share fonts, sizes and labelling.
 
 use super::PlotError;
+use super::png_text::{FONT, PngBackend};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -12,7 +13,8 @@ use std::sync::Once;
 pub enum Format {
     /// Vector graphics; text stays text.
     Svg,
-    /// Bitmap, text drawn with the bundled DejaVu Sans.
+    /// Bitmap, text drawn with the bundled DejaVu Sans (combining marks over their
+    /// letter).
     Png,
 }
 
@@ -34,25 +36,29 @@ pub(crate) const SIZE: (u32, u32) = (900, 560);
 pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
-        let bytes: &'static [u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
         // The bundled file is a valid TTF; a failure would show as missing text.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
     });
 }
 
 /// One line of a chart.
 #[derive(Debug, Clone)]
 pub struct Series {
-    /// Legend text.
+    /// Legend text; empty for no entry of its own (its colour or style is keyed
+    /// elsewhere).
     pub label: String,
     /// Points (x, y).
     pub points: Vec<(f64, f64)>,
     /// Palette index.
     pub color: usize,
-    /// Drawn pale (e.g. a command next to its measurement), without a legend entry of
-    /// its own.
-    pub thin: bool,
+    /// Drawn dashed (e.g. a command next to its solid measurement).
+    pub dashed: bool,
+    /// Drawn half transparent, so a dashed line over it stays visible where they meet.
+    pub pale: bool,
 }
+
+/// Dash and gap lengths of a dashed series [px].
+pub(crate) const DASH: (u32, u32) = (5, 4);
 
 /// A 2D line chart.
 #[derive(Debug, Clone)]
@@ -67,6 +73,9 @@ pub struct Chart {
     pub series: Vec<Series>,
     /// Horizontal reference lines (label, y), e.g. the safety margin.
     pub hlines: Vec<(String, f64)>,
+    /// Legend entries for a line style alone, drawn black: (text, dashed), e.g.
+    /// ("measured", false) and ("commanded", true).
+    pub keys: Vec<(String, bool)>,
 }
 
 /// A colour of the palette (Tableau 10: distinct for up to 10 lines).
@@ -118,8 +127,21 @@ fn bounds(chart: &Chart) -> ((f64, f64), (f64, f64)) {
     (x, (y.0 - pad, y.1 + pad))
 }
 
-fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, chart: &Chart) -> Result<(), String> {
+fn draw<'a, DB: DrawingBackend + 'a>(
+    root: &'a DrawingArea<DB, Shift>,
+    chart: &Chart,
+) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
+    // a legend's line sample: solid, or two dashes
+    let key = |c: RGBColor, dashed: bool| {
+        let style = c.stroke_width(2);
+        let (a, b) = if dashed { (7, 11) } else { (18, 0) };
+        move |(px, py): (i32, i32)| {
+            EmptyElement::at((px, py))
+                + PathElement::new(vec![(0, 0), (a, 0)], style)
+                + PathElement::new(vec![(b, 0), (18, 0)], style)
+        }
+    };
     let (x, y) = bounds(chart);
     let mut b = ChartBuilder::on(root);
     b.caption(&chart.title, ("sans-serif", 22))
@@ -147,30 +169,34 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, chart: &Chart) -> Res
         ))
         .map_err(|e| e.to_string())?
         .label(label.clone())
-        .legend(move |(px, py)| {
-            PathElement::new(vec![(px, py), (px + 18, py)], ShapeStyle::from(&BLACK))
-        });
+        .legend(key(BLACK, true));
     }
     for s in &chart.series {
         let c = color(s.color);
+        let stroke = c.mix(if s.pale { 0.5 } else { 1.0 }).stroke_width(1);
         let pts: Vec<(f64, f64)> = s
             .points
             .iter()
             .copied()
             .filter(|(a, b)| a.is_finite() && b.is_finite())
             .collect();
-        if s.thin {
-            ctx.draw_series(LineSeries::new(pts, c.mix(0.45).stroke_width(1)))
-                .map_err(|e| e.to_string())?;
+        // width 1: plotters' wide lines grow miter spikes at sharp reversals
+        let drawn = if s.dashed {
+            ctx.draw_series(DashedLineSeries::new(pts, DASH.0, DASH.1, stroke))
         } else {
-            // width 1: plotters' wide lines grow miter spikes at sharp reversals
-            ctx.draw_series(LineSeries::new(pts, c.stroke_width(1)))
-                .map_err(|e| e.to_string())?
-                .label(s.label.clone())
-                .legend(move |(px, py)| {
-                    PathElement::new(vec![(px, py), (px + 18, py)], c.stroke_width(2))
-                });
+            ctx.draw_series(LineSeries::new(pts, stroke))
         }
+        .map_err(|e| e.to_string())?;
+        if !s.label.is_empty() {
+            drawn.label(s.label.clone()).legend(key(c, s.dashed));
+        }
+    }
+    for (text, dashed) in &chart.keys {
+        // an empty series: a legend entry only
+        ctx.draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+            .map_err(|e| e.to_string())?
+            .label(text.clone())
+            .legend(key(BLACK, *dashed));
     }
     ctx.configure_series_labels()
         .background_style(WHITE.mix(0.85))
@@ -191,8 +217,10 @@ pub fn render(chart: &Chart, path: &Path, format: Format) -> Result<(), PlotErro
     };
     match format {
         Format::Svg => draw(&SVGBackend::new(path, SIZE).into_drawing_area(), chart).map_err(err),
-        Format::Png => {
-            draw(&BitMapBackend::new(path, SIZE).into_drawing_area(), chart).map_err(err)
-        }
+        Format::Png => draw(
+            &PngBackend(BitMapBackend::new(path, SIZE)).into_drawing_area(),
+            chart,
+        )
+        .map_err(err),
     }
 }

@@ -5,12 +5,13 @@ use super::{Chart, PlotError, RunOutputs, Series};
 use crate::control::FAR;
 use crate::run::trace::col;
 
-fn series(label: &str, points: Vec<(f64, f64)>, color: usize, thin: bool) -> Series {
+fn series(label: &str, points: Vec<(f64, f64)>, color: usize, dashed: bool) -> Series {
     Series {
         label: label.to_string(),
         points,
         color,
-        thin,
+        dashed,
+        pale: false,
     }
 }
 
@@ -19,17 +20,21 @@ fn near(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     points.into_iter().filter(|p| p.1 < FAR * 0.99).collect()
 }
 
-/// One trace column (times `scale`) over time, one line per run.
+/// One trace column (times `scale`) over time, one line per run labelled as given;
+/// from t = 0 for a measured column, from the first step for a command's (`steps`).
 fn time_chart(
     runs: &[(&str, &RunOutputs)],
-    column: &str,
-    scale: f64,
+    (column, scale, steps): (&str, f64, bool),
     title: &str,
     y_label: &str,
 ) -> Result<Chart, PlotError> {
     let mut s = Vec::new();
     for (i, (label, r)) in runs.iter().enumerate() {
-        s.push(series(label, r.xy(column, scale)?, i, false));
+        let points = match steps {
+            true => r.steps_xy(column, scale)?,
+            false => r.xy(column, scale)?,
+        };
+        s.push(series(label, points, i, false));
     }
     Ok(Chart {
         title: title.into(),
@@ -37,6 +42,7 @@ fn time_chart(
         y_label: y_label.into(),
         series: s,
         hlines: vec![],
+        keys: vec![],
     })
 }
 
@@ -44,8 +50,7 @@ fn time_chart(
 pub fn tracking_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError> {
     time_chart(
         runs,
-        col::TRACKING_ERROR,
-        1e3,
+        (col::TRACKING_ERROR, 1e3, false),
         "Tracking error |rd − re| (Fig. 6)",
         "tracking error [mm]",
     )
@@ -91,27 +96,29 @@ pub fn clearance_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError>
         hlines: margin
             .map(|m| vec![("safety margin".to_string(), m)])
             .unwrap_or_default(),
+        keys: vec![],
     })
 }
 
-/// Fig. 8: joint rates measured on the multibody (dark) and commanded (pale).
+/// Fig. 8: joint rates measured on the multibody (solid, pale, from t = 0) and commanded
+/// (dashed, from the first step), one colour per joint named as in the URDF.
 pub fn joint_rate_chart(r: &RunOutputs) -> Result<Chart, PlotError> {
     let mut s = Vec::new();
-    for (j, col) in r.trace.indexed(col::JOINT_RATE).iter().enumerate() {
-        s.push(series(&format!("θ̇{}", j + 1), r.xy(col, 1.0)?, j, false));
-        s.push(series(
-            &format!("θ̇{} commanded", j + 1),
-            r.xy(&format!("qdot_cmd{j}"), 1.0)?,
-            j,
-            true,
-        ));
+    for (j, (column, name)) in r.trace.joints(col::JOINT_RATE).iter().enumerate() {
+        s.push(Series {
+            pale: true,
+            ..series(name, r.xy(column, 1.0)?, j, false)
+        });
+        let commanded = col::joint(col::JOINT_RATE_COMMANDED, name);
+        s.push(series("", r.steps_xy(&commanded, 1.0)?, j, true));
     }
     Ok(Chart {
-        title: "Joint rates: measured (dark), commanded (pale) (Fig. 8)".into(),
+        title: "Joint rates θ̇: measured (solid), commanded (dashed) (Fig. 8)".into(),
         x_label: "time [s]".into(),
-        y_label: "joint rate [rad/s]".into(),
+        y_label: "joint rate θ̇ [rad/s]".into(),
         series: s,
         hlines: vec![],
+        keys: vec![("measured".into(), false), ("commanded".into(), true)],
     })
 }
 
@@ -119,8 +126,7 @@ pub fn joint_rate_chart(r: &RunOutputs) -> Result<Chart, PlotError> {
 pub fn objective_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError> {
     time_chart(
         runs,
-        col::OBJECTIVE,
-        1.0,
+        (col::OBJECTIVE, 1.0, true),
         "Objective ½‖θ̇‖² of the commanded rates (Fig. 9)",
         "½‖θ̇‖² [rad²/s²]",
     )
@@ -130,8 +136,7 @@ pub fn objective_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError>
 pub fn iterations_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError> {
     time_chart(
         runs,
-        col::ITERATIONS,
-        1.0,
+        (col::ITERATIONS, 1.0, true),
         "Solver iterations per control step",
         "iterations [-]",
     )

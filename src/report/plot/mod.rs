@@ -7,6 +7,7 @@ mod error;
 mod figures;
 mod outputs;
 mod path;
+mod png_text;
 mod run_figures;
 
 pub use chart::{Chart, Format, Series, render};

@@ -1,39 +1,67 @@
-//! A run's outputs read back for drawing: trace.csv and summary.json.
+//! A run's outputs read back for drawing: trace.csv, summary.json and playback.json.
 
 use super::PlotError;
 use crate::run::trace::col;
-use crate::run::{Trace, TraceError};
+use crate::run::{Playback, Trace, TraceError};
 use std::path::{Path, PathBuf};
 
 /// A run's outputs, read back.
 #[derive(Debug, Clone)]
 pub struct RunOutputs {
-    /// The per-step trace.
+    /// The trace: the t = 0 row, then one row per step.
     pub trace: Trace,
     /// summary.json as JSON.
     pub summary: serde_json::Value,
+    /// playback.json (link and obstacle shapes and poses), when the run wrote one.
+    pub playback: Option<Playback>,
+}
+
+fn read_text(path: &Path) -> Result<String, TraceError> {
+    std::fs::read_to_string(path).map_err(|e| TraceError::Io {
+        path: path.to_path_buf(),
+        message: format!("cannot read: {e}"),
+    })
+}
+
+fn json<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T, TraceError> {
+    serde_json::from_str(text).map_err(|e| TraceError::Format {
+        path: path.to_path_buf(),
+        line: e.line(),
+        message: format!("{e}; expected the file `clearance run` writes"),
+    })
 }
 
 impl RunOutputs {
-    /// Reads `DIR/trace.csv` and `DIR/summary.json`.
+    /// Reads `DIR/trace.csv`, `DIR/summary.json` and, when present, `DIR/playback.json`.
     pub fn read(dir: &Path) -> Result<RunOutputs, PlotError> {
         let trace = Trace::read(&dir.join("trace.csv"))?;
         let path = dir.join("summary.json");
-        let text = std::fs::read_to_string(&path).map_err(|e| TraceError::Io {
-            path: path.clone(),
-            message: format!("cannot read: {e}"),
-        })?;
-        let summary = serde_json::from_str(&text).map_err(|e| TraceError::Format {
-            path: path.clone(),
-            line: e.line(),
-            message: format!("{e}; expected the summary.json of `clearance run`"),
-        })?;
-        Ok(RunOutputs { trace, summary })
+        let summary = json(&path, &read_text(&path)?)?;
+        let path = dir.join("playback.json");
+        let playback = match path.exists() {
+            true => Some(json(&path, &read_text(&path)?)?),
+            false => None,
+        };
+        Ok(RunOutputs {
+            trace,
+            summary,
+            playback,
+        })
     }
 
     /// The controller's safety margin [m].
     pub fn safety_margin(&self) -> Option<f64> {
         self.summary.get("safety_margin").and_then(|v| v.as_f64())
+    }
+
+    /// The run in words for a legend, "world, scheme, solver", from summary.json (the
+    /// parts it names).
+    pub fn describe(&self) -> String {
+        ["world", "scheme", "solver"]
+            .iter()
+            .filter_map(|k| self.summary.get(*k).and_then(|v| v.as_str()))
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 
     pub(super) fn col(&self, name: &str) -> Result<&[f64], PlotError> {
@@ -47,11 +75,29 @@ impl RunOutputs {
         })
     }
 
+    /// Column `y` (times `scale`) over time, every row from t = 0: a measured quantity.
     pub(super) fn xy(&self, y: &str, scale: f64) -> Result<Vec<(f64, f64)>, PlotError> {
         let t = self.col(col::TIME)?;
         Ok(t.iter()
             .zip(self.col(y)?)
             .map(|(a, b)| (*a, b * scale))
+            .collect())
+    }
+
+    /// As [`RunOutputs::xy`] from the first step on: a quantity of the steps' commands
+    /// (objective, iterations, commanded rates), which the t = 0 row does not have.
+    pub(super) fn steps_xy(&self, y: &str, scale: f64) -> Result<Vec<(f64, f64)>, PlotError> {
+        let all = self.xy(y, scale)?;
+        let start = |k: usize| {
+            self.trace
+                .text(col::STATUS)
+                .is_some_and(|s| s.get(k).is_some_and(|w| w == col::START))
+        };
+        Ok(all
+            .into_iter()
+            .enumerate()
+            .filter(|(k, _)| !start(*k))
+            .map(|(_, p)| p)
             .collect())
     }
 }
