@@ -188,7 +188,7 @@ fn on_the_paper_world_at_5_ms_the_engines_agree() {
         ("rapier", "kinematic")
     );
     assert!(r.collision_free && k.collision_free);
-    assert_eq!(rc.len(), 2000);
+    assert_eq!(rc.len(), 2001, "t = 0 and 2000 steps");
     assert_eq!(rc.len(), kc.len());
     // Step by step while both runs have had the same rows active (the scheme's own
     // switching near the margin later amplifies the motors' tiny rate errors).

@@ -66,7 +66,7 @@ fn assert_no_shrink(obstacle: &str) -> Vec<std::ops::Range<usize>> {
     let w = paper();
     let margin = w.controller.params.safety_margin;
     let d = clearance_column(&w, obstacle);
-    assert_eq!(d.len(), 2000);
+    assert_eq!(d.len(), 2001, "t = 0 and 2000 steps");
     let stays = stays_inside(&d, margin);
     for stay in &stays {
         let mut highest = d[stay.start];

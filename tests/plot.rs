@@ -180,7 +180,7 @@ fn assert_figures(dir: &Path, obstacles: &[String]) {
         );
     }
     assert!(svg("fig6_tracking_error").contains("tracking error [mm]"));
-    assert!(svg("fig8_joint_rates").contains("joint rate [rad/s]"));
+    assert!(svg("fig8_joint_rates").contains("joint rate θ̇ [rad/s]"));
     assert!(svg("fig9_objective").contains("rad²/s²"));
     assert!(svg("iterations").contains("iterations [-]"));
 }
@@ -193,6 +193,28 @@ fn the_paper_world_gets_all_figures() {
     assert_figures(dir.path(), &["O1".into(), "O2".into()]);
     assert_eq!(w.controller.params.safety_margin, 0.05);
     assert_fig7_reads_right(dir.path(), w.controller.params.safety_margin);
+    // Fig. 5: each obstacle's outline and name where the world puts it, in both views
+    let f5 = svg::parse(&std::fs::read_to_string(dir.path().join("fig5_path.svg")).unwrap());
+    for (view, axes) in &fig5_views(&f5) {
+        let (dx, dy) = view.per_pixel();
+        let outlines = obstacle_outlines(view);
+        for o in &w.obstacles {
+            let at = (o.position[axes.0], o.position[axes.1]);
+            assert!(
+                outlines
+                    .iter()
+                    .any(|(c, _)| (c.0 - at.0).abs() <= 2.0 * dx && (c.1 - at.1).abs() <= 2.0 * dy),
+                "{} at {at:?} not among the outlines {outlines:?}",
+                o.name
+            );
+            assert!(view.has_text(&o.name), "{} unnamed", o.name);
+        }
+    }
+    // Fig. 8 names the joints as the URDF does
+    let f8 = svg::parse(&std::fs::read_to_string(dir.path().join("fig8_joint_rates.svg")).unwrap());
+    for j in w.robot.movable_joints() {
+        assert!(f8.has_text(&j.name), "Fig. 8 lacks joint {}", j.name);
+    }
 }
 
 #[test]
@@ -207,40 +229,168 @@ fn a_stress_scenario_gets_all_figures() {
     assert_figures(dir.path(), &names);
 }
 
-/// A small fixed run output, so the snapshot depends on the plotting code only.
+/// The fixture's rows: t = 0 (the start) and 40 steps of 0.05 s.
+const ROWS: usize = 41;
+const DT: f64 = 0.05;
+
+/// The fixture's columns at row k: (time, qdot, qdot_cmd, tracking error, clearance_A,
+/// objective, iterations); row 0 is the start (no command: cmd, objective, iterations 0).
+fn fixture_row(k: usize) -> (f64, f64, f64, f64, f64, f64, usize) {
+    let t = k as f64 * DT;
+    let qdot = 0.1 + 0.05 * (2.0 * t).sin();
+    let step = k > 0;
+    (
+        t,
+        qdot,
+        if step { qdot + 0.02 } else { 0.0 },
+        1e-4 * (1.0 + (3.0 * t).sin()),
+        0.02 + 0.05 * t,
+        if step { 0.005 * t } else { 0.0 },
+        if step { 1 + k % 3 } else { 0 },
+    )
+}
+
+/// The fixture's obstacle A: a ball of radius 0.03 m at (0.15, −0.1, 0.4).
+const OBSTACLE: [f64; 3] = [0.15, -0.1, 0.4];
+const OBSTACLE_RADIUS: f64 = 0.03;
+
+/// The fixture's link origins at playback frame time t (base, upper, fore) and tool.
+fn fixture_arm(t: f64) -> [[f64; 3]; 4] {
+    [
+        [0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.3],
+        [0.1 * t, 0.05, 0.6],
+        [0.2 * t.cos(), 0.2 * t.sin(), 1.0],
+    ]
+}
+
+const FRAMES: [f64; 3] = [0.05, 1.0, 2.0];
+
+/// A small fixed run output, so the snapshots depend on the plotting code only: one
+/// joint J1, one obstacle A, the t = 0 row and 40 steps, three playback frames.
 fn fixed_outputs(dir: &Path) {
     let mut csv = String::from(
-        "time,q0,qdot0,qdot_cmd0,rd_x,rd_y,rd_z,re_x,re_y,re_z,tracking_error,clearance_A,objective,iterations,status,safe_action,critical_points\n",
+        "time,q[J1],qdot[J1],qdot_cmd[J1],rd_x,rd_y,rd_z,re_x,re_y,re_z,tracking_error,clearance_A,objective,iterations,status,safe_action,critical_points\n",
     );
-    for k in 1..=40 {
-        let t = k as f64 * 0.05;
-        let e = 1e-4 * (1.0 + (3.0 * t).sin());
+    for k in 0..ROWS {
+        let (t, qdot, cmd, e, d, obj, it) = fixture_row(k);
+        let status = if k == 0 { "start" } else { "solved" };
         csv += &format!(
-            "{t:.6},{:.6},{:.6},{:.6},{:.6},{:.6},1.0,{:.6},{:.6},1.0,{e:.9e},{:.6},{:.6},{},solved,none,{}\n",
+            "{t:.6},{:.6},{qdot:.6},{cmd:.6},{:.6},{:.6},1.0,{:.6},{:.6},1.0,{e:.9e},{d:.6},{obj:.6},{it},{status},none,{}\n",
             0.1 * t,
-            0.1,
-            0.1,
             0.2 * t.cos(),
             0.2 * t.sin(),
             0.2 * t.cos() + e,
             0.2 * t.sin(),
-            0.02 + 0.05 * t,
-            0.005 * t,
-            1 + k % 3,
-            usize::from(t < 0.6)
+            usize::from(k > 0 && t < 0.6)
         );
     }
     std::fs::write(dir.join("trace.csv"), csv).unwrap();
-    std::fs::write(dir.join("summary.json"), r#"{"safety_margin": 0.05}"#).unwrap();
+    std::fs::write(
+        dir.join("summary.json"),
+        r#"{"world": "fixture", "scheme": "inequality", "solver": "sdnn", "safety_margin": 0.05}"#,
+    )
+    .unwrap();
+    let ball = |r: f64| {
+        serde_json::json!({"kind": "ball", "radius": r, "half_height": 0.0,
+            "half_extents": [0.0, 0.0, 0.0], "pose": [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]})
+    };
+    let pose = |p: [f64; 3]| serde_json::json!([p[0], p[1], p[2], 0.0, 0.0, 0.0, 1.0]);
+    let frames: Vec<serde_json::Value> = FRAMES
+        .iter()
+        .map(|&t| {
+            let a = fixture_arm(t);
+            serde_json::json!({"t": t, "links": [pose(a[0]), pose(a[1]), pose(a[2])],
+                "obstacles": [pose(OBSTACLE)], "desired": a[3], "actual": a[3],
+                "critical": [], "contacts": [], "tracking_error": 0.0, "clearance": 0.1})
+        })
+        .collect();
+    let playback = serde_json::json!({
+        "world": "fixture", "controller": "inequality, sdnn", "safety_margin": 0.05,
+        "links": [{"name": "base", "shapes": [ball(0.02)]}, {"name": "upper", "shapes": [ball(0.02)]},
+                  {"name": "fore", "shapes": [ball(0.02)]}],
+        "obstacles": [{"name": "A", "shapes": [ball(OBSTACLE_RADIUS)]}],
+        "frames": frames,
+    });
+    std::fs::write(dir.join("playback.json"), playback.to_string()).unwrap();
+}
+
+/// `line` shows `want` point by point (to 1.5 pixels), so it has the series' length and
+/// range.
+fn assert_line_shows(fig: &svg::Figure, line: &svg::Line, want: &[(f64, f64)], what: &str) {
+    let (dx, dy) = fig.per_pixel();
+    assert_eq!(
+        line.points.len(),
+        want.len(),
+        "{what}: points drawn vs rows"
+    );
+    for (p, (x, y)) in line.points.iter().zip(want) {
+        assert!(
+            (fig.x(p.0) - x).abs() <= 1.5 * dx && (fig.y(p.1) - y).abs() <= 1.5 * dy,
+            "{what}: ({x}, {y}) drawn at ({}, {})",
+            fig.x(p.0),
+            fig.y(p.1)
+        );
+    }
+}
+
+/// The mean of a closed outline's points (without the repeated first point).
+fn centroid(points: &[(f64, f64)]) -> (f64, f64) {
+    let p = &points[..points.len() - 1];
+    let n = p.len() as f64;
+    (
+        p.iter().map(|q| q.0).sum::<f64>() / n,
+        p.iter().map(|q| q.1).sum::<f64>() / n,
+    )
+}
+
+/// Fig. 5's two views (pixel x below and above the middle of the 900 px figure), with
+/// the world axes each shows.
+fn fig5_views(fig: &svg::Figure) -> [(svg::Figure, (usize, usize)); 2] {
+    [
+        (fig.panel(0.0, 450.0), (0, 1)),
+        (fig.panel(450.0, 900.0), (0, 2)),
+    ]
+}
+
+/// Obstacle outlines (plotters' red, width 1, closed) in `view`, as data centroids and
+/// largest data radii.
+fn obstacle_outlines(view: &svg::Figure) -> Vec<((f64, f64), f64)> {
+    view.lines_in(palette(3), "1")
+        .into_iter()
+        .filter(|l| l.points.len() > 8 && l.points[0] == l.points[l.points.len() - 1])
+        .map(|l| {
+            let c = centroid(&l.points);
+            let data: Vec<(f64, f64)> = l
+                .points
+                .iter()
+                .map(|p| (view.x(p.0), view.y(p.1)))
+                .collect();
+            let cd = (view.x(c.0), view.y(c.1));
+            let r = data
+                .iter()
+                .map(|p| ((p.0 - cd.0).powi(2) + (p.1 - cd.1).powi(2)).sqrt())
+                .fold(0.0, f64::max);
+            (cd, r)
+        })
+        .collect()
 }
 
 #[test]
-fn svg_output_matches_its_snapshot() {
+fn every_figure_matches_its_snapshot_and_reads_right() {
     let dir = tempfile::tempdir().unwrap();
     fixed_outputs(dir.path());
     plot::plot_run(dir.path(), Format::Svg).unwrap();
     let snapshots = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots");
-    for name in ["fig6_tracking_error", "fig7_clearance"] {
+    let names = [
+        "fig5_path",
+        "fig6_tracking_error",
+        "fig7_clearance",
+        "fig8_joint_rates",
+        "fig9_objective",
+        "iterations",
+    ];
+    for name in names {
         let got = std::fs::read_to_string(dir.path().join(format!("{name}.svg"))).unwrap();
         let path = snapshots.join(format!("{name}.svg"));
         if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
@@ -250,16 +400,210 @@ fn svg_output_matches_its_snapshot() {
             .unwrap_or_else(|e| panic!("{}: {e} (UPDATE_SNAPSHOTS=1 writes it)", path.display()));
         assert!(got == want, "{name}.svg differs from {}", path.display());
     }
-    // what the snapshot shows: margin 0.05 (summary.json), 40 rows over 0.05..2.0 s
+    let fig = |name: &str| {
+        svg::parse(&std::fs::read_to_string(dir.path().join(format!("{name}.svg"))).unwrap())
+    };
+    let rows: Vec<_> = (0..ROWS).map(fixture_row).collect();
+    let steps = &rows[1..];
+
+    // Fig. 7: margin 0.05 (summary.json), 41 rows over 0..2.0 s
     assert_fig7_reads_right(dir.path(), 0.05);
-    let fig = svg::parse(&std::fs::read_to_string(dir.path().join("fig7_clearance.svg")).unwrap());
-    let line = &fig.lines_in(palette(0), "1")[0].points;
-    assert_eq!(line.len(), 40);
-    // clearance_A = 0.02 + 0.05 t: 0.0225 at t = 0.05 s, 0.12 at t = 2 s
-    let (dx, dy) = fig.per_pixel();
-    let (a, b) = (line[0], line[39]);
-    assert!((fig.x(a.0) - 0.05).abs() <= 1.5 * dx && (fig.y(a.1) - 0.0225).abs() <= 1.5 * dy);
-    assert!((fig.x(b.0) - 2.0).abs() <= 1.5 * dx && (fig.y(b.1) - 0.12).abs() <= 1.5 * dy);
+    let f7 = fig("fig7_clearance");
+    let want: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, r.4)).collect();
+    assert_line_shows(&f7, f7.lines_in(palette(0), "1")[0], &want, "clearance_A");
+    assert!(f7.has_text("clearance to A") && f7.has_text("safety margin"));
+
+    // Fig. 6: the tracking error in mm from t = 0, the legend naming quantity and run
+    let f6 = fig("fig6_tracking_error");
+    let lines = f6.lines_in(palette(0), "1");
+    assert_eq!(lines.len(), 1);
+    let want: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, 1e3 * r.3)).collect();
+    assert_line_shows(&f6, lines[0], &want, "tracking error");
+    assert!(
+        f6.has_text("|rd − re|: fixture, inequality, sdnn"),
+        "{:?}",
+        f6.texts
+    );
+    assert!(!f6.has_text("run"));
+
+    // Fig. 9 and iterations: the steps' commands only, from t = dt (no t = 0 point)
+    let f9 = fig("fig9_objective");
+    let want: Vec<(f64, f64)> = steps.iter().map(|r| (r.0, r.5)).collect();
+    assert_line_shows(&f9, f9.lines_in(palette(0), "1")[0], &want, "objective");
+    assert!(
+        f9.has_text("½‖θ̇‖²: fixture, inequality, sdnn"),
+        "{:?}",
+        f9.texts
+    );
+    assert!(f9.has_text("½‖θ̇‖² [rad²/s²]"));
+    let fi = fig("iterations");
+    let want: Vec<(f64, f64)> = steps.iter().map(|r| (r.0, r.6 as f64)).collect();
+    assert_line_shows(&fi, fi.lines_in(palette(0), "1")[0], &want, "iterations");
+    assert!(fi.has_text("iterations: fixture, inequality, sdnn"));
+
+    // Fig. 8: J1 measured (pale, solid, from t = 0) and commanded (dashed, from t = dt)
+    let f8 = fig("fig8_joint_rates");
+    let (dx, dy) = f8.per_pixel();
+    let j1 = f8.lines_in(palette(0), "1");
+    let solid: Vec<&&svg::Line> = j1.iter().filter(|l| l.opacity < 1.0).collect();
+    assert_eq!(solid.len(), 1, "one pale (measured) line for J1");
+    assert!(
+        (solid[0].opacity - 0.5).abs() < 1e-6,
+        "measured is half transparent"
+    );
+    let want: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, r.1)).collect();
+    assert_line_shows(&f8, solid[0], &want, "qdot[J1]");
+    let dashes: Vec<&&svg::Line> = j1.iter().filter(|l| l.points.len() == 2).collect();
+    assert!(
+        dashes.len() >= 20,
+        "commanded J1 is dashed: {} dashes",
+        dashes.len()
+    );
+    assert!(dashes.iter().all(|d| d.opacity == 1.0));
+    let (cmd_lo, cmd_hi) = steps
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |m, r| {
+            (m.0.min(r.2), m.1.max(r.2))
+        });
+    let ends: Vec<(f64, f64)> = dashes
+        .iter()
+        .flat_map(|d| d.points.iter().map(|p| (f8.x(p.0), f8.y(p.1))))
+        .collect();
+    for (t, v) in &ends {
+        assert!(
+            *t >= DT - 1.5 * dx,
+            "a commanded dash at t = {t}, before the first step"
+        );
+        assert!(
+            (cmd_lo - 1.5 * dy..=cmd_hi + 1.5 * dy).contains(v),
+            "a commanded dash at {v}, the command spans {cmd_lo}..{cmd_hi}"
+        );
+    }
+    let first = ends.iter().map(|e| e.0).fold(f64::INFINITY, f64::min);
+    let last = ends.iter().map(|e| e.0).fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        (first - DT).abs() <= 1.5 * dx && (last - 2.0).abs() <= 0.03,
+        "dashes {first}..{last}"
+    );
+    for t in ["J1", "measured", "commanded", "joint rate θ̇ [rad/s]"] {
+        assert!(f8.has_text(t), "Fig. 8 lacks '{t}': {:?}", f8.texts);
+    }
+
+    // Fig. 5: both views name their axes, show A where it is and the arm's joints
+    let f5 = fig("fig5_path");
+    for ((view, axes), labels) in fig5_views(&f5)
+        .iter()
+        .zip([["x [m]", "y [m]"], ["x [m]", "z [m]"]])
+    {
+        let (dx, dy) = view.per_pixel();
+        for l in labels {
+            assert!(view.has_text(l), "a view lacks '{l}': {:?}", view.texts);
+        }
+        assert!(view.has_text("A"));
+        let outlines = obstacle_outlines(view);
+        assert_eq!(
+            outlines.len(),
+            FRAMES.len(),
+            "A at each arm instant: {outlines:?}"
+        );
+        for (c, r) in &outlines {
+            let at = (OBSTACLE[axes.0], OBSTACLE[axes.1]);
+            assert!(
+                (c.0 - at.0).abs() <= 2.0 * dx && (c.1 - at.1).abs() <= 2.0 * dy,
+                "A drawn at {c:?}, it is at {at:?}"
+            );
+            assert!(
+                (r - OBSTACLE_RADIUS).abs() <= 2.0 * dx.max(dy),
+                "A's radius {r}"
+            );
+        }
+        let arms: Vec<&svg::Line> = view
+            .lines_in("#3C3C3C", "2")
+            .into_iter()
+            .filter(|l| l.points.len() == 4)
+            .collect();
+        assert_eq!(arms.len(), FRAMES.len(), "the arm at each instant");
+        for (line, t) in arms.iter().zip(FRAMES) {
+            let want: Vec<(f64, f64)> = fixture_arm(t)
+                .iter()
+                .map(|p| (p[axes.0], p[axes.1]))
+                .collect();
+            assert_line_shows(view, line, &want, &format!("the arm at t = {t}"));
+        }
+    }
+    for t in FRAMES {
+        assert!(
+            f5.has_text(&format!("arm at t = {t:.2} s")),
+            "{:?}",
+            f5.texts
+        );
+    }
+}
+
+/// Dark pixels (x, y) of a PNG's rows 0..rows.
+fn dark_pixels(path: &Path, rows: u32) -> Vec<(u32, u32)> {
+    let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let channels = info.color_type.samples();
+    let mut out = Vec::new();
+    for y in 0..rows.min(info.height) {
+        for x in 0..info.width {
+            let i = (y * info.width + x) as usize * channels;
+            let sum: u32 = buf[i..i + 3].iter().map(|&v| u32::from(v)).sum();
+            if sum < 3 * 128 {
+                out.push((x, y));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn a_png_draws_the_dot_of_theta_dot_above_the_theta() {
+    let dir = tempfile::tempdir().unwrap();
+    let chart = |title: &str| plot::Chart {
+        title: title.into(),
+        x_label: "time [s]".into(),
+        y_label: "y".into(),
+        series: vec![],
+        hlines: vec![],
+        keys: vec![],
+    };
+    let (plain, dotted) = (
+        dir.path().join("theta.png"),
+        dir.path().join("theta_dot.png"),
+    );
+    plot::render(&chart("θ"), &plain, Format::Png).unwrap();
+    plot::render(&chart("θ̇"), &dotted, Format::Png).unwrap();
+    // the title band: the top 40 rows
+    let theta = dark_pixels(&plain, 40);
+    assert!(theta.len() > 20, "θ is drawn: {} dark pixels", theta.len());
+    let (x0, x1) = (
+        theta.iter().map(|p| p.0).min().unwrap(),
+        theta.iter().map(|p| p.0).max().unwrap(),
+    );
+    let top = theta.iter().map(|p| p.1).min().unwrap();
+    let dot: Vec<(u32, u32)> = dark_pixels(&dotted, 40)
+        .into_iter()
+        .filter(|p| !theta.contains(p))
+        .collect();
+    assert!(
+        dot.len() >= 3,
+        "θ̇ draws a dot: {} more dark pixels than θ",
+        dot.len()
+    );
+    for (x, y) in &dot {
+        assert!(
+            *y < top,
+            "a dot pixel at row {y}, not above θ's top row {top}"
+        );
+        assert!(
+            (x0..=x1).contains(x),
+            "a dot pixel at column {x}, θ spans {x0}..{x1}"
+        );
+    }
 }
 
 #[test]
@@ -369,6 +713,11 @@ fn independent_share(ineq: &Path, sign: &Path) -> (f64, f64, f64) {
         column(&hs, &rs, "safe_action"),
     );
     let time = numbers(&hi, &ri, "time");
+    // row 0 is the start (t = 0, no solve): the steps are the rows after it
+    for (h, r) in [(&hi, &ri), (&hs, &rs)] {
+        assert_eq!(column(h, r, "status")[0], "start");
+    }
+    let (oi, os, ai, as_, time) = (&oi[1..], &os[1..], &ai[1..], &as_[1..], &time[1..]);
     assert_eq!(oi.len(), 2000, "the paper run has 2000 steps");
     assert_eq!(os.len(), 2000);
     let mut below = 0usize;

@@ -247,6 +247,13 @@ fn cost_share(engine: EngineKind, ineq: &RunOutputs, sign: &RunOutputs) -> Optio
         sign.trace.text(col::SAFE_ACTION)?,
     );
     let t = ineq.trace.column(col::TIME)?;
+    // steps only: the t = 0 rows have no solve
+    let first = |s: &RunOutputs| {
+        let status = s.trace.text(col::STATUS);
+        usize::from(status.is_some_and(|w| w.first().is_some_and(|w| w == col::START)))
+    };
+    let (k0, k1) = (first(ineq), first(sign));
+    let (a, b, sa, sb, t) = (&a[k0..], &b[k1..], &sa[k0..], &sb[k1..], &t[k0..]);
     let n = a.len().min(b.len());
     if n == 0 {
         return None;

@@ -7,6 +7,8 @@
 pub(crate) struct Line {
     pub(crate) stroke: String,
     pub(crate) width: String,
+    /// opacity, 1 when not given.
+    pub(crate) opacity: f64,
     pub(crate) points: Vec<(f64, f64)>,
 }
 
@@ -17,7 +19,11 @@ pub(crate) struct Figure {
     pub(crate) x_ticks: Vec<(f64, f64)>,
     /// (value, pixel y) of the numbered y ticks.
     pub(crate) y_ticks: Vec<(f64, f64)>,
+    /// Pixel x of each y tick's label.
+    y_tick_x: Vec<f64>,
     pub(crate) lines: Vec<Line>,
+    /// (text, pixel x, pixel y) of every text that is not a number.
+    pub(crate) texts: Vec<(String, f64, f64)>,
 }
 
 fn attr(tag: &str, name: &str) -> Option<String> {
@@ -31,7 +37,9 @@ fn attr(tag: &str, name: &str) -> Option<String> {
 pub(crate) fn parse(svg: &str) -> Figure {
     let mut x_ticks = Vec::new();
     let mut y_ticks = Vec::new();
+    let mut y_tick_x = Vec::new();
     let mut lines = Vec::new();
+    let mut texts = Vec::new();
     let mut rest = svg;
     while let Some(i) = rest.find('<') {
         rest = &rest[i..];
@@ -49,6 +57,7 @@ pub(crate) fn parse(svg: &str) -> Figure {
             lines.push(Line {
                 stroke: attr(tag, "stroke").unwrap_or_default(),
                 width: attr(tag, "stroke-width").unwrap_or_default(),
+                opacity: attr(tag, "opacity").map_or(1.0, |o| o.parse().unwrap()),
                 points,
             });
         } else if tag.starts_with("<text") {
@@ -58,10 +67,17 @@ pub(crate) fn parse(svg: &str) -> Figure {
                 let x: f64 = attr(tag, "x").unwrap().parse().unwrap();
                 let y: f64 = attr(tag, "y").unwrap().parse().unwrap();
                 match attr(tag, "text-anchor").as_deref() {
-                    Some("end") => y_ticks.push((v, y)),
+                    Some("end") => {
+                        y_ticks.push((v, y));
+                        y_tick_x.push(x);
+                    }
                     Some("middle") => x_ticks.push((v, x)),
                     _ => {}
                 }
+            } else {
+                let x: f64 = attr(tag, "x").unwrap().parse().unwrap();
+                let y: f64 = attr(tag, "y").unwrap().parse().unwrap();
+                texts.push((unescape(body), x, y));
             }
         }
         rest = &rest[end + 1..];
@@ -69,8 +85,18 @@ pub(crate) fn parse(svg: &str) -> Figure {
     Figure {
         x_ticks,
         y_ticks,
+        y_tick_x,
         lines,
+        texts,
     }
+}
+
+fn unescape(s: &str) -> String {
+    s.replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&quot;", "\"")
+        .replace("&apos;", "'")
+        .replace("&amp;", "&")
 }
 
 /// Least-squares line value = a + b·pixel through the ticks.
@@ -86,6 +112,42 @@ fn fit(ticks: &[(f64, f64)]) -> (f64, f64) {
 }
 
 impl Figure {
+    /// The part of the figure between pixel x `from` and `to` (one panel of several):
+    /// its ticks, the lines that start there, and its texts.
+    pub(crate) fn panel(&self, from: f64, to: f64) -> Figure {
+        let inside = |x: f64| (from..to).contains(&x);
+        Figure {
+            x_ticks: self
+                .x_ticks
+                .iter()
+                .copied()
+                .filter(|t| inside(t.1))
+                .collect(),
+            y_ticks: (self.y_ticks.iter().zip(&self.y_tick_x))
+                .filter(|(_, x)| inside(**x))
+                .map(|(t, _)| *t)
+                .collect(),
+            y_tick_x: self
+                .y_tick_x
+                .iter()
+                .copied()
+                .filter(|x| inside(*x))
+                .collect(),
+            lines: self
+                .lines
+                .iter()
+                .filter(|l| l.points.first().is_some_and(|p| inside(p.0)))
+                .cloned()
+                .collect(),
+            texts: self.texts.iter().filter(|t| inside(t.1)).cloned().collect(),
+        }
+    }
+
+    /// True when some text reads `s` exactly.
+    pub(crate) fn has_text(&self, s: &str) -> bool {
+        self.texts.iter().any(|t| t.0 == s)
+    }
+
     /// Data x of pixel x.
     pub(crate) fn x(&self, px: f64) -> f64 {
         let (a, b) = fit(&self.x_ticks);
