@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
-bin=target/release/clearance
+bin=${CARGO_TARGET_DIR:-target}/release/clearance
 out=$(mktemp -d)
 $bin run worlds/paper_circle.toml --out "$out/paper" >/dev/null
 $bin plot "$out/paper" --format png >/dev/null

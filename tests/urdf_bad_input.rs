@@ -594,7 +594,7 @@ fn duplicate_link_and_joint_names_are_refused() {
 
 #[test]
 fn movable_joint_names_that_would_break_a_trace_column_are_refused() {
-    for bad in ["a,b", "a\"b", "a[1]", "a]", "a&#10;b", " a", ""] {
+    for bad in ["a,b", "a&quot;b", "a[1]", "a]", "a&#10;b", " a", ""] {
         let text = arm(&[]).replace(
             r#"joint name="shoulder""#,
             &format!(r#"joint name="{bad}""#),
