@@ -13,8 +13,9 @@ use thiserror::Error;
 /// position equal to the measured start tool position, and no command yet — its command
 /// columns hold the motors' targets before the first command (0: both engines start
 /// their motors at rest), `objective` and `iterations` 0, `status` `start` (that row
-/// only), `safe_action` `none`, and the step columns (`critical_points`, `row_switch`,
-/// `joint_acceleration`, `saturated`) 0. Row k ≥ 1 (t = k·dt) holds the state measured
+/// only), `safe_action` `none`, the step columns (`critical_points`, `row_switch`,
+/// `joint_acceleration`, `saturated`) 0, and `rate_error` the targets against the
+/// measured start rates (0 at rest). Row k ≥ 1 (t = k·dt) holds the state measured
 /// after step k and the command applied over that step.
 pub mod col {
     /// Simulated time [s].
