@@ -77,7 +77,10 @@ fn shape_errors_are_reported_with_the_line() {
 #[test]
 fn type_errors_speak_the_line_format_words() {
     let lines = [
-        (r#"{"A": 3}"#, "A: invalid type: integer `3`, expected a list"),
+        (
+            r#"{"A": 3}"#,
+            "A: invalid type: integer `3`, expected a list",
+        ),
         (
             r#"{"A": [["a"]], "b": [1], "F": [[1]], "lower": [0], "upper": [1]}"#,
             "A[0][0]: invalid type: string \"a\", expected a number",

@@ -130,6 +130,7 @@ fn summary_json_fields_are_the_documented_ones() {
     let leaf = |p: &str| leaves.contains(p);
     let mut seen = BTreeSet::new();
     let mut playback = BTreeSet::new();
+    let mut columns = BTreeSet::new();
     // A contact and a held orientation; a self-contact.
     for (world, sets, name) in [
         (
@@ -149,6 +150,21 @@ fn summary_json_fields_are_the_documented_ones() {
     ] {
         let dir = run(world, sets, name);
         paths(&read_json(&dir.join(heading)), "", &leaf, &mut seen);
+        let summary = read_json(&dir.join(heading));
+        let joints: Vec<String> = summary["joints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|j| j.as_str().unwrap().to_string())
+            .collect();
+        let text = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        columns.extend(header.iter().map(|c| column_pattern(c, &joints)));
+        // The t = 0 row comes first.
+        let first: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let status = header.iter().position(|c| *c == "status").unwrap();
+        assert_eq!((first[0], first[status]), ("0.000000", "start"), "{name}");
         let mut raw = BTreeSet::new();
         paths(
             &read_json(&dir.join("playback.json")),
@@ -160,9 +176,25 @@ fn summary_json_fields_are_the_documented_ones() {
         std::fs::remove_dir_all(&dir).ok();
     }
     assert_same(heading, &seen, &documented, &["divergence."]);
+    let h = "`clearance run`: trace.csv";
+    assert_same(h, &columns, &self::documented(&doc, h), &[]);
     // The PA10's capsules and the Panda's hulls; a ball obstacle (no cuboid here).
     let h = "`clearance run`: playback.json";
     assert_same(h, &playback, &self::documented(&doc, h), &[]);
+}
+
+/// A trace column as the reference names it: `q[S1]` → `q[JOINT]` for each of the run's
+/// joints, `clearance_crosser` → `clearance_OBSTACLE`.
+fn column_pattern(c: &str, joints: &[String]) -> String {
+    for j in joints {
+        if let Some(prefix) = c.strip_suffix(&format!("[{j}]")) {
+            return format!("{prefix}[JOINT]");
+        }
+    }
+    match c.strip_prefix("clearance_") {
+        Some(_) => "clearance_OBSTACLE".to_string(),
+        None => c.to_string(),
+    }
 }
 
 /// `links.shapes.kind`, `obstacles.margin_shell.kind` → `shapes.kind`: every shape list

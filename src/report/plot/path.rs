@@ -31,7 +31,7 @@ fn isometry(p: &PackedPose) -> Isometry3<f64> {
 }
 
 /// Points on `shape` (at `body`'s pose) whose projection's convex hull is the projected
-/// outline along any coordinate axis: a ball's circles in the three coordinate planes,
+/// outline along any coordinate axis: a ball's (or point's) circles in the three coordinate planes,
 /// a capsule's end balls, a cylinder's cap circles, a cuboid's corners, a hull's
 /// vertices.
 fn outline_points(shape: &ShapeView, body: &Isometry3<f64>) -> Vec<Point3<f64>> {
@@ -51,7 +51,7 @@ fn outline_points(shape: &ShapeView, body: &Isometry3<f64>) -> Vec<Point3<f64>> 
             .chain(circle(c, z, x))
     };
     match shape.kind.as_str() {
-        "ball" => ball(pose * Point3::origin()).collect(),
+        "ball" | "point" => ball(pose * Point3::origin()).collect(),
         "capsule" => ball(pose * Point3::new(0.0, h, 0.0))
             .chain(ball(pose * Point3::new(0.0, -h, 0.0)))
             .collect(),
