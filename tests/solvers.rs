@@ -559,3 +559,56 @@ fn the_active_set_ends_every_cold_bench_qp_in_a_few_changes() {
         }
     }
 }
+
+#[test]
+fn plain_euler_takes_the_steps_of_eq_8_with_the_step_one_over_1_1_lambda_max() {
+    // Three unit rows in the x–y plane at 0°, 60° and −60°: G = F Fᵀ has eigenvalues
+    // 1.5, 1.5 and 0 and a Gershgorin bound of 2, so the step α = τ/(1.1 λmax) = 1/1.65
+    // is not capped (README: λmax over-estimated by 10 %, capped by Gershgorin). The
+    // unpolished SDNN without momentum is eq. (8) by explicit Euler: integrated here
+    // independently, it must take the same number of steps to the same point.
+    let h = 3f64.sqrt() / 2.0;
+    let f = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.5, h, 0.0, 0.5, -h, 0.0]);
+    let lower = DVector::from_vec(vec![1.0, 1.2, -0.3]);
+    let upper = DVector::from_element(3, f64::INFINITY);
+    let qp = Qp::new(
+        DMatrix::zeros(0, 3),
+        DVector::zeros(0),
+        f.clone(),
+        lower.clone(),
+        upper,
+    )
+    .unwrap();
+    let plain = NetworkSettings {
+        polish: false,
+        accelerate: false,
+        ..NetworkSettings::default()
+    };
+    let g = &f * f.transpose();
+    let eig = g.clone().symmetric_eigen().eigenvalues;
+    let lambda = eig.max();
+    assert!((lambda - 1.5).abs() < 1e-12 && eig.min().abs() < 1e-12);
+    let alpha = 1.0 / (1.1 * lambda);
+    // Eq. (8) with M = I, s = 0: v = G u, u ← u + α (P(v − u/α) − v), stop when
+    // ‖P(v − u/α) − v‖∞ ≤ tolerance.
+    let mut u = DVector::<f64>::zeros(3);
+    let mut steps = 0;
+    loop {
+        steps += 1;
+        let v = &g * &u;
+        let e = DVector::from_fn(3, |i, _| (v[i] - u[i] / alpha).max(lower[i]) - v[i]);
+        if e.amax() <= plain.tolerance {
+            break;
+        }
+        u += alpha * e;
+        assert!(steps < 100_000);
+    }
+    let x = f.transpose() * &u;
+    let s = SolverKind::Sdnn.build(plain).solve(&qp);
+    assert_eq!(s.report.status, Status::Solved);
+    assert_eq!(
+        s.report.iterations, steps,
+        "eq. (8) by hand took {steps} steps"
+    );
+    assert!((&s.x - &x).amax() < 1e-9, "{} vs {x}", s.x);
+}
