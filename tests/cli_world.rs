@@ -158,3 +158,24 @@ fn missing_file_is_exit_2() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no/such/world.toml"));
 }
+
+#[test]
+fn a_copied_world_whose_urdf_is_not_there_says_paths_are_relative_to_it() {
+    // The bundled worlds say urdf = "../urdf/pa10.urdf"; copied elsewhere, that path
+    // leads nowhere, and the error says what it is relative to.
+    let bundled =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/crossing.toml"))
+            .unwrap();
+    let (code, err) = check(&bundled);
+    assert_eq!(code, 2, "{err}");
+    let flat = err
+        .replace('│', " ")
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    assert!(flat.contains("bad.toml:5:8:"), "{flat}");
+    assert!(
+        flat.contains("is relative to the world file's folder"),
+        "{flat}"
+    );
+}

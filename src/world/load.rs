@@ -60,6 +60,17 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
     let dir = file.parent().unwrap_or(Path::new("."));
     let r = raw.robot.get_ref();
     let urdf_path = dir.join(r.urdf.get_ref());
+    if !urdf_path.exists() {
+        return Err(ctx.err(
+            r.urdf.span(),
+            format!(
+                "no file at {}: urdf = '{}' is relative to the world file's folder ({}), not to the working folder",
+                urdf_path.display(),
+                r.urdf.get_ref(),
+                if dir.as_os_str().is_empty() { Path::new(".") } else { dir }.display()
+            ),
+        ));
+    }
     let folders: Vec<PathBuf> = r
         .package_paths
         .as_ref()
