@@ -81,5 +81,32 @@ mod tests {
             })
             .unwrap_err();
         assert!(e.message.contains("starts inside link"), "{}", e.message);
+        // A dynamic body needs a mass > 0; a task needs a duration > 0.
+        let w = world(EngineKind::Kinematic).unwrap();
+        let e = w
+            .with_obstacle(Obstacle {
+                name: "massless".into(),
+                shape: ObstacleShape::Ball { radius: 0.05 },
+                position: Point3::new(1.0, 1.0, 1.0),
+                body: Body::Dynamic {
+                    mass: 0.0,
+                    velocity: Vector3::zeros(),
+                },
+            })
+            .unwrap_err();
+        assert!(e.message.contains("a mass > 0"), "{}", e.message);
+        let robot = Robot::from_urdf_file(
+            concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/pa10.urdf"),
+            None,
+            Some("tool"),
+        )
+        .unwrap();
+        let q0 = [0.0, -0.785, 0.0, 1.571, 0.0, -0.785, 0.0];
+        let e = World::new("instant", robot, &q0, Task::Hold { duration: 0.0 }).unwrap_err();
+        assert!(
+            e.message.contains("expected more than 0 s"),
+            "{}",
+            e.message
+        );
     }
 }

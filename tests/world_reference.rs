@@ -195,6 +195,12 @@ fn errors_speak_world_file_words() {
             "kind = \"circle\" ",
             &["unknown key `kind` in [task]"][..],
         ),
+        // The rows of a multi-line array are not table headers.
+        (
+            "orientation = \"free\" ",
+            "points = [\n  [1.0, 0.1, 0.0, 1.0],\n]\nbogus_key = 1\norientation = \"free\" ",
+            &["unknown key `bogus_key` in [task]"][..],
+        ),
     ];
     for (from, to, wanted) in cases {
         assert!(base.contains(from), "{from}");

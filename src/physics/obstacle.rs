@@ -58,3 +58,14 @@ pub struct Obstacle {
     /// How it moves.
     pub body: Body,
 }
+
+impl Obstacle {
+    /// Where the obstacle is at t = 0: its `position`, except for a circle motion, which
+    /// starts on its orbit (in the direction of `position` from the centre).
+    pub fn start(&self) -> Point3<f64> {
+        match &self.body {
+            Body::Kinematic(m) => m.at(&self.position, 0.0).0,
+            _ => self.position,
+        }
+    }
+}

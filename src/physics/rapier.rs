@@ -214,7 +214,8 @@ impl RapierEngine {
     }
 
     fn add_obstacle(&mut self, o: &Obstacle) {
-        let pose = Isometry3::translation(o.position.x, o.position.y, o.position.z);
+        let p0 = o.start();
+        let pose = Isometry3::translation(p0.x, p0.y, p0.z);
         let builder = match &o.body {
             Body::Fixed => RigidBodyBuilder::fixed(),
             Body::Kinematic(_) => RigidBodyBuilder::kinematic_position_based(),

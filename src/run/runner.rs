@@ -49,7 +49,9 @@ pub struct StepRecord {
 ///
 /// let world = World::load_with("worlds/crossing.toml", &["sim.duration=0.5".into()])?;
 /// let mut runner = Runner::new(&world);
-/// let mut closest = f64::INFINITY;
+/// // The start state (t = 0), then one record per step.
+/// let start = runner.start_record();
+/// let mut closest = start.clearance.iter().copied().fold(f64::INFINITY, f64::min);
 /// while !runner.finished() {
 ///     let record = runner.step();
 ///     closest = record.clearance.iter().copied().fold(closest, f64::min);
@@ -118,18 +120,21 @@ impl<'w> Runner<'w> {
             let first = w.sensing.corrupt(&last, &mut noise);
             std::iter::repeat_n(first, w.sensing.latency_steps + 1).collect()
         };
+        // The run's minima start at the start state, the t = 0 row of the trace.
+        let per_obstacle = clearances(engine.shapes(), &last);
+        let min_self_clearance = last.self_clearance();
         Runner {
             world: w,
             engine,
             ctrl,
             start_pose,
             max_orientation_error: 0.0,
-            min_self_clearance: FAR,
+            min_self_clearance,
             last,
             sensed,
             noise,
             control_times: Vec::with_capacity(steps),
-            per_obstacle: vec![FAR; w.obstacles.len()],
+            per_obstacle,
             sum_sq: 0.0,
             fallback_iterations: 0,
             iterations: Vec::with_capacity(steps),

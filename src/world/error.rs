@@ -81,7 +81,7 @@ fn table_at(text: &str, pos: usize) -> Option<String> {
     let header = text[..line_end]
         .lines()
         .map(str::trim)
-        .rfind(|l| l.starts_with('['))
+        .rfind(|l| is_header(l))
         .and_then(|l| l.find(']').map(|e| &l[..=e]))
         .map(|h| {
             if h.starts_with("[[") {
@@ -91,7 +91,7 @@ fn table_at(text: &str, pos: usize) -> Option<String> {
             }
         });
     let line = before.rsplit('\n').next().unwrap_or("");
-    if line.trim_start().starts_with('[') {
+    if is_header(line.trim_start()) {
         // The key is a table header itself: it lives in the table its dotted name is in.
         let name = line.trim_start().trim_start_matches('[');
         return Some(match name.rsplit_once('.') {
@@ -113,4 +113,18 @@ fn table_at(text: &str, pos: usize) -> Option<String> {
         (Some(h), None) => Some(h),
         (None, None) => Some("the file's top level (before any table)".to_string()),
     }
+}
+
+/// A table header line, `[name]` or `[[name]]` with a key-like name (not a line of a
+/// multi-line array such as `[1.0, 0.1, 0.0, 1.0],`).
+fn is_header(line: &str) -> bool {
+    let name = line.trim_start_matches('[');
+    let Some(end) = name.find(']') else {
+        return false;
+    };
+    let name = &name[..end];
+    name.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_' || c == '"')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.' | '"' | ' '))
 }

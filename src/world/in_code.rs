@@ -1,11 +1,13 @@
 //! A world built in code, without a world file: the same defaults as an empty table,
 //! and the same start checks as the loader (joints within limits, nothing inside the arm).
 
-use super::ctx::is_plain_name;
+use super::ctx::{MAX_MAGNITUDE, is_plain_name};
+use super::tables::MAX_STEPS;
 use super::{Expect, World, WorldError};
 use crate::control::{ControllerSpec, Sensing};
 use crate::physics::{
-    Obstacle, ObstacleShape, SceneShapes, SimSpec, convexify_meshes, measure_self, self_touches_of,
+    Body, Obstacle, ObstacleShape, SceneShapes, SimSpec, convexify_meshes, measure_self,
+    self_touches_of,
 };
 use crate::robot::Robot;
 use crate::trajectory::{Orientation, Task};
@@ -59,6 +61,13 @@ impl World {
                 )));
             }
         }
+        let duration = task.duration();
+        let steps = duration / SimSpec::for_duration(duration).dt;
+        if !(duration.is_finite() && duration > 0.0 && steps.round() <= MAX_STEPS as f64) {
+            return Err(fail(format!(
+                "the task lasts {duration} s; expected more than 0 s and at most {MAX_STEPS} steps at the default dt"
+            )));
+        }
         convexify_meshes(&mut robot, false);
         let frames = robot.forward(initial_joints);
         let shapes = SceneShapes::new(&robot, &[]);
@@ -88,8 +97,9 @@ impl World {
     }
 
     /// The world with `obstacle` added; refused when its name is not a plain name or is
-    /// taken, its position or sizes are not finite and positive, or it starts inside the
-    /// arm. (A motion's numbers are not checked here: a non-finite one stops the run as
+    /// taken, its position, sizes, mass or velocity are not finite (at most 1e6 in
+    /// magnitude) and positive where they must be, or it starts inside the arm. (A
+    /// motion's numbers are not checked here: a non-finite one stops the run as
     /// diverged.)
     pub fn with_obstacle(mut self, obstacle: Obstacle) -> Result<World, WorldError> {
         let fail = |message: String| WorldError::at(&self.file, "", None, message);
@@ -99,7 +109,8 @@ impl World {
                 obstacle.name.escape_debug()
             )));
         }
-        let positive = |x: f64| x.is_finite() && x > 0.0;
+        let positive = |x: f64| x.is_finite() && x > 0.0 && x <= MAX_MAGNITUDE;
+        let finite = |x: &f64| x.is_finite() && x.abs() <= MAX_MAGNITUDE;
         let sizes_ok = match obstacle.shape {
             ObstacleShape::Ball { radius } => positive(radius),
             ObstacleShape::Cuboid { half_extents } => half_extents.iter().all(|&h| positive(h)),
@@ -107,13 +118,17 @@ impl World {
             ObstacleShape::Capsule {
                 half_height,
                 radius,
-            } => positive(radius) && half_height.is_finite() && half_height >= 0.0,
+            } => positive(radius) && finite(&half_height) && half_height >= 0.0,
             ObstacleShape::Point => true,
         };
-        if !sizes_ok || !obstacle.position.iter().all(|x| x.is_finite()) {
+        let body_ok = match &obstacle.body {
+            Body::Dynamic { mass, velocity } => positive(*mass) && velocity.iter().all(finite),
+            _ => true,
+        };
+        if !sizes_ok || !body_ok || !obstacle.position.iter().all(finite) {
             return Err(fail(format!(
-                "obstacle '{}': expected a finite position and sizes > 0, got {:?} at {:?}",
-                obstacle.name, obstacle.shape, obstacle.position
+                "obstacle '{}': expected a position, sizes > 0 and (dynamic) a mass > 0 and a velocity, all finite and at most {MAX_MAGNITUDE:e} in magnitude; got {:?} at {:?}, {:?}",
+                obstacle.name, obstacle.shape, obstacle.position, obstacle.body
             )));
         }
         if self.obstacles.iter().any(|o| o.name == obstacle.name) {

@@ -60,15 +60,29 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
     let dir = file.parent().unwrap_or(Path::new("."));
     let r = raw.robot.get_ref();
     let urdf_path = dir.join(r.urdf.get_ref());
-    if !urdf_path.exists() {
+    if !urdf_path.is_file() {
+        let what = if urdf_path.exists() {
+            "not a file"
+        } else {
+            "no file"
+        };
+        let rule = if Path::new(r.urdf.get_ref()).is_absolute() {
+            String::new()
+        } else {
+            format!(
+                ": urdf = '{}' is relative to the world file's folder ({}), not to the working folder",
+                r.urdf.get_ref(),
+                if dir.as_os_str().is_empty() {
+                    Path::new(".")
+                } else {
+                    dir
+                }
+                .display()
+            )
+        };
         return Err(ctx.err(
             r.urdf.span(),
-            format!(
-                "no file at {}: urdf = '{}' is relative to the world file's folder ({}), not to the working folder",
-                urdf_path.display(),
-                r.urdf.get_ref(),
-                if dir.as_os_str().is_empty() { Path::new(".") } else { dir }.display()
-            ),
+            format!("{what} at {}{rule}", urdf_path.display()),
         ));
     }
     let folders: Vec<PathBuf> = r
@@ -243,7 +257,8 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
 /// shapes.
 fn clearance(robot: &Robot, frames: &Frames, o: &Obstacle) -> Option<(f64, usize)> {
     let shape = obstacle_shape(&o.shape);
-    let pose = nalgebra::Isometry3::translation(o.position.x, o.position.y, o.position.z);
+    let p0 = o.start();
+    let pose = nalgebra::Isometry3::translation(p0.x, p0.y, p0.z);
     let mut best: Option<(f64, usize)> = None;
     for (li, link) in robot.links.iter().enumerate() {
         for s in &link.shapes {
