@@ -397,11 +397,14 @@ fn solvers_and_statuses_by_name() {
 fn both_networks_warm_start_and_forget_on_reset() {
     let robot = pa10();
     let mut rng = ChaCha8Rng::seed_from_u64(9);
-    let qp = random_qp(&robot, &mut rng, 4);
+    // 24 obstacle rows: a cold solve takes several steps (active-set changes), a warm
+    // one from the same QP's equilibrium only one, so the two paths differ.
+    let qp = random_qp(&robot, &mut rng, 24);
     for kind in [SolverKind::Sdnn, SolverKind::Dnn] {
         let mut s = kind.build(settings());
         let first = s.solve(&qp);
         assert_eq!(first.report.status, Status::Solved, "{kind}");
+        assert!(first.report.iterations >= 3, "{kind}: {:?}", first.report);
         // Started from the previous equilibrium, the same QP is solved at once.
         let second = s.solve(&qp);
         assert_eq!(second.report.status, Status::Solved, "{kind}");
@@ -505,6 +508,18 @@ fn an_infeasible_qp_with_one_sided_and_idle_rows_is_certified() {
                 Status::Infeasible,
                 "{kind}, {what}: {:?}",
                 got.report
+            );
+        }
+        // With the default polish the dual active set finds the contradiction and its
+        // Farkas ray passes the certificate: a few changes, not the network's drift
+        // window of Euler steps.
+        for kind in [SolverKind::Sdnn, SolverKind::Dnn] {
+            let got = kind.build(NetworkSettings::default()).solve(&qp);
+            assert_eq!(got.report.status, Status::Infeasible, "{kind}, {what}");
+            assert!(
+                got.report.iterations <= qp.m() + qp.p(),
+                "{kind}, {what}: {} iterations",
+                got.report.iterations
             );
         }
     }
