@@ -559,6 +559,7 @@ fn the_active_set_ends_every_cold_bench_qp_in_a_few_changes() {
     for rows in [2, 8, 32] {
         let set = samples::random_set(&robot, 42 + rows as u64, rows, 200);
         let mut sdnn = SolverKind::Sdnn.build(NetworkSettings::default());
+        let mut iterations = Vec::new();
         for (k, qp) in set.iter().enumerate() {
             sdnn.reset();
             let s = sdnn.solve(qp);
@@ -571,6 +572,13 @@ fn the_active_set_ends_every_cold_bench_qp_in_a_few_changes() {
                 "{rows} obstacle rows, QP {k}: {} iterations for {all_rows} rows",
                 s.report.iterations
             );
+            iterations.push(s.report.iterations);
+        }
+        // The changes are counted: with 32 obstacle rows most solves add several rows
+        // (measured median 8), so the median reported is more than one.
+        iterations.sort_unstable();
+        if rows == 32 {
+            assert!(iterations[100] >= 2, "median {}", iterations[100]);
         }
     }
 }
@@ -626,4 +634,32 @@ fn plain_euler_takes_the_steps_of_eq_8_with_the_step_one_over_1_1_lambda_max() {
         "eq. (8) by hand took {steps} steps"
     );
     assert!((&s.x - &x).amax() < 1e-9, "{} vs {x}", s.x);
+}
+
+#[test]
+fn at_its_cap_the_network_stops_after_exactly_that_many_steps() {
+    // The QP of the eq. (8) test takes 59 plain Euler steps; capped at 5 it must stop
+    // after 5, unconverged, with a finite x.
+    let h = 3f64.sqrt() / 2.0;
+    let f = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.5, h, 0.0, 0.5, -h, 0.0]);
+    let qp = Qp::new(
+        DMatrix::zeros(0, 3),
+        DVector::zeros(0),
+        f,
+        DVector::from_vec(vec![1.0, 1.2, -0.3]),
+        DVector::from_element(3, f64::INFINITY),
+    )
+    .unwrap();
+    for kind in [SolverKind::Sdnn, SolverKind::Dnn] {
+        let capped = NetworkSettings {
+            polish: false,
+            accelerate: false,
+            max_iterations: 5,
+            ..NetworkSettings::default()
+        };
+        let s = kind.build(capped).solve(&qp);
+        assert_eq!(s.report.status, Status::NotConverged, "{kind}");
+        assert_eq!(s.report.iterations, 5, "{kind}");
+        assert!(s.x.iter().all(|v| v.is_finite()), "{kind}");
+    }
 }
