@@ -51,11 +51,6 @@ impl Sdnn {
             u: DVector::zeros(0),
         }
     }
-
-    /// The integration settings.
-    pub fn settings_mut(&mut self) -> &mut NetworkSettings {
-        &mut self.settings
-    }
 }
 
 impl Solver for Sdnn {
