@@ -19,13 +19,14 @@ pub fn run_recorded(
 ) -> std::io::Result<(Summary, Option<Playback>)> {
     let mut runner = Runner::new(w);
     let mut line = String::new();
+    let start = runner.start_record();
     if let Some(t) = trace.as_mut() {
         writeln!(t, "{}", trace::header(w))?;
-        trace::start_row(&mut line, &runner.start_record(), runner.measurement());
+        trace::start_row(&mut line, &start, runner.measurement());
         writeln!(t, "{line}")?;
     }
-    let mut playback =
-        record.then(|| Playback::starting(w, runner.engine().shapes(), runner.measurement()));
+    let mut playback = record
+        .then(|| Playback::starting(w, runner.engine().shapes(), runner.measurement(), &start));
     while !runner.finished() {
         let r = runner.step();
         if runner.diverged() {

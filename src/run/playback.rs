@@ -6,8 +6,7 @@
 
 use super::StepRecord;
 use crate::control::{FAR, Measurement};
-use crate::physics::{ObstacleShape, SceneShapes, clearances, from_vec};
-use crate::trajectory::Goal;
+use crate::physics::{ObstacleShape, SceneShapes, from_vec};
 use crate::world::World;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::parry::shape::{Ball, Capsule, SharedShape};
@@ -256,16 +255,23 @@ impl Playback {
     }
 
     /// As [`Playback::new`], with the start frame: `m`, the measurement at t = 0 before
-    /// any step (its critical points come with the first [`Playback::record`]).
-    pub fn starting(w: &World, scene: &SceneShapes, m: &Measurement) -> Playback {
+    /// any step, judged in `start` ([`Runner::start_record`](super::Runner::start_record));
+    /// its critical points come with the first [`Playback::record`].
+    pub fn starting(
+        w: &World,
+        scene: &SceneShapes,
+        m: &Measurement,
+        start: &StepRecord,
+    ) -> Playback {
         let mut p = Playback::new(w, scene);
-        let tip = w.robot.tip();
-        let actual = m.tool_position(&w.robot);
-        let desired = Goal::at(&w.task, &w.orientation, &m.link_poses[tip], m.time).position;
-        let mut contacts: Vec<(usize, usize)> =
-            m.touches.iter().map(|t| (t.link, t.obstacle)).collect();
-        contacts.sort_unstable();
-        let frame = p.frame(m, &desired, &actual, &[], &contacts, &clearances(scene, m));
+        let frame = p.frame(
+            m,
+            &start.desired,
+            &start.actual,
+            &[],
+            &start.contacts,
+            &start.clearance,
+        );
         p.frames.push(frame);
         p
     }

@@ -309,9 +309,7 @@ impl<'w> Runner<'w> {
             });
         }
         self.min_self_clearance = self.min_self_clearance.min(m.self_clearance());
-        let mut contacts: Vec<(usize, usize)> =
-            m.touches.iter().map(|t| (t.link, t.obstacle)).collect();
-        contacts.sort_unstable();
+        let contacts = contacts_of(m);
         for (lo, c) in self.per_obstacle.iter_mut().zip(&clear) {
             *lo = lo.min(*c);
         }
@@ -355,9 +353,7 @@ impl<'w> Runner<'w> {
         let m = &self.last;
         let actual = m.tool_position(&self.world.robot);
         let desired = self.goal(m.time).position;
-        let mut contacts: Vec<(usize, usize)> =
-            m.touches.iter().map(|t| (t.link, t.obstacle)).collect();
-        contacts.sort_unstable();
+        let contacts = contacts_of(m);
         let n = command.rates.len().max(1) as f64;
         let sq: f64 = command
             .rates
@@ -439,4 +435,12 @@ impl<'w> Runner<'w> {
         s.expectations = expectations(&self.world.expect, &s);
         s
     }
+}
+
+/// The touching (link, obstacle) pairs of a measurement, sorted.
+fn contacts_of(m: &Measurement) -> Vec<(usize, usize)> {
+    let mut contacts: Vec<(usize, usize)> =
+        m.touches.iter().map(|t| (t.link, t.obstacle)).collect();
+    contacts.sort_unstable();
+    contacts
 }
