@@ -3,8 +3,10 @@
 //! their parent is present).
 
 mod common;
+mod doc_tables;
 
 use common::clearance;
+use doc_tables::section_rows;
 use serde_json::Value;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -15,22 +17,12 @@ fn reference() -> String {
     std::fs::read_to_string(Path::new(ROOT).join("docs/outputs.md")).unwrap()
 }
 
-/// The first cells (backticked) of the table rows in the section whose heading holds
-/// `heading`, up to the next heading.
+/// The names in the first cells of the section `heading`'s table rows (a row like
+/// "`rd_x`, `rd_y`, `rd_z`" names several).
 fn documented(doc: &str, heading: &str) -> BTreeSet<String> {
-    let start = doc
-        .lines()
-        .position(|l| l.starts_with('#') && l.contains(heading))
-        .unwrap_or_else(|| panic!("no section {heading} in docs/outputs.md"));
-    doc.lines()
-        .skip(start + 1)
-        .take_while(|l| !l.starts_with('#'))
-        .filter_map(|l| l.strip_prefix("| `"))
-        .filter_map(|l| l.split_once("` |").map(|(k, _)| k.to_string()))
-        .flat_map(|k| {
-            // "`rd_x`, `rd_y`, `rd_z`" rows name several columns.
-            k.split("`, `").map(str::to_string).collect::<Vec<_>>()
-        })
+    section_rows(doc, heading)
+        .into_iter()
+        .flat_map(|(k, _)| k.split("`, `").map(str::to_string).collect::<Vec<_>>())
         .collect()
 }
 
@@ -64,16 +56,9 @@ fn paths(v: &Value, at: &str, leaf: &dyn Fn(&str) -> bool, out: &mut BTreeSet<St
 /// The documented fields whose type column says they are maps, percentiles or pairs:
 /// their inner keys are data, not fields.
 fn leaves(doc: &str, heading: &str) -> BTreeSet<String> {
-    let start = doc
-        .lines()
-        .position(|l| l.starts_with('#') && l.contains(heading))
-        .unwrap();
-    doc.lines()
-        .skip(start + 1)
-        .take_while(|l| !l.starts_with('#'))
-        .filter_map(|l| l.strip_prefix("| `"))
-        .filter_map(|l| {
-            let (k, rest) = l.split_once("` |")?;
+    section_rows(doc, heading)
+        .into_iter()
+        .filter_map(|(k, rest)| {
             let ty = rest.split('|').next()?.trim();
             (ty.starts_with("map") || ty.starts_with("percentiles")).then(|| k.to_string())
         })

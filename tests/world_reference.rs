@@ -2,7 +2,10 @@
 //! takes, in the same table, and every key the parser takes is named; its complete
 //! example is a valid world that names every key (the alternatives in comments).
 
+mod doc_tables;
+
 use clearance::World;
+use doc_tables::section_rows;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
@@ -53,15 +56,9 @@ enum Probe {
 
 /// The keys the reference's section `heading` lists: the first cell of its table rows.
 fn documented(doc: &str, heading: &str) -> BTreeSet<String> {
-    let start = doc
-        .lines()
-        .position(|l| l.starts_with('#') && l.contains(heading))
-        .unwrap_or_else(|| panic!("no section {heading} in docs/worlds.md"));
-    doc.lines()
-        .skip(start + 1)
-        .take_while(|l| !l.starts_with('#'))
-        .filter_map(|l| l.strip_prefix("| `"))
-        .filter_map(|l| l.split_once("` |").map(|(k, _)| k.to_string()))
+    section_rows(doc, heading)
+        .into_iter()
+        .map(|(k, _)| k.to_string())
         .collect()
 }
 
