@@ -1,14 +1,11 @@
 //! A world built in code, without a world file: the same defaults as an empty table,
 //! and the same start checks as the loader (joints within limits, nothing inside the arm).
 
-use super::ctx::{MAX_MAGNITUDE, is_plain_name};
+use super::ctx::MAX_MAGNITUDE;
 use super::tables::MAX_STEPS;
-use super::{Expect, World, WorldError};
+use super::{Expect, World, WorldError, start};
 use crate::control::{ControllerSpec, Sensing};
-use crate::physics::{
-    Body, Obstacle, ObstacleShape, SceneShapes, SimSpec, convexify_meshes, measure_self,
-    self_touches_of,
-};
+use crate::physics::{Body, Obstacle, ObstacleShape, SimSpec, convexify_meshes};
 use crate::robot::Robot;
 use crate::trajectory::{Orientation, Task};
 use std::path::PathBuf;
@@ -37,29 +34,10 @@ impl World {
         task: Task,
     ) -> Result<World, WorldError> {
         let fail = |message: String| WorldError::at(&in_code(name), "", None, message);
-        if !is_plain_name(name) {
-            return Err(fail(format!(
-                "name '{}' names the output folder; expected 1 to 64 letters, digits, '_', '-' or '.' (not first)",
-                name.escape_debug()
-            )));
-        }
-        if initial_joints.len() != robot.dof() {
-            return Err(fail(format!(
-                "{} initial joint values for {} movable joints",
-                initial_joints.len(),
-                robot.dof()
-            )));
-        }
-        for (v, (j, l)) in initial_joints
-            .iter()
-            .zip(robot.movable_joints().zip(robot.limits()))
+        if let Some(why) = start::world_name_problem(name)
+            .or_else(|| start::joints_problem(&robot, initial_joints))
         {
-            if !v.is_finite() || *v < l.lower || *v > l.upper {
-                return Err(fail(format!(
-                    "initial value {v} of joint '{}' is outside its limits [{}, {}]",
-                    j.name, l.lower, l.upper
-                )));
-            }
+            return Err(fail(why));
         }
         let duration = task.duration();
         let steps = duration / SimSpec::for_duration(duration).dt;
@@ -69,14 +47,8 @@ impl World {
             )));
         }
         convexify_meshes(&mut robot, false);
-        let frames = robot.forward(initial_joints);
-        let shapes = SceneShapes::new(&robot, &[]);
-        let start_self = measure_self(&shapes.links, &frames.links, &shapes.self_pairs, 0.0);
-        if let Some(t) = self_touches_of(&start_self).first() {
-            return Err(fail(format!(
-                "the initial joints put link '{}' inside link '{}'",
-                robot.links[t.link].name, robot.links[t.other].name
-            )));
+        if let Some(why) = start::self_touch_problem(&robot, &robot.forward(initial_joints)) {
+            return Err(fail(why));
         }
         Ok(World {
             name: name.to_string(),
@@ -103,11 +75,8 @@ impl World {
     /// diverged.)
     pub fn with_obstacle(mut self, obstacle: Obstacle) -> Result<World, WorldError> {
         let fail = |message: String| WorldError::at(&self.file, "", None, message);
-        if !is_plain_name(&obstacle.name) {
-            return Err(fail(format!(
-                "obstacle name '{}' becomes a trace.csv column; expected 1 to 64 letters, digits, '_', '-' or '.' (not first)",
-                obstacle.name.escape_debug()
-            )));
+        if let Some(why) = start::obstacle_name_problem(&obstacle.name) {
+            return Err(fail(why));
         }
         let positive = |x: f64| x.is_finite() && x > 0.0 && x <= MAX_MAGNITUDE;
         let finite = |x: &f64| x.is_finite() && x.abs() <= MAX_MAGNITUDE;
@@ -137,13 +106,9 @@ impl World {
                 obstacle.name
             )));
         }
-        if let Some((d, li)) = self.clearance_at_start(&obstacle)
-            && d <= 0.0
-        {
-            return Err(fail(format!(
-                "obstacle '{}' starts inside link '{}' (penetration {:.4} m)",
-                obstacle.name, self.robot.links[li].name, -d
-            )));
+        let frames = self.robot.forward(&self.initial_joints);
+        if let Some(why) = start::obstacle_inside_problem(&self.robot, &frames, &obstacle) {
+            return Err(fail(why));
         }
         self.obstacles.push(obstacle);
         Ok(self)

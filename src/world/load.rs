@@ -1,19 +1,15 @@
 //! Reading a world file: overrides, parsing, every table's checks, and the check that
 //! no obstacle starts inside the arm.
 
-use super::ctx::{Ctx, is_plain_name};
+use super::ctx::Ctx;
 use super::error::in_world_words;
 use super::obstacles::build_obstacle;
 use super::overrides::{apply_overrides, blame};
 use super::raw::RawWorld;
 use super::tables::{build_controller, build_orientation, build_sensing, build_sim, build_task};
-use super::{Expect, World, WorldError, stress};
-use crate::control::FAR;
-use crate::physics::{
-    Obstacle, SceneShapes, convexify_meshes, link_shape, measure_self, obstacle_shape, proximity,
-    self_touches_of,
-};
-use crate::robot::{Frames, PackagePaths, Robot, UrdfOptions};
+use super::{Expect, World, WorldError, start, stress};
+use crate::physics::{Obstacle, convexify_meshes};
+use crate::robot::{PackagePaths, Robot, UrdfOptions};
 use crate::trajectory::Orientation;
 use std::path::{Path, PathBuf};
 
@@ -119,31 +115,8 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
     })?;
     convexify_meshes(&mut robot, r.convex_decomposition.unwrap_or(false));
     let q0 = r.initial_joints.get_ref().clone();
-    if q0.len() != robot.dof() {
-        return Err(ctx.err(
-            r.initial_joints.span(),
-            format!(
-                "initial_joints has {} values but the URDF chain has {} movable joints ({})",
-                q0.len(),
-                robot.dof(),
-                robot
-                    .movable_joints()
-                    .map(|j| j.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
-        ));
-    }
-    for (v, (j, l)) in q0.iter().zip(robot.movable_joints().zip(robot.limits())) {
-        if !v.is_finite() || *v < l.lower || *v > l.upper {
-            return Err(ctx.err(
-                r.initial_joints.span(),
-                format!(
-                    "initial value {v} of joint '{}' is outside its limits [{}, {}]",
-                    j.name, l.lower, l.upper
-                ),
-            ));
-        }
+    if let Some(why) = start::joints_problem(&robot, &q0) {
+        return Err(ctx.err(r.initial_joints.span(), why));
     }
     let task = build_task(ctx, &raw.task)?;
     let orientation = build_orientation(ctx, &raw.task, &task)?;
@@ -164,32 +137,15 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
             ));
         }
     }
-    // No obstacle may start inside the arm.
+    // No obstacle may start inside the arm, nor the arm touching itself.
     let frames = robot.forward(&q0);
     for (o, raw_o) in obstacles.iter().zip(&raw.obstacle) {
-        if let Some((d, li)) = clearance(&robot, &frames, o)
-            && d <= 0.0
-        {
-            return Err(ctx.err(
-                raw_o.get_ref().position.span(),
-                format!(
-                    "obstacle '{}' starts inside link '{}' (penetration {:.4} m); move it out of the arm",
-                    o.name, robot.links[li].name, -d
-                ),
-            ));
+        if let Some(why) = start::obstacle_inside_problem(&robot, &frames, o) {
+            return Err(ctx.err(raw_o.get_ref().position.span(), why));
         }
     }
-    // Nor may the arm start touching itself.
-    let shapes = SceneShapes::new(&robot, &[]);
-    let start_self = measure_self(&shapes.links, &frames.links, &shapes.self_pairs, 0.0);
-    if let Some(t) = self_touches_of(&start_self).first() {
-        return Err(ctx.err(
-            r.initial_joints.span(),
-            format!(
-                "the initial joints put link '{}' inside link '{}' (penetration {:.4} m); choose a pose where the arm does not touch itself",
-                robot.links[t.link].name, robot.links[t.other].name, t.depth
-            ),
-        ));
+    if let Some(why) = start::self_touch_problem(&robot, &frames) {
+        return Err(ctx.err(r.initial_joints.span(), why));
     }
     let expect = match &raw.expect {
         None => Expect::default(),
@@ -221,14 +177,8 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
             "expect.max_orientation_error needs a task orientation (\"hold\" or one per waypoint); this task's orientation is free",
         ));
     }
-    if !is_plain_name(raw.name.get_ref()) {
-        return Err(ctx.err(
-            raw.name.span(),
-            format!(
-                "name '{}' names the output folder; expected 1 to 64 letters, digits, '_', '-' or '.' (not first)",
-                raw.name.get_ref().escape_debug()
-            ),
-        ));
+    if let Some(why) = start::world_name_problem(raw.name.get_ref()) {
+        return Err(ctx.err(raw.name.span(), why));
     }
     Ok(World {
         name: raw.name.into_inner(),
@@ -252,28 +202,6 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
     })
 }
 
-/// Smallest signed distance [m] from obstacle `o` (at its world-file position) to the
-/// arm's link shapes posed by `frames`, with the link index; None for an arm without
-/// shapes.
-fn clearance(robot: &Robot, frames: &Frames, o: &Obstacle) -> Option<(f64, usize)> {
-    let shape = obstacle_shape(&o.shape);
-    let p0 = o.start();
-    let pose = nalgebra::Isometry3::translation(p0.x, p0.y, p0.z);
-    let mut best: Option<(f64, usize)> = None;
-    for (li, link) in robot.links.iter().enumerate() {
-        for s in &link.shapes {
-            let (ls, local) = link_shape(&s.geometry);
-            let lp = frames.links[li] * s.origin * local;
-            if let Some(p) = proximity(&lp, &ls, &pose, &shape, FAR)
-                && best.is_none_or(|b| p.distance < b.0)
-            {
-                best = Some((p.distance, li));
-            }
-        }
-    }
-    best
-}
-
 impl World {
     /// Clearance [m] of obstacle `j` from the arm at the initial joint positions, with
     /// the link it is measured to (None for an arm without shapes).
@@ -285,6 +213,6 @@ impl World {
     /// positions, with the link it is measured to (None for an arm without shapes).
     pub fn clearance_at_start(&self, o: &Obstacle) -> Option<(f64, usize)> {
         let frames = self.robot.forward(&self.initial_joints);
-        clearance(&self.robot, &frames, o)
+        start::clearance(&self.robot, &frames, o)
     }
 }

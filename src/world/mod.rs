@@ -11,6 +11,7 @@ mod load;
 mod obstacles;
 mod overrides;
 mod raw;
+mod start;
 mod stress;
 mod tables;
 mod types;

@@ -1,8 +1,9 @@
 //! The `[[obstacle]]` tables: shape, body and motion.
 
 use super::WorldError;
-use super::ctx::{Ctx, is_plain_name};
+use super::ctx::Ctx;
 use super::raw::{RawMotion, RawObstacle, RawShape, S};
+use super::start::obstacle_name_problem;
 use crate::physics::{Body, Obstacle, ObstacleShape};
 use crate::trajectory::Motion;
 use nalgebra::{Point3, Unit, Vector3};
@@ -141,14 +142,8 @@ fn build_motion(ctx: &Ctx, m: &S<RawMotion>, p0: &Point3<f64>) -> Result<Motion,
 pub(super) fn build_obstacle(ctx: &Ctx, o: &S<RawObstacle>) -> Result<Obstacle, WorldError> {
     let span = o.span();
     let o = o.get_ref();
-    if !is_plain_name(o.name.get_ref()) {
-        return Err(ctx.err(
-            o.name.span(),
-            format!(
-                "obstacle name '{}' becomes a trace.csv column; expected 1 to 64 letters, digits, '_', '-' or '.' (not first)",
-                o.name.get_ref().escape_debug()
-            ),
-        ));
+    if let Some(why) = obstacle_name_problem(o.name.get_ref()) {
+        return Err(ctx.err(o.name.span(), why));
     }
     let shape = build_shape(ctx, &o.shape)?;
     let position = Point3::from(ctx.finite3(&o.position, "position")?);

@@ -1,0 +1,104 @@
+//! The checks a world passes before it runs, shared by the loader and worlds built in
+//! code: plain names, joints within their limits, nothing inside the arm at the start.
+//! Each returns what is wrong, for the caller to place (a span, or the world's name).
+
+use super::ctx::is_plain_name;
+use crate::control::FAR;
+use crate::physics::{
+    Obstacle, SceneShapes, link_shape, measure_self, obstacle_shape, proximity, self_touches_of,
+};
+use crate::robot::{Frames, Robot};
+
+/// Why `name` cannot name a world (it names the output folder).
+pub(super) fn world_name_problem(name: &str) -> Option<String> {
+    (!is_plain_name(name)).then(|| {
+        format!(
+            "name '{}' names the output folder; expected 1 to 64 letters, digits, '_', '-' or '.' (not first)",
+            name.escape_debug()
+        )
+    })
+}
+
+/// Why `name` cannot name an obstacle (it becomes a trace.csv column).
+pub(super) fn obstacle_name_problem(name: &str) -> Option<String> {
+    (!is_plain_name(name)).then(|| {
+        format!(
+            "obstacle name '{}' becomes a trace.csv column; expected 1 to 64 letters, digits, '_', '-' or '.' (not first)",
+            name.escape_debug()
+        )
+    })
+}
+
+/// Why `q0` cannot start `robot`: not one value per movable joint, or one outside its
+/// limits.
+pub(super) fn joints_problem(robot: &Robot, q0: &[f64]) -> Option<String> {
+    if q0.len() != robot.dof() {
+        return Some(format!(
+            "initial_joints has {} values but the URDF chain has {} movable joints ({})",
+            q0.len(),
+            robot.dof(),
+            robot
+                .movable_joints()
+                .map(|j| j.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    q0.iter()
+        .zip(robot.movable_joints().zip(robot.limits()))
+        .find(|(v, (_, l))| !v.is_finite() || **v < l.lower || **v > l.upper)
+        .map(|(v, (j, l))| {
+            format!(
+                "initial value {v} of joint '{}' is outside its limits [{}, {}]",
+                j.name, l.lower, l.upper
+            )
+        })
+}
+
+/// Why the arm cannot start at `frames`: two of its links touch.
+pub(super) fn self_touch_problem(robot: &Robot, frames: &Frames) -> Option<String> {
+    let shapes = SceneShapes::new(robot, &[]);
+    let start = measure_self(&shapes.links, &frames.links, &shapes.self_pairs, 0.0);
+    self_touches_of(&start).first().map(|t| {
+        format!(
+            "the initial joints put link '{}' inside link '{}' (penetration {:.4} m); choose a pose where the arm does not touch itself",
+            robot.links[t.link].name, robot.links[t.other].name, t.depth
+        )
+    })
+}
+
+/// Why `o` cannot start where it does: inside a link of the arm posed by `frames`.
+pub(super) fn obstacle_inside_problem(
+    robot: &Robot,
+    frames: &Frames,
+    o: &Obstacle,
+) -> Option<String> {
+    let (d, li) = clearance(robot, frames, o)?;
+    (d <= 0.0).then(|| {
+        format!(
+            "obstacle '{}' starts inside link '{}' (penetration {:.4} m); move it out of the arm",
+            o.name, robot.links[li].name, -d
+        )
+    })
+}
+
+/// Smallest signed distance [m] from obstacle `o` (where it starts) to the arm's link
+/// shapes posed by `frames`, with the link index; None for an arm without shapes.
+pub(super) fn clearance(robot: &Robot, frames: &Frames, o: &Obstacle) -> Option<(f64, usize)> {
+    let shape = obstacle_shape(&o.shape);
+    let p0 = o.start();
+    let pose = nalgebra::Isometry3::translation(p0.x, p0.y, p0.z);
+    let mut best: Option<(f64, usize)> = None;
+    for (li, link) in robot.links.iter().enumerate() {
+        for s in &link.shapes {
+            let (ls, local) = link_shape(&s.geometry);
+            let lp = frames.links[li] * s.origin * local;
+            if let Some(p) = proximity(&lp, &ls, &pose, &shape, FAR)
+                && best.is_none_or(|b| p.distance < b.0)
+            {
+                best = Some((p.distance, li));
+            }
+        }
+    }
+    best
+}
