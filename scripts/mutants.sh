@@ -11,7 +11,8 @@
 #   scheme  src/scheme/**                     scheme_rows, hard_moments (the fast tests)
 #   robot   src/robot/{kinematics,dynamics}   robot, hard_moments
 #   qp      src/qp/**                         qp_math, qp_bad_input, scheme_rows
-#   solver  src/solver/**                     solvers, qp_bad_input, qp_math
+#   solver  src/solver/**                     the library's unit tests (lib), solvers,
+#                                             qp_bad_input, qp_math
 # Results go to mutants.out/<group>/mutants.out/ (gitignored); the last ones, and the
 # mutants that survive on purpose, are in docs/mutants.md. One mutant at a time unless
 # MUTANTS_JOBS says otherwise; on a shared machine run it under `nice`.
@@ -40,7 +41,7 @@ declare -A tests=(
     [scheme]='scheme_rows hard_moments'
     [robot]='robot hard_moments'
     [qp]='qp_math qp_bad_input scheme_rows'
-    [solver]='solvers qp_bad_input qp_math'
+    [solver]='lib solvers qp_bad_input qp_math'
 )
 # Optimization of the crate (same profile, same deps): 0 rebuilds in ~5 s. The solver
 # group's tests then take ~17 s (tests/network.rs's plain-Euler comparison would take
@@ -74,7 +75,9 @@ for g in "${groups[@]}"; do
     [ -n "${picked[$g]:-}" ] || continue
     args=(--jobs "${MUTANTS_JOBS:-1}" --output "mutants.out/$g")
     for f in ${picked[$g]}; do args+=(--file "$f"); done
-    for t in ${tests[$g]}; do args+=(--cargo-arg="--test=$t"); done
+    for t in ${tests[$g]}; do
+        if [ "$t" = lib ]; then args+=(--cargo-arg=--lib); else args+=(--cargo-arg="--test=$t"); fi
+    done
     mkdir -p "mutants.out/$g"
     echo "== $g: ${picked[$g]}" >&2
     CARGO_PROFILE_MUTANTS_OPT_LEVEL=${opt_level[$g]} cargo mutants "${args[@]}" "${opts[@]}" ||

@@ -663,3 +663,62 @@ fn at_its_cap_the_network_stops_after_exactly_that_many_steps() {
         assert!(s.x.iter().all(|v| v.is_finite()), "{kind}");
     }
 }
+
+#[test]
+fn a_row_violated_by_just_over_half_the_tolerance_is_added_by_the_active_set() {
+    // x₁ ≥ 1, x₂ ≥ 1.5e-10 and (x₁ + x₂)/√2 ≥ 0.5, minimizing ½‖x‖². The cold start's
+    // pattern (all three clipped) has a singular block, so the active set solves it:
+    // it adds x₁ ≥ 1 (violated by 1), then x₂ ≥ 1.5e-10 (violated by 1.5 × the
+    // tolerance 1e-10, more than its threshold of half the tolerance): two changes,
+    // two iterations, x = (1, 1.5e-10) on both bounds.
+    let r = std::f64::consts::FRAC_1_SQRT_2;
+    let qp = Qp::new(
+        DMatrix::zeros(0, 2),
+        DVector::zeros(0),
+        DMatrix::from_row_slice(3, 2, &[1.0, 0.0, 0.0, 1.0, r, r]),
+        DVector::from_vec(vec![1.0, 1.5e-10, 0.5]),
+        DVector::from_element(3, f64::INFINITY),
+    )
+    .unwrap();
+    let s = SolverKind::Sdnn
+        .build(NetworkSettings::default())
+        .solve(&qp);
+    assert_eq!(s.report.status, Status::Solved);
+    assert_eq!(s.report.iterations, 2);
+    assert!(
+        (s.x[0] - 1.0).abs() < 1e-15 && (s.x[1] - 1.5e-10).abs() < 1e-20,
+        "{}",
+        s.x
+    );
+}
+
+#[test]
+fn a_row_nearly_in_the_equalities_span_is_scaled_to_the_others_pace() {
+    // x₁ = 0; r₁ = (cos φ, sin φ, 0) with sin φ = 0.03, r₁·x ≥ 0.01; x₃ ≥ 0.5. In the
+    // metric of M (the projection onto x₁ = 0) r₁ has norm 0.03 and r₂ norm 1; scaled
+    // to unit length both, G = I, Gershgorin caps the step at α = 1, and plain Euler
+    // puts u on its bounds in one step and confirms in the second. Unscaled, r₁'s mode
+    // would move 0.03² as fast as r₂'s.
+    let sin = 0.03f64;
+    let cos = (1.0 - sin * sin).sqrt();
+    let qp = Qp::new(
+        DMatrix::from_row_slice(1, 3, &[1.0, 0.0, 0.0]),
+        DVector::zeros(1),
+        DMatrix::from_row_slice(2, 3, &[cos, sin, 0.0, 0.0, 0.0, 1.0]),
+        DVector::from_vec(vec![0.01, 0.5]),
+        DVector::from_element(2, f64::INFINITY),
+    )
+    .unwrap();
+    let plain = NetworkSettings {
+        polish: false,
+        accelerate: false,
+        ..NetworkSettings::default()
+    };
+    let s = SolverKind::Sdnn.build(plain).solve(&qp);
+    assert_eq!(s.report.status, Status::Solved);
+    assert_eq!(s.report.iterations, 2);
+    let x = [0.0, 0.01 / sin, 0.5];
+    for (j, x) in x.iter().enumerate() {
+        assert!((s.x[j] - x).abs() < 1e-12, "{}", s.x);
+    }
+}

@@ -51,3 +51,46 @@ pub(crate) fn certifies_infeasible(qp: &Qp, lambda: &DVector<f64>, mu: &DVector<
     let r = qp.a.transpose() * &lambda + qp.f.transpose() * &mu;
     gap > 1e-9 && gap > r.lp_norm(1) * coordinate_bound(qp)
 }
+
+#[cfg(test)]
+mod tests {
+    //! A certificate worked out by hand, checked against the feasible set's box.
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// |x₁| ≤ 0.5 as 2x₁ ∈ [−1, 1], |x₂| ≤ 0.25, and x₁ + x₂ ≥ 1.2 (impossible: at
+    /// most 0.75). `x1_box` replaces the first row's bounds.
+    fn boxed(x1_box: f64) -> Qp {
+        Qp::new(
+            DMatrix::zeros(0, 2),
+            DVector::zeros(0),
+            DMatrix::from_row_slice(3, 2, &[2.0, 0.0, 0.0, 1.0, 1.0, 1.0]),
+            DVector::from_vec(vec![-x1_box, -0.25, 1.2]),
+            DVector::from_vec(vec![x1_box, 0.25, f64::INFINITY]),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn an_inexact_ray_certifies_only_within_the_box_rows_bound() {
+        // μ = (−½, 0, 1): gap = 1.2 − ½ · 1 = 0.7 and r = Fᵀμ = (0, 1), ‖r‖₁ = 1. The
+        // box rows give X = max(1/2, 0.25) = 0.5 < 0.7: a proof. With 2x₁ ∈ [−1.6, 1.6]
+        // the gap is 1.2 − 0.8 = 0.4 and X = 0.8: no proof from this (μ).
+        assert_eq!(coordinate_bound(&boxed(1.0)), 0.5);
+        let mu = DVector::from_vec(vec![-0.5, 0.0, 1.0]);
+        let none = DVector::zeros(0);
+        assert!(certifies_infeasible(&boxed(1.0), &none, &mu));
+        assert_eq!(coordinate_bound(&boxed(1.6)), 0.8);
+        assert!(!certifies_infeasible(&boxed(1.6), &none, &mu));
+        // without the box rows' bound (X = 10⁶) the same ray proves nothing
+        let unboxed = Qp::new(
+            DMatrix::zeros(0, 2),
+            DVector::zeros(0),
+            DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 1.0, 2.0]),
+            DVector::from_vec(vec![1.2, f64::NEG_INFINITY]),
+            DVector::from_vec(vec![f64::INFINITY, 1.0]),
+        )
+        .unwrap();
+        assert_eq!(coordinate_bound(&unboxed), UNBOUNDED_SCALE);
+    }
+}

@@ -151,15 +151,82 @@ impl Network<'_> {
     /// Integrates from `u` (updated in place). `check` is called with the drift every
     /// `window` steps; it returns true to stop early (an infeasibility certificate).
     ///
-    /// One step is explicit Euler of the network in network time, with the state
-    /// scaled by the step α = τ/λmax(G): u ← y + α e(y), e(y) = g(Gy + d − y/α) − (Gy + d).
-    /// With α = 1 and no momentum this is eq. (8) integrated with h/ε = 1. With
+    /// With `polish`, the start's pattern and then the active-set solve are tried
+    /// first ([`Network::exact_first`]); otherwise, or when neither is kept, the
+    /// Euler steps of [`Network::integrate`] follow.
+    pub(crate) fn run(
+        &self,
+        u: &mut DVector<f64>,
+        settings: &NetworkSettings,
+        mut check: impl FnMut(&DVector<f64>) -> bool,
+    ) -> Run {
+        if settings.polish
+            && let Some(run) = self.exact_first(u, settings, &mut check)
+        {
+            return run;
+        }
+        self.integrate(u, settings, check)
+    }
+
+    /// The polish before integrating: the start's clipping pattern (warm: the previous
+    /// equilibrium's; cold: all free) as exact, then the active-set solve from u = 0
+    /// (one iteration per row it added or dropped). Its answer must meet the stopping
+    /// rule, its ray the same certificate as the network's drift; `None` if neither is
+    /// kept.
+    fn exact_first(
+        &self,
+        u: &mut DVector<f64>,
+        settings: &NetworkSettings,
+        check: &mut impl FnMut(&DVector<f64>) -> bool,
+    ) -> Option<Run> {
+        let p = u.len();
+        // The smaller Gershgorin step only makes the acceptance test stricter.
+        let alpha = settings.tau / self.gershgorin().max(1e-12);
+        let mut v = self.d.clone();
+        v.gemv(1.0, self.g, u, 1.0);
+        let pattern: Vec<Clip> = (0..p).map(|i| self.clip(i, v[i] - u[i] / alpha)).collect();
+        if let Some((polished, r)) = self.polish(&pattern, alpha)
+            && r <= settings.tolerance
+        {
+            u.copy_from(&polished);
+            return Some(Run {
+                iterations: 1,
+                residual: r,
+                converged: true,
+                drift: None,
+            });
+        }
+        match active_set::solve(self, settings.tolerance) {
+            Outcome::Solved(solved, changes) => {
+                let r = self.residual(&solved, alpha);
+                (r <= settings.tolerance).then(|| {
+                    u.copy_from(&solved);
+                    Run {
+                        iterations: changes.max(1),
+                        residual: r,
+                        converged: true,
+                        drift: None,
+                    }
+                })
+            }
+            Outcome::Unbounded(ray, changes) => check(&ray).then(|| Run {
+                iterations: changes.max(1),
+                residual: f64::INFINITY,
+                converged: false,
+                drift: Some(ray),
+            }),
+            Outcome::Failed => None,
+        }
+    }
+
+    /// Explicit Euler of the network in network time, with the state scaled by the
+    /// step α = τ/λmax(G): u ← y + α e(y), e(y) = g(Gy + d − y/α) − (Gy + d). With
+    /// α = 1 and no momentum this is eq. (8) integrated with h/ε = 1. With
     /// `accelerate`, y carries Nesterov momentum (restarted whenever it points uphill);
     /// the fixed points, and so the equilibria (the QP's KKT points), are unchanged.
-    /// With `polish`, the start's pattern and then the active-set solve are tried
-    /// first, and a settled clipping pattern is tried once as exact (see
-    /// [`Network::polish`]); each point is kept only if it meets the tolerance.
-    pub(crate) fn run(
+    /// With `polish`, a clipping pattern that held for two steps is tried once as
+    /// exact (see [`Network::polish`]), kept only if it meets the tolerance.
+    fn integrate(
         &self,
         u: &mut DVector<f64>,
         settings: &NetworkSettings,
@@ -172,54 +239,6 @@ impl Network<'_> {
         let window = 256;
         let mut snapshot = u.clone();
         let mut residual = f64::INFINITY;
-        if settings.polish {
-            // The start's clipping pattern (warm: the previous equilibrium's; cold: all
-            // free) is the best guess of this one. The smaller Gershgorin step only
-            // makes the acceptance test stricter.
-            let alpha = settings.tau / self.gershgorin().max(1e-12);
-            v.copy_from(self.d);
-            v.gemv(1.0, self.g, u, 1.0);
-            let pattern: Vec<Clip> = (0..p).map(|i| self.clip(i, v[i] - u[i] / alpha)).collect();
-            if let Some((polished, r)) = self.polish(&pattern, alpha)
-                && r <= settings.tolerance
-            {
-                u.copy_from(&polished);
-                return Run {
-                    iterations: 1,
-                    residual: r,
-                    converged: true,
-                    drift: None,
-                };
-            }
-            // Otherwise the active-set solve from u = 0; one iteration per row it
-            // added or dropped. Its answer must meet the stopping rule, its ray the
-            // same certificate as the network's drift.
-            match active_set::solve(self, settings.tolerance) {
-                Outcome::Solved(solved, changes) => {
-                    let r = self.residual(&solved, alpha);
-                    if r <= settings.tolerance {
-                        u.copy_from(&solved);
-                        return Run {
-                            iterations: changes.max(1),
-                            residual: r,
-                            converged: true,
-                            drift: None,
-                        };
-                    }
-                }
-                Outcome::Unbounded(ray, changes) => {
-                    if check(&ray) {
-                        return Run {
-                            iterations: changes.max(1),
-                            residual,
-                            converged: false,
-                            drift: Some(ray),
-                        };
-                    }
-                }
-                Outcome::Failed => {}
-            }
-        }
         let alpha = settings.tau / self.lambda_max().max(1e-12);
         let mut pattern = vec![Clip::Free; p];
         let mut previous = vec![Clip::Free; p];
@@ -313,5 +332,154 @@ pub(crate) fn conclude(qp: &Qp, u: &mut DVector<f64>, x: DVector<f64>, run: Run)
         Solution::failed(qp, x, Status::NotConverged, run.iterations)
     } else {
         Solution::solved(qp, x, run.iterations, run.residual)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The network's private steps against values worked out by hand or by an
+    //! independent computation written here (`tests/solvers.rs` covers the solvers).
+    use super::*;
+
+    fn network<'a>(
+        g: &'a DMatrix<f64>,
+        d: &'a DVector<f64>,
+        lo: &'a DVector<f64>,
+        hi: &'a DVector<f64>,
+    ) -> Network<'a> {
+        Network { g, d, lo, hi }
+    }
+
+    #[test]
+    fn one_row_lambda_max_is_capped_by_its_gershgorin_bound() {
+        // G = [2]: the power iteration finds 2 at once, 1.1 · 2 = 2.2 exceeds the
+        // Gershgorin bound 2, which is the estimate.
+        let (g, d) = (DMatrix::from_element(1, 1, 2.0), DVector::zeros(1));
+        let (lo, hi) = (DVector::from_element(1, 1.0), DVector::from_element(1, 5.0));
+        assert_eq!(network(&g, &d, &lo, &hi).lambda_max(), 2.0);
+    }
+
+    #[test]
+    fn lambda_max_is_the_twenty_step_power_estimate_from_the_golden_start() {
+        // G = V diag(1, 0.9, 0.2) Vᵀ with V's columns (1, −1, 1)/√3, (1, 1, 0)/√2 and
+        // (1, −1, −2)/√6: close top eigenvalues, so after 20 products the estimate still
+        // depends on the start (pinned: it sets the Euler step, so the step counts).
+        // Its Gershgorin bound, 7/6, lies above 1.1 λmax: no cap.
+        let columns = [
+            (1.0, [1.0, -1.0, 1.0], 3f64),
+            (0.9, [1.0, 1.0, 0.0], 2.0),
+            (0.2, [1.0, -1.0, -2.0], 6.0),
+        ];
+        let g = columns.iter().fold(DMatrix::zeros(3, 3), |g, (l, v, n)| {
+            let v = DVector::from_row_slice(v) / n.sqrt();
+            g + *l * &v * v.transpose()
+        });
+        let gershgorin = (0..3).map(|i| g.row(i).abs().sum()).fold(0.0, f64::max);
+        assert!((gershgorin - 7.0 / 6.0).abs() < 1e-15, "{gershgorin}");
+        let mut x = DVector::from_vec(vec![1.618_034, 1.236_068, 1.854_102]);
+        x /= x.norm();
+        let mut estimate = 0.0;
+        for _ in 0..20 {
+            let y = &g * &x;
+            estimate = y.norm();
+            x = y / estimate;
+        }
+        assert!(estimate < 0.999 && estimate > 0.99, "{estimate}");
+        let (d, lo, hi) = (
+            DVector::zeros(3),
+            DVector::zeros(3),
+            DVector::from_element(3, 1.0),
+        );
+        let lambda = network(&g, &d, &lo, &hi).lambda_max();
+        assert!(
+            (lambda - 1.1 * estimate).abs() < 1e-13,
+            "{lambda} vs {}",
+            1.1 * estimate
+        );
+        // every eigenvector is found: the start has a share of each
+        let eig = g.clone().symmetric_eigen();
+        let start = DVector::from_vec(vec![1.618_034, 1.236_068, 1.854_102]);
+        for k in 0..3 {
+            assert!(eig.eigenvectors.column(k).dot(&start).abs() > 0.05, "{k}");
+        }
+    }
+
+    /// Three unit rows in the x–y plane at 0°, 60° and −60°: G = F Fᵀ has eigenvalues
+    /// 1.5, 1.5 and 0 and Gershgorin bound 2, so α = 1/(1.1 · 1.5).
+    fn plane() -> (DMatrix<f64>, DMatrix<f64>) {
+        let h = 3f64.sqrt() / 2.0;
+        let f = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.5, h, 0.0, 0.5, -h, 0.0]);
+        let g = &f * f.transpose();
+        (f, g)
+    }
+
+    #[test]
+    fn a_pattern_that_held_for_two_steps_is_polished_once_and_kept_if_it_passes() {
+        // Rows: r1·x ≥ 1, r2·x ≤ −0.2, 0.1 ≤ r3·x ≤ 10, minimizing ½‖x‖² (d = 0). At
+        // the optimum r1 and r2 are on their bounds, x = (1, −0.7/h, 0), r3·x = 1.2:
+        // u = (1 − ν/2, ν, 0) with ν = x₂/h = −0.7/0.75. Row 3 starts clipped (0 < 0.1)
+        // and is released on the way. Eq. (8) by plain Euler is integrated here, with
+        // the clipping pattern of each step; the polished run must stop at the first
+        // step whose pattern equals the one before it and is the optimum's
+        // (lower, upper, free): an earlier settled pattern is wrong and fails.
+        let (_, g) = plane();
+        let d = DVector::zeros(3);
+        let lo = DVector::from_vec(vec![1.0, f64::NEG_INFINITY, 0.1]);
+        let hi = DVector::from_vec(vec![f64::INFINITY, -0.2, 10.0]);
+        let net = network(&g, &d, &lo, &hi);
+        let alpha = 1.0 / (1.1 * 1.5);
+        let tolerance = NetworkSettings::default().tolerance;
+        let optimum = [Clip::Lower, Clip::Upper, Clip::Free];
+        let mut u = DVector::<f64>::zeros(3);
+        let mut previous = [Clip::Free; 3];
+        let (mut polished_at, mut released, mut steps) = (None, false, 0);
+        loop {
+            steps += 1;
+            let v = &g * &u;
+            let mut pattern = [Clip::Free; 3];
+            let mut e = DVector::zeros(3);
+            for i in 0..3 {
+                let w = v[i] - u[i] / alpha;
+                pattern[i] = if w < lo[i] {
+                    Clip::Lower
+                } else if w > hi[i] {
+                    Clip::Upper
+                } else {
+                    Clip::Free
+                };
+                e[i] = w.clamp(lo[i], hi[i]) - v[i];
+            }
+            released |= pattern[2] == Clip::Free && u[2] != 0.0;
+            if e.amax() <= tolerance {
+                break;
+            }
+            if polished_at.is_none() && pattern == previous && pattern == optimum {
+                polished_at = Some(steps);
+            }
+            previous = pattern;
+            u += alpha * e;
+            assert!(steps < 100_000);
+        }
+        let polished_at = polished_at.expect("the optimum's pattern settles before the end");
+        assert!(released, "row 3 is released with a nonzero state");
+        assert!(polished_at < steps, "{polished_at} vs {steps}");
+        let nu = -0.7 / 0.75;
+        let exact = DVector::from_vec(vec![1.0 - 0.5 * nu, nu, 0.0]);
+        for (polish, expected) in [(false, steps), (true, polished_at)] {
+            let settings = NetworkSettings {
+                polish,
+                accelerate: false,
+                ..NetworkSettings::default()
+            };
+            let mut state = DVector::zeros(3);
+            let run = net.integrate(&mut state, &settings, |_| false);
+            assert!(run.converged, "polish {polish}");
+            assert_eq!(run.iterations, expected, "polish {polish}");
+            let error = (&state - &exact).amax();
+            assert!(
+                error < if polish { 1e-12 } else { 1e-9 },
+                "polish {polish}: {state}"
+            );
+        }
     }
 }
