@@ -722,3 +722,91 @@ fn a_row_nearly_in_the_equalities_span_is_scaled_to_the_others_pace() {
         assert!((s.x[j] - x).abs() < 1e-12, "{}", s.x);
     }
 }
+
+#[test]
+fn a_start_pattern_within_the_tolerance_in_x_but_not_in_the_residual_is_refused() {
+    // x₁ ≥ 1 and r·x ≥ ε with r = (½, √3/2), ε = ½ − 0.75e-10, minimizing ½‖x‖²: the
+    // optimum is x = (1, 0) (r·x = ½ ≥ ε, row 2 idle). The cold start clips both rows;
+    // their exact point has y₂ = (ε − ½)/(1 − ¼) = −1e-10 (a wrong-signed state), so its
+    // residual |y₂|/α with the start's step α = 1/Gershgorin = 1/1.5 is 1.5e-10, above
+    // the tolerance 1e-10: refused, although x moves by only 1e-10. The active set
+    // then gives (1, 0) exactly.
+    let h = 3f64.sqrt() / 2.0;
+    let qp = Qp::new(
+        DMatrix::zeros(0, 2),
+        DVector::zeros(0),
+        DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.5, h]),
+        DVector::from_vec(vec![1.0, 0.5 - 0.75e-10]),
+        DVector::from_element(2, f64::INFINITY),
+    )
+    .unwrap();
+    let s = SolverKind::Sdnn
+        .build(NetworkSettings::default())
+        .solve(&qp);
+    assert_eq!(s.report.status, Status::Solved);
+    assert!(
+        (s.x[0] - 1.0).abs() < 1e-14 && s.x[1].abs() < 1e-14,
+        "{}",
+        s.x
+    );
+}
+
+#[test]
+fn accelerated_euler_takes_the_steps_of_nesterov_with_restarts() {
+    // The QP of the eq. (8) test, unpolished with momentum: y ← next + β (next − u),
+    // β = (t − 1)/t', t' = (1 + √(1 + 4t²))/2, restarted at t = 1 whenever the step and
+    // the momentum disagree ((y − next)·(next − u) > 0). Integrated here
+    // independently: the same number of steps, to the same point.
+    let h = 3f64.sqrt() / 2.0;
+    let f = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.5, h, 0.0, 0.5, -h, 0.0]);
+    let lower = DVector::from_vec(vec![1.0, 1.2, -0.3]);
+    let qp = Qp::new(
+        DMatrix::zeros(0, 3),
+        DVector::zeros(0),
+        f.clone(),
+        lower.clone(),
+        DVector::from_element(3, f64::INFINITY),
+    )
+    .unwrap();
+    let g = &f * f.transpose();
+    let alpha = 1.0 / (1.1 * 1.5);
+    let tolerance = NetworkSettings::default().tolerance;
+    let (mut u, mut t) = (DVector::<f64>::zeros(3), 1.0_f64);
+    let mut y = u.clone();
+    let (mut steps, mut restarts, mut carried) = (0, 0, 0);
+    loop {
+        steps += 1;
+        let v = &g * &y;
+        let e = DVector::from_fn(3, |i, _| (v[i] - y[i] / alpha).max(lower[i]) - v[i]);
+        if e.amax() <= tolerance {
+            break;
+        }
+        let next = &y + alpha * &e;
+        if (&y - &next).dot(&(&next - &u)) > 0.0 {
+            t = 1.0;
+            restarts += 1;
+        }
+        let t_next = 0.5 * (1.0 + (1.0 + 4.0 * t * t).sqrt());
+        let beta = (t - 1.0) / t_next;
+        if beta > 0.0 {
+            carried += 1;
+        }
+        y = &next + beta * (&next - &u);
+        u = next;
+        t = t_next;
+        assert!(steps < 100_000);
+    }
+    assert!(
+        restarts > 0 && carried > 0,
+        "{restarts} restarts, {carried} with momentum"
+    );
+    let accelerated = NetworkSettings {
+        polish: false,
+        ..NetworkSettings::default()
+    };
+    let s = SolverKind::Sdnn.build(accelerated).solve(&qp);
+    assert_eq!(s.report.status, Status::Solved);
+    assert_eq!(s.report.iterations, steps, "by hand: {steps} steps");
+    let x = f.transpose() * &y;
+    assert!((&s.x - &x).amax() < 1e-9, "{} vs {x}", s.x);
+}

@@ -68,8 +68,8 @@ pub(crate) struct Run {
 
 impl Network<'_> {
     /// Largest eigenvalue of the symmetric positive semidefinite G: power iteration
-    /// from an uneven start (so no eigenvector is missed by symmetry), over-estimated
-    /// by 10 % and capped by the Gershgorin bound, which is never below it.
+    /// from an uneven start, over-estimated by 10 % and capped by the Gershgorin bound,
+    /// which is never below it (and is the estimate if the start is in G's null space).
     fn lambda_max(&self) -> f64 {
         let p = self.d.len();
         let gershgorin = self.gershgorin();
@@ -84,12 +84,12 @@ impl Network<'_> {
             y.gemv(1.0, self.g, &x, 0.0);
             lambda = y.norm();
             if lambda <= 0.0 {
-                break;
+                return gershgorin;
             }
             x.copy_from(&y);
             x.unscale_mut(lambda);
         }
-        (1.1 * lambda).min(gershgorin).max(1e-3 * gershgorin)
+        (1.1 * lambda).min(gershgorin)
     }
 
     /// The Gershgorin bound on λmax(G): cheap, and never below it.
