@@ -725,18 +725,18 @@ fn a_row_nearly_in_the_equalities_span_is_scaled_to_the_others_pace() {
 
 #[test]
 fn a_start_pattern_within_the_tolerance_in_x_but_not_in_the_residual_is_refused() {
-    // x₁ ≥ 1 and r·x ≥ ε with r = (½, √3/2), ε = ½ − 0.75e-10, minimizing ½‖x‖²: the
+    // x₁ ≥ 1 and r·x ≥ ε with r = (½, √3/2), ε = ½ − 0.6e-10, minimizing ½‖x‖²: the
     // optimum is x = (1, 0) (r·x = ½ ≥ ε, row 2 idle). The cold start clips both rows;
-    // their exact point has y₂ = (ε − ½)/(1 − ¼) = −1e-10 (a wrong-signed state), so its
-    // residual |y₂|/α with the start's step α = 1/Gershgorin = 1/1.5 is 1.5e-10, above
-    // the tolerance 1e-10: refused, although x moves by only 1e-10. The active set
-    // then gives (1, 0) exactly.
+    // their exact point has y₂ = (ε − ½)/(1 − ¼) = −0.8e-10 (a wrong-signed state), so
+    // its residual |y₂|/α with the start's step α = 1/Gershgorin = 1/1.5 is 1.2e-10,
+    // above the tolerance 1e-10: refused, although x moves by less than 1e-10. The
+    // active set then gives (1, 0) exactly.
     let h = 3f64.sqrt() / 2.0;
     let qp = Qp::new(
         DMatrix::zeros(0, 2),
         DVector::zeros(0),
         DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.5, h]),
-        DVector::from_vec(vec![1.0, 0.5 - 0.75e-10]),
+        DVector::from_vec(vec![1.0, 0.5 - 0.6e-10]),
         DVector::from_element(2, f64::INFINITY),
     )
     .unwrap();
@@ -749,6 +749,38 @@ fn a_start_pattern_within_the_tolerance_in_x_but_not_in_the_residual_is_refused(
         "{}",
         s.x
     );
+}
+
+#[test]
+fn a_warm_start_keeps_a_row_clipped_by_its_state_in_units_of_the_step() {
+    // Rows e₁ and r = (½, √3/2) (G = [1 ½; ½ 1], Gershgorin 1.5, the start's step
+    // α = 1/1.5), minimizing ½‖x‖². First x₁ ≥ 1, r·x ≥ 1.3: both active, u = G⁻¹(1, 1.3)
+    // = (0.35, 0.8)/0.75. Then r·x ≥ 0.55: the warm start's v = (1, 1.3) and row 2's
+    // w = v₂ − u₂/α = 1.3 − 1.6 = −0.3 < 0.55, so both rows stay clipped, which is the
+    // new optimum's pattern (u = (0.725, 0.05)/0.75 > 0): one iteration. (Scaled any
+    // other way, e.g. u₂·α, w₂ = 0.59 would free row 2 and the active set would take
+    // two changes.)
+    let h = 3f64.sqrt() / 2.0;
+    let f = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.5, h]);
+    let qp = |second: f64| {
+        Qp::new(
+            DMatrix::zeros(0, 2),
+            DVector::zeros(0),
+            f.clone(),
+            DVector::from_vec(vec![1.0, second]),
+            DVector::from_element(2, f64::INFINITY),
+        )
+        .unwrap()
+    };
+    let mut sdnn = SolverKind::Sdnn.build(NetworkSettings::default());
+    for (second, iterations) in [(1.3, 1), (0.55, 1)] {
+        let s = sdnn.solve(&qp(second));
+        assert_eq!(s.report.status, Status::Solved, "{second}");
+        assert_eq!(s.report.iterations, iterations, "{second}");
+        let u = DVector::from_vec(vec![1.0 - 0.5 * second, second - 0.5]) / 0.75;
+        let x = f.transpose() * u;
+        assert!((&s.x - &x).amax() < 1e-12, "{second}: {} vs {x}", s.x);
+    }
 }
 
 #[test]
