@@ -842,3 +842,29 @@ fn accelerated_euler_takes_the_steps_of_nesterov_with_restarts() {
     let x = f.transpose() * &y;
     assert!((&s.x - &x).amax() < 1e-9, "{} vs {x}", s.x);
 }
+
+#[test]
+fn a_diverging_network_is_certified_at_the_first_window_whose_drift_is_a_ray() {
+    // x ≥ 1 and x ≤ 0 as two rows, unpolished, without momentum: G = [1 1; 1 1],
+    // α = 1/min(1.1 · 2, Gershgorin 2) = ½. From u = 0 the steps go to (½, 0), then
+    // (¾, −¼), then on by (¼, −¼) each (v stays at ½). The drift is checked every 256
+    // steps: the first window's, (64.25, −63.75), leaves r = Fᵀμ = 0.5/64.25 ≠ 0 against
+    // X = 10⁶ (no finite box), the second's, (64, −64), is the exact ray μ = (1, −1):
+    // infeasible after 512 steps.
+    let qp = Qp::new(
+        DMatrix::zeros(0, 1),
+        DVector::zeros(0),
+        DMatrix::from_element(2, 1, 1.0),
+        DVector::from_vec(vec![1.0, f64::NEG_INFINITY]),
+        DVector::from_vec(vec![f64::INFINITY, 0.0]),
+    )
+    .unwrap();
+    let plain = NetworkSettings {
+        polish: false,
+        accelerate: false,
+        ..NetworkSettings::default()
+    };
+    let s = SolverKind::Sdnn.build(plain).solve(&qp);
+    assert_eq!(s.report.status, Status::Infeasible);
+    assert_eq!(s.report.iterations, 512);
+}
