@@ -868,3 +868,57 @@ fn a_diverging_network_is_certified_at_the_first_window_whose_drift_is_a_ray() {
     assert_eq!(s.report.status, Status::Infeasible);
     assert_eq!(s.report.iterations, 512);
 }
+
+#[test]
+fn clarabel_reports_its_own_dual_residual_when_it_exceeds_the_violation() {
+    // min ½‖x‖² with x₁ + x₂ ≥ 1 and x₁ − x₂ ≤ 0.2, solved once through the wrapper and
+    // once by Clarabel directly (same rows: −F x + s = −ξ⁻, F x + s = ξ⁺, s ≥ 0, same
+    // tolerances): the reported residual is the larger of Clarabel's dual residual
+    // and the constraint violation of x (worked out here), not the violation alone.
+    use clarabel::algebra::CscMatrix;
+    use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT};
+    let qp = Qp::new(
+        DMatrix::zeros(0, 2),
+        DVector::zeros(0),
+        DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 1.0, -1.0]),
+        DVector::from_vec(vec![1.0, f64::NEG_INFINITY]),
+        DVector::from_vec(vec![f64::INFINITY, 0.2]),
+    )
+    .unwrap();
+    let got = SolverKind::Clarabel.build(settings()).solve(&qp);
+    assert_eq!(got.report.status, Status::Solved);
+    let p = CscMatrix::new(2, 2, vec![0, 1, 2], vec![0, 1], vec![1.0, 1.0]);
+    // the wrapper's rows, in its order: −(x₁ + x₂) ≤ −1, then x₁ − x₂ ≤ 0.2
+    let a = CscMatrix::new(
+        2,
+        2,
+        vec![0, 2, 4],
+        vec![0, 1, 0, 1],
+        vec![-1.0, 1.0, -1.0, -1.0],
+    );
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .tol_gap_abs(1e-10)
+        .tol_gap_rel(1e-10)
+        .tol_feas(1e-10)
+        .max_iter(200)
+        .build()
+        .unwrap();
+    let cones = [SupportedConeT::NonnegativeConeT(2)];
+    let mut direct =
+        DefaultSolver::new(&p, &[0.0, 0.0], &a, &[-1.0, 0.2], &cones, settings).unwrap();
+    direct.solve();
+    let x = &direct.solution.x;
+    assert!(
+        (x[0] - got.x[0]).abs() < 1e-12 && (x[1] - got.x[1]).abs() < 1e-12,
+        "{x:?} vs {}",
+        got.x
+    );
+    let violation = (1.0 - (x[0] + x[1])).max(x[0] - x[1] - 0.2).max(0.0);
+    let dual = direct.solution.r_dual.abs();
+    assert!(
+        dual > violation,
+        "dual residual {dual:e}, violation {violation:e}"
+    );
+    assert_eq!(got.report.residual, dual);
+}
