@@ -864,9 +864,25 @@ fn a_diverging_network_is_certified_at_the_first_window_whose_drift_is_a_ray() {
         accelerate: false,
         ..NetworkSettings::default()
     };
-    let s = SolverKind::Sdnn.build(plain).solve(&qp);
+    let mut sdnn = SolverKind::Sdnn.build(plain);
+    let s = sdnn.solve(&qp);
     assert_eq!(s.report.status, Status::Infeasible);
     assert_eq!(s.report.iterations, 512);
+    // The diverged state is dropped: the next solve (1 ≤ x ≤ 2, the same rows) starts
+    // from zero, as a new solver's does, not from (128.25, −127.75).
+    let feasible = Qp::new(
+        DMatrix::zeros(0, 1),
+        DVector::zeros(0),
+        DMatrix::from_element(2, 1, 1.0),
+        DVector::from_vec(vec![1.0, f64::NEG_INFINITY]),
+        DVector::from_vec(vec![f64::INFINITY, 2.0]),
+    )
+    .unwrap();
+    let after = sdnn.solve(&feasible);
+    let fresh = SolverKind::Sdnn.build(plain).solve(&feasible);
+    assert_eq!(after.report.status, Status::Solved);
+    assert_eq!(after.report.iterations, fresh.report.iterations);
+    assert!((after.x[0] - 1.0).abs() < 1e-9, "{}", after.x);
 }
 
 #[test]
