@@ -22,6 +22,10 @@
 # them afresh, ~15 min). Cargo gives the copy's crate the same artifacts as the source
 # tree's, so do not build the `mutants` profile in the tree while a pass runs: the pass
 # could then test an unmutated crate (other profiles, e.g. --release, are safe).
+# A target folder copied from one a pass used holds the last mutant's build of the crate,
+# and cargo judges freshness by file times: before building the tree with such a copy,
+# delete the crate's own artifacts in it (mutants/deps/*clearance*, and its .fingerprint
+# and incremental entries), or it may test that mutant instead of the tree.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 set -f # the globs are for cargo mutants, not the shell
