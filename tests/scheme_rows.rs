@@ -773,6 +773,44 @@ fn a_command_the_window_cannot_reach_gets_the_hardest_braking() {
 }
 
 #[test]
+fn outside_its_range_a_joint_that_cannot_come_back_in_one_step_and_still_brake_may_not_move_out() {
+    // Limits [0, 0.1], 2 rad/s, dt = 0.5, a = 0.5, at q = −0.5: coming back in one step
+    // takes ≥ (0 + 0.5)/0.5 = 1 rad/s, but braking before the upper limit, 0.6 rad away,
+    // allows at most √(2 · 0.5 · 0.6) = √0.6 ≈ 0.775. The joint then only may not move
+    // further out (≥ 0), and the window 0.9 ± 0.25 gives [0.65, √0.6]. The mirror
+    // image above the range gives [−√0.6, −0.65].
+    let below =
+        JointRateBounds::deliverable(&[limits(0.0, 0.1, 2.0)], &[-0.5], 0.5, &[0.9], &[0.5]);
+    pair_close(
+        (below.lower[0], below.upper[0]),
+        (0.65, 0.6_f64.sqrt()),
+        "below the range",
+    );
+    let above =
+        JointRateBounds::deliverable(&[limits(-0.1, 0.0, 2.0)], &[0.5], 0.5, &[-0.9], &[0.5]);
+    pair_close(
+        (above.lower[0], above.upper[0]),
+        (-(0.6_f64.sqrt()), -0.65),
+        "above the range",
+    );
+    // Nowhere on a grid of positions in and around [0, 0.1], last commands, motors and
+    // steps do the bounds cross.
+    for qi in -30..=30 {
+        for pi in -8..=8 {
+            for (a, dt) in [(0.1, 0.5), (0.5, 0.5), (10.0, 0.01), (100.0, 0.001)] {
+                let (q, prev) = (0.05 + 0.02 * qi as f64, 0.25 * pi as f64);
+                let b =
+                    JointRateBounds::deliverable(&[limits(0.0, 0.1, 2.0)], &[q], dt, &[prev], &[a]);
+                assert!(
+                    b.lower[0] <= b.upper[0],
+                    "q {q}, prev {prev}, a {a}, dt {dt}: {b:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn exactly_v_dt_beyond_a_limit_the_only_rate_back_is_full_speed() {
     // q = 2 above the upper limit 1 with v·dt = 1: reaching the limit in one step takes
     // exactly −v, which is also the most the velocity limit allows.

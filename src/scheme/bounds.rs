@@ -43,7 +43,7 @@ impl JointRateBounds {
     /// deliver from the previous command `prev`: the velocity and position bounds, the
     /// position ones as braking bounds (the joint can still stop before its limit,
     /// |θ̇| ≤ √(2a·room)), intersected with prev ± a·dt. Where the two do not meet, the
-    /// hardest braking the window allows.
+    /// hardest braking the window allows. The bounds never cross.
     pub fn deliverable(
         limits: &[JointLimits],
         q: &[f64],
@@ -61,6 +61,16 @@ impl JointRateBounds {
             let room_down = q[j] - l.lower;
             if room_down >= 0.0 {
                 b.lower[j] = b.lower[j].max(-(2.0 * a * room_down).sqrt());
+            }
+            // Outside its range, coming back in one step can ask for more than the
+            // joint could brake from before the far limit: then, as beyond reach, it
+            // only may not move further out.
+            if b.lower[j] > b.upper[j] {
+                if q[j] < l.lower {
+                    b.lower[j] = 0.0;
+                } else {
+                    b.upper[j] = 0.0;
+                }
             }
             let (w_lo, w_hi) = (prev[j] - a * dt, prev[j] + a * dt);
             if w_lo > b.upper[j] {
