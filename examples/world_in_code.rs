@@ -95,6 +95,15 @@ mod tests {
             })
             .unwrap_err();
         assert!(e.message.contains("a mass > 0"), "{}", e.message);
+        // Two obstacles may not share a name (it names their trace columns).
+        let w = world(EngineKind::Kinematic).unwrap();
+        let twin = w.obstacles[0].clone();
+        let e = w.with_obstacle(twin).unwrap_err();
+        assert!(
+            e.message.contains("obstacle name 'box' is used twice"),
+            "{}",
+            e.message
+        );
         let robot = Robot::from_urdf_file(
             concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/pa10.urdf"),
             None,

@@ -118,6 +118,13 @@ fn names_cannot_escape_the_output_folder_or_break_the_trace() {
         |t| t.replace("name = \"crosser\"", "name = \"a\\nb\""),
         &["becomes a trace.csv column"],
     );
+    // a second obstacle of the same name, refused at its name (line 32 of the edited file)
+    refused(
+        |t| {
+            t.replace("\n[expect]", "\n[[obstacle]]\nname = \"crosser\"\nshape = { type = \"point\" }\nposition = [2.0, 2.0, 2.0]\nbody = \"fixed\"\n\n[expect]")
+        },
+        &["obstacle name 'crosser' is used twice", "w.toml:32:"],
+    );
 }
 
 #[test]

@@ -100,11 +100,8 @@ impl World {
                 obstacle.name, obstacle.shape, obstacle.position, obstacle.body
             )));
         }
-        if self.obstacles.iter().any(|o| o.name == obstacle.name) {
-            return Err(fail(format!(
-                "obstacle name '{}' is used twice",
-                obstacle.name
-            )));
+        if let Some(why) = start::obstacle_name_taken(&self.obstacles, &obstacle.name) {
+            return Err(fail(why));
         }
         let frames = self.robot.forward(&self.initial_joints);
         if let Some(why) = start::obstacle_inside_problem(&self.robot, &frames, &obstacle) {

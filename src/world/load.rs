@@ -125,17 +125,11 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
     let sensing = build_sensing(ctx, &raw)?;
     let mut obstacles = Vec::new();
     for o in &raw.obstacle {
-        obstacles.push(build_obstacle(ctx, o)?);
-        let name = o.get_ref().name.get_ref();
-        if obstacles[..obstacles.len() - 1]
-            .iter()
-            .any(|p: &Obstacle| &p.name == name)
-        {
-            return Err(ctx.err(
-                o.get_ref().name.span(),
-                format!("obstacle name '{name}' is used twice"),
-            ));
+        let built = build_obstacle(ctx, o)?;
+        if let Some(why) = start::obstacle_name_taken(&obstacles, &built.name) {
+            return Err(ctx.err(o.get_ref().name.span(), why));
         }
+        obstacles.push(built);
     }
     // No obstacle may start inside the arm, nor the arm touching itself.
     let frames = robot.forward(&q0);

@@ -29,6 +29,14 @@ pub(super) fn obstacle_name_problem(name: &str) -> Option<String> {
     })
 }
 
+/// Why `name` cannot name another obstacle: one of `earlier` has it already.
+pub(super) fn obstacle_name_taken(earlier: &[Obstacle], name: &str) -> Option<String> {
+    earlier
+        .iter()
+        .any(|o| o.name == name)
+        .then(|| format!("obstacle name '{name}' is used twice"))
+}
+
 /// Why `q0` cannot start `robot`: not one value per movable joint, or one outside its
 /// limits.
 pub(super) fn joints_problem(robot: &Robot, q0: &[f64]) -> Option<String> {
