@@ -187,6 +187,24 @@ fn errors_speak_world_file_words() {
             "shape = { type = \"ball\", raduis = 0.05 }",
             &["unknown key `raduis` in [[obstacle]] shape"][..],
         ),
+        // A dotted key lies in the table its prefix names.
+        (
+            "shape = { type = \"ball\", radius = 0.05 }",
+            "shape.type = \"ball\"\nshape.raduis = 0.05",
+            &["unknown key `raduis` in [[obstacle]] shape;"][..],
+        ),
+        // So does a key of an inline table that spans lines; a brace in a comment or a
+        // string does not open one.
+        (
+            "shape = { type = \"ball\", radius = 0.05 }",
+            "# was = { in a comment\nshape = {\n  type = \"ball\",\n  raduis = 0.05\n}",
+            &["unknown key `raduis` in [[obstacle]] shape;"][..],
+        ),
+        (
+            "safety_margin = 0.04 ",
+            "# old = { not a table\nsafety_margn = 0.04 ",
+            &["unknown key `safety_margn` in [controller];"][..],
+        ),
         (
             "type = \"circle\" ",
             "kind = \"circle\" ",

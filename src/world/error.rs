@@ -72,6 +72,37 @@ pub(super) fn in_world_words(message: &str, text: &str, span: Option<&Range<usiz
     m
 }
 
+/// The keys of the inline tables still open at the end of `text`, outermost first (an
+/// inline table may span lines); braces inside strings and comments do not count.
+fn open_inline_tables(text: &str) -> Vec<String> {
+    let mut open = Vec::new();
+    let (mut quote, mut escaped, mut comment) = (None, false, false);
+    for (i, c) in text.char_indices() {
+        match (quote, c) {
+            _ if comment => comment = c != '\n',
+            (Some('"'), '\\') => escaped = !escaped,
+            (Some(q), _) if c == q && !escaped => quote = None,
+            (Some(_), _) => escaped = false,
+            (None, '"' | '\'') => quote = Some(c),
+            (None, '#') => comment = true,
+            (None, '{') => open.push(
+                text[..i]
+                    .trim_end()
+                    .strip_suffix('=')
+                    .and_then(|k| k.rsplit([',', '{', '\n']).next())
+                    .map(|k| k.trim().to_string())
+                    .unwrap_or_default(),
+            ),
+            (None, '}') => {
+                open.pop();
+            }
+            _ => {}
+        }
+    }
+    open.retain(|k| !k.is_empty());
+    open
+}
+
 /// The table a byte offset lies in, as the file writes it: `[controller]`, `[[obstacle]]`,
 /// `[[obstacle]] shape` for an inline table.
 fn table_at(text: &str, pos: usize) -> Option<String> {
@@ -99,14 +130,14 @@ fn table_at(text: &str, pos: usize) -> Option<String> {
             None => "the file's top level (before any table)".to_string(),
         });
     }
-    let inline = line
-        .rfind('{')
-        .filter(|&o| !line[o..].contains('}'))
-        .and_then(|o| {
-            let key = line[..o].trim_end().strip_suffix('=')?.trim();
-            let key = key.rsplit([',', '{']).next()?.trim();
-            (!key.is_empty()).then(|| key.to_string())
-        });
+    let open = open_inline_tables(before);
+    let inline = (!open.is_empty()).then(|| open.join(" "));
+    // A dotted key (`shape.radius = …`) lies in the table its prefix names.
+    let inline = inline.or_else(|| {
+        let prefix = line.trim_start().strip_suffix('.')?;
+        let bare = |c: char| c.is_ascii_alphanumeric() || "_-.".contains(c);
+        (!prefix.is_empty() && prefix.chars().all(bare)).then(|| prefix.replace('.', " "))
+    });
     match (header, inline) {
         (Some(h), Some(k)) => Some(format!("{h} {k}")),
         (None, Some(k)) => Some(k),
