@@ -25,6 +25,37 @@ fn settings() -> NetworkSettings {
     }
 }
 
+/// Eq. (8) as it stands: no polish, no momentum, the default tolerance and cap.
+fn plain() -> NetworkSettings {
+    NetworkSettings {
+        polish: false,
+        accelerate: false,
+        ..NetworkSettings::default()
+    }
+}
+
+/// min ½‖x‖² subject to F x ≥ `lower` only: no equality, no upper bound.
+fn bounded_below(f: DMatrix<f64>, lower: &[f64]) -> Qp {
+    let (n, p) = (f.ncols(), f.nrows());
+    Qp::new(
+        DMatrix::zeros(0, n),
+        DVector::zeros(0),
+        f,
+        DVector::from_row_slice(lower),
+        DVector::from_element(p, f64::INFINITY),
+    )
+    .unwrap()
+}
+
+/// The step-count tests' QP: three unit rows in the x–y plane at 0°, 60° and −60°
+/// (G = F Fᵀ has eigenvalues 1.5, 1.5 and 0, and Gershgorin bound 2), each bounded
+/// below only, by 1, 1.2 and −0.3.
+fn plane_qp() -> Qp {
+    let h = 3f64.sqrt() / 2.0;
+    let f = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.5, h, 0.0, 0.5, -h, 0.0]);
+    bounded_below(f, &[1.0, 1.2, -0.3])
+}
+
 #[test]
 fn networks_agree_with_clarabel_on_1000_random_qps() {
     let robot = pa10();
@@ -590,24 +621,9 @@ fn plain_euler_takes_the_steps_of_eq_8_with_the_step_one_over_1_1_lambda_max() {
     // is not capped (README: λmax over-estimated by 10 %, capped by Gershgorin). The
     // unpolished SDNN without momentum is eq. (8) by explicit Euler: integrated here
     // independently, it must take the same number of steps to the same point.
-    let h = 3f64.sqrt() / 2.0;
-    let f = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.5, h, 0.0, 0.5, -h, 0.0]);
-    let lower = DVector::from_vec(vec![1.0, 1.2, -0.3]);
-    let upper = DVector::from_element(3, f64::INFINITY);
-    let qp = Qp::new(
-        DMatrix::zeros(0, 3),
-        DVector::zeros(0),
-        f.clone(),
-        lower.clone(),
-        upper,
-    )
-    .unwrap();
-    let plain = NetworkSettings {
-        polish: false,
-        accelerate: false,
-        ..NetworkSettings::default()
-    };
-    let g = &f * f.transpose();
+    let qp = plane_qp();
+    let (f, lower, plain) = (&qp.f, &qp.lower, plain());
+    let g = f * f.transpose();
     let eig = g.clone().symmetric_eigen().eigenvalues;
     let lambda = eig.max();
     assert!((lambda - 1.5).abs() < 1e-12 && eig.min().abs() < 1e-12);
@@ -640,22 +656,11 @@ fn plain_euler_takes_the_steps_of_eq_8_with_the_step_one_over_1_1_lambda_max() {
 fn at_its_cap_the_network_stops_after_exactly_that_many_steps() {
     // The QP of the eq. (8) test takes 59 plain Euler steps; capped at 5 it must stop
     // after 5, unconverged, with a finite x.
-    let h = 3f64.sqrt() / 2.0;
-    let f = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.5, h, 0.0, 0.5, -h, 0.0]);
-    let qp = Qp::new(
-        DMatrix::zeros(0, 3),
-        DVector::zeros(0),
-        f,
-        DVector::from_vec(vec![1.0, 1.2, -0.3]),
-        DVector::from_element(3, f64::INFINITY),
-    )
-    .unwrap();
+    let qp = plane_qp();
     for kind in [SolverKind::Sdnn, SolverKind::Dnn] {
         let capped = NetworkSettings {
-            polish: false,
-            accelerate: false,
             max_iterations: 5,
-            ..NetworkSettings::default()
+            ..plain()
         };
         let s = kind.build(capped).solve(&qp);
         assert_eq!(s.report.status, Status::NotConverged, "{kind}");
@@ -672,14 +677,8 @@ fn a_row_violated_by_just_over_half_the_tolerance_is_added_by_the_active_set() {
     // tolerance 1e-10, more than its threshold of half the tolerance): two changes,
     // two iterations, x = (1, 1.5e-10) on both bounds.
     let r = std::f64::consts::FRAC_1_SQRT_2;
-    let qp = Qp::new(
-        DMatrix::zeros(0, 2),
-        DVector::zeros(0),
-        DMatrix::from_row_slice(3, 2, &[1.0, 0.0, 0.0, 1.0, r, r]),
-        DVector::from_vec(vec![1.0, 1.5e-10, 0.5]),
-        DVector::from_element(3, f64::INFINITY),
-    )
-    .unwrap();
+    let f = DMatrix::from_row_slice(3, 2, &[1.0, 0.0, 0.0, 1.0, r, r]);
+    let qp = bounded_below(f, &[1.0, 1.5e-10, 0.5]);
     let s = SolverKind::Sdnn
         .build(NetworkSettings::default())
         .solve(&qp);
@@ -709,12 +708,7 @@ fn a_row_nearly_in_the_equalities_span_is_scaled_to_the_others_pace() {
         DVector::from_element(2, f64::INFINITY),
     )
     .unwrap();
-    let plain = NetworkSettings {
-        polish: false,
-        accelerate: false,
-        ..NetworkSettings::default()
-    };
-    let s = SolverKind::Sdnn.build(plain).solve(&qp);
+    let s = SolverKind::Sdnn.build(plain()).solve(&qp);
     assert_eq!(s.report.status, Status::Solved);
     assert_eq!(s.report.iterations, 2);
     let x = [0.0, 0.01 / sin, 0.5];
@@ -732,14 +726,8 @@ fn a_start_pattern_within_the_tolerance_in_x_but_not_in_the_residual_is_refused(
     // above the tolerance 1e-10: refused, although x moves by less than 1e-10. The
     // active set then gives (1, 0) exactly.
     let h = 3f64.sqrt() / 2.0;
-    let qp = Qp::new(
-        DMatrix::zeros(0, 2),
-        DVector::zeros(0),
-        DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.5, h]),
-        DVector::from_vec(vec![1.0, 0.5 - 0.6e-10]),
-        DVector::from_element(2, f64::INFINITY),
-    )
-    .unwrap();
+    let f = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.5, h]);
+    let qp = bounded_below(f, &[1.0, 0.5 - 0.6e-10]);
     let s = SolverKind::Sdnn
         .build(NetworkSettings::default())
         .solve(&qp);
@@ -762,16 +750,7 @@ fn a_warm_start_keeps_a_row_clipped_by_its_state_in_units_of_the_step() {
     // two changes.)
     let h = 3f64.sqrt() / 2.0;
     let f = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.5, h]);
-    let qp = |second: f64| {
-        Qp::new(
-            DMatrix::zeros(0, 2),
-            DVector::zeros(0),
-            f.clone(),
-            DVector::from_vec(vec![1.0, second]),
-            DVector::from_element(2, f64::INFINITY),
-        )
-        .unwrap()
-    };
+    let qp = |second: f64| bounded_below(f.clone(), &[1.0, second]);
     let mut sdnn = SolverKind::Sdnn.build(NetworkSettings::default());
     for (second, iterations) in [(1.3, 1), (0.55, 1)] {
         let s = sdnn.solve(&qp(second));
@@ -789,18 +768,9 @@ fn accelerated_euler_takes_the_steps_of_nesterov_with_restarts() {
     // β = (t − 1)/t', t' = (1 + √(1 + 4t²))/2, restarted at t = 1 whenever the step and
     // the momentum disagree ((y − next)·(next − u) > 0). Integrated here
     // independently: the same number of steps, to the same point.
-    let h = 3f64.sqrt() / 2.0;
-    let f = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.5, h, 0.0, 0.5, -h, 0.0]);
-    let lower = DVector::from_vec(vec![1.0, 1.2, -0.3]);
-    let qp = Qp::new(
-        DMatrix::zeros(0, 3),
-        DVector::zeros(0),
-        f.clone(),
-        lower.clone(),
-        DVector::from_element(3, f64::INFINITY),
-    )
-    .unwrap();
-    let g = &f * f.transpose();
+    let qp = plane_qp();
+    let (f, lower) = (&qp.f, &qp.lower);
+    let g = f * f.transpose();
     let alpha = 1.0 / (1.1 * 1.5);
     let tolerance = NetworkSettings::default().tolerance;
     let (mut u, mut t) = (DVector::<f64>::zeros(3), 1.0_f64);
@@ -833,8 +803,8 @@ fn accelerated_euler_takes_the_steps_of_nesterov_with_restarts() {
         "{restarts} restarts, {carried} with momentum"
     );
     let accelerated = NetworkSettings {
-        polish: false,
-        ..NetworkSettings::default()
+        accelerate: true,
+        ..plain()
     };
     let s = SolverKind::Sdnn.build(accelerated).solve(&qp);
     assert_eq!(s.report.status, Status::Solved);
@@ -851,35 +821,25 @@ fn a_diverging_network_is_certified_at_the_first_window_whose_drift_is_a_ray() {
     // steps: the first window's, (64.25, −63.75), leaves r = Fᵀμ = 0.5/64.25 ≠ 0 against
     // X = 10⁶ (no finite box), the second's, (64, −64), is the exact ray μ = (1, −1):
     // infeasible after 512 steps.
-    let qp = Qp::new(
-        DMatrix::zeros(0, 1),
-        DVector::zeros(0),
-        DMatrix::from_element(2, 1, 1.0),
-        DVector::from_vec(vec![1.0, f64::NEG_INFINITY]),
-        DVector::from_vec(vec![f64::INFINITY, 0.0]),
-    )
-    .unwrap();
-    let plain = NetworkSettings {
-        polish: false,
-        accelerate: false,
-        ..NetworkSettings::default()
+    let one_to = |hi: f64| {
+        Qp::new(
+            DMatrix::zeros(0, 1),
+            DVector::zeros(0),
+            DMatrix::from_element(2, 1, 1.0),
+            DVector::from_vec(vec![1.0, f64::NEG_INFINITY]),
+            DVector::from_vec(vec![f64::INFINITY, hi]),
+        )
+        .unwrap()
     };
-    let mut sdnn = SolverKind::Sdnn.build(plain);
-    let s = sdnn.solve(&qp);
+    let mut sdnn = SolverKind::Sdnn.build(plain());
+    let s = sdnn.solve(&one_to(0.0));
     assert_eq!(s.report.status, Status::Infeasible);
     assert_eq!(s.report.iterations, 512);
     // The diverged state is dropped: the next solve (1 ≤ x ≤ 2, the same rows) starts
     // from zero, as a new solver's does, not from (128.25, −127.75).
-    let feasible = Qp::new(
-        DMatrix::zeros(0, 1),
-        DVector::zeros(0),
-        DMatrix::from_element(2, 1, 1.0),
-        DVector::from_vec(vec![1.0, f64::NEG_INFINITY]),
-        DVector::from_vec(vec![f64::INFINITY, 2.0]),
-    )
-    .unwrap();
+    let feasible = one_to(2.0);
     let after = sdnn.solve(&feasible);
-    let fresh = SolverKind::Sdnn.build(plain).solve(&feasible);
+    let fresh = SolverKind::Sdnn.build(plain()).solve(&feasible);
     assert_eq!(after.report.status, Status::Solved);
     assert_eq!(after.report.iterations, fresh.report.iterations);
     assert!((after.x[0] - 1.0).abs() < 1e-9, "{}", after.x);

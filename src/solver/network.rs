@@ -148,8 +148,9 @@ impl Network<'_> {
             .fold(0.0, f64::max)
     }
 
-    /// Integrates from `u` (updated in place). `check` is called with the drift every
-    /// `window` steps; it returns true to stop early (an infeasibility certificate).
+    /// Integrates from `u` (updated in place). `check` is called with the active set's
+    /// ray, or the drift of every 256 Euler steps; it returns true to stop early (an
+    /// infeasibility certificate).
     ///
     /// With `polish`, the start's pattern and then the active-set solve are tried
     /// first ([`Network::exact_first`]); otherwise, or when neither is kept, the
@@ -376,8 +377,9 @@ mod tests {
         });
         let gershgorin = (0..3).map(|i| g.row(i).abs().sum()).fold(0.0, f64::max);
         assert!((gershgorin - 7.0 / 6.0).abs() < 1e-15, "{gershgorin}");
-        let mut x = DVector::from_vec(vec![1.618_034, 1.236_068, 1.854_102]);
-        x /= x.norm();
+        // x₀ᵢ = 1 + frac(0.618034 (i + 1)), written out
+        let start = DVector::from_vec(vec![1.618_034, 1.236_068, 1.854_102]);
+        let mut x = start.normalize();
         let mut estimate = 0.0;
         for _ in 0..20 {
             let y = &g * &x;
@@ -398,19 +400,17 @@ mod tests {
         );
         // every eigenvector is found: the start has a share of each
         let eig = g.clone().symmetric_eigen();
-        let start = DVector::from_vec(vec![1.618_034, 1.236_068, 1.854_102]);
         for k in 0..3 {
             assert!(eig.eigenvectors.column(k).dot(&start).abs() > 0.05, "{k}");
         }
     }
 
-    /// Three unit rows in the x–y plane at 0°, 60° and −60°: G = F Fᵀ has eigenvalues
+    /// G = F Fᵀ of three unit rows in the x–y plane at 0°, 60° and −60°: eigenvalues
     /// 1.5, 1.5 and 0 and Gershgorin bound 2, so α = 1/(1.1 · 1.5).
-    fn plane() -> (DMatrix<f64>, DMatrix<f64>) {
+    fn plane() -> DMatrix<f64> {
         let h = 3f64.sqrt() / 2.0;
         let f = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.5, h, 0.0, 0.5, -h, 0.0]);
-        let g = &f * f.transpose();
-        (f, g)
+        &f * f.transpose()
     }
 
     #[test]
@@ -422,7 +422,7 @@ mod tests {
         // the clipping pattern of each step; the polished run must stop at the first
         // step whose pattern equals the one before it and is the optimum's
         // (lower, upper, free): an earlier settled pattern is wrong and fails.
-        let (_, g) = plane();
+        let g = plane();
         let d = DVector::zeros(3);
         let lo = DVector::from_vec(vec![1.0, f64::NEG_INFINITY, 0.1]);
         let hi = DVector::from_vec(vec![f64::INFINITY, -0.2, 10.0]);
