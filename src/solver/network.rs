@@ -148,9 +148,8 @@ impl Network<'_> {
             .fold(0.0, f64::max)
     }
 
-    /// Integrates from `u` (updated in place). `check` is called with the active set's
-    /// ray, or the drift of every 256 Euler steps; it returns true to stop early (an
-    /// infeasibility certificate).
+    /// Integrates from `u` (updated in place). `check` gets the active set's ray or each
+    /// 256-step drift; it returns true to stop early (an infeasibility certificate).
     ///
     /// With `polish`, the start's pattern and then the active-set solve are tried
     /// first ([`Network::exact_first`]); otherwise, or when neither is kept, the
