@@ -307,10 +307,13 @@ fn result_json_never_holds_a_non_finite_number() {
         DVector::zeros(0),
     )
     .unwrap();
-    let report = |status, objective, residual| SolveReport {
+    let report = |status, objective, violation| SolveReport {
         status,
+        claimed: status,
         iterations: 3,
-        residual,
+        residual: violation,
+        violation,
+        kkt: None,
         objective,
     };
     for (x, r, status) in [
@@ -343,24 +346,33 @@ fn result_json_never_holds_a_non_finite_number() {
         let sol = Solution {
             x: DVector::from_row_slice(&x),
             report: r,
+            multipliers: None,
+            certificate: None,
         };
         let line = serde_json::to_value(ResultJson::new(&qp, &sol)).unwrap();
         assert!(all_finite(&line), "{line}");
         assert_eq!(line["status"], status);
         assert_eq!(line["x"], serde_json::json!([0.0, 0.0]));
         assert_eq!(line["objective"], 0.0);
-        assert_eq!(line["residual"], 1.0, "the violation of x = 0");
+        // x = 0 misses x₁ + x₂ = 1 by 1, at a distance 1/√2 from the line
+        assert_eq!(
+            line["residual"],
+            1.0 / 2f64.sqrt(),
+            "the violation of x = 0"
+        );
         assert_eq!(line["iterations"], 3);
     }
     // a finite answer passes through unchanged
     let sol = Solution {
         x: DVector::from_row_slice(&[0.5, 0.5]),
         report: report(Status::Solved, 0.25, 1e-12),
+        multipliers: None,
+        certificate: None,
     };
     let line = serde_json::to_value(ResultJson::new(&qp, &sol)).unwrap();
     assert_eq!(
         line,
-        serde_json::json!({"status":"solved","x":[0.5,0.5],"objective":0.25,"iterations":3,"residual":1e-12})
+        serde_json::json!({"status":"solved","claimed":"solved","x":[0.5,0.5],"objective":0.25,"iterations":3,"residual":1e-12})
     );
 }
 
@@ -382,12 +394,9 @@ impl Solver for Panicky {
         }
         Solution {
             x: DVector::zeros(qp.n()),
-            report: SolveReport {
-                status: Status::NotConverged,
-                iterations: 0,
-                residual: qp.violation(&DVector::zeros(qp.n())),
-                objective: 0.0,
-            },
+            report: SolveReport::without_solve(Status::NotConverged),
+            multipliers: None,
+            certificate: None,
         }
     }
     fn reset(&mut self) {

@@ -815,17 +815,18 @@ fn accelerated_euler_takes_the_steps_of_nesterov_with_restarts() {
 
 #[test]
 fn a_diverging_network_is_certified_at_the_first_window_whose_drift_is_a_ray() {
-    // x ≥ 1 and x ≤ 0 as two rows, unpolished, without momentum: G = [1 1; 1 1],
-    // α = 1/min(1.1 · 2, Gershgorin 2) = ½. From u = 0 the steps go to (½, 0), then
-    // (¾, −¼), then on by (¼, −¼) each (v stays at ½). The drift is checked every 256
-    // steps: the first window's, (64.25, −63.75), leaves r = Fᵀμ = 0.5/64.25 ≠ 0 against
-    // X = 10⁶ (no finite box), the second's, (64, −64), is the exact ray μ = (1, −1):
+    // x₁ + x₂ ≥ 1 and x₁ + x₂ ≤ 0 as two rows, unpolished, without momentum: the rows
+    // normalized, G = [1 1; 1 1], α = 1/min(1.1 · 2, Gershgorin 2) = ½. From u = 0 the
+    // steps go to (½, 0), then (¾, −¼), then on by (¼, −¼) each (v stays at ½). The
+    // drift is checked every 256 steps: the first window's, (64.25, −63.75), leaves
+    // r = Fᵀμ ≠ 0 (also as the fraction 255/257), and no row bounds x₁ or x₂ alone, so
+    // it proves nothing; the second's, (64, −64), is the exact ray μ ∝ (1, −1), r = 0:
     // infeasible after 512 steps.
     let one_to = |hi: f64| {
         Qp::new(
-            DMatrix::zeros(0, 1),
+            DMatrix::zeros(0, 2),
             DVector::zeros(0),
-            DMatrix::from_element(2, 1, 1.0),
+            DMatrix::from_element(2, 2, 1.0),
             DVector::from_vec(vec![1.0, f64::NEG_INFINITY]),
             DVector::from_vec(vec![f64::INFINITY, hi]),
         )
@@ -835,22 +836,35 @@ fn a_diverging_network_is_certified_at_the_first_window_whose_drift_is_a_ray() {
     let s = sdnn.solve(&one_to(0.0));
     assert_eq!(s.report.status, Status::Infeasible);
     assert_eq!(s.report.iterations, 512);
-    // The diverged state is dropped: the next solve (1 ≤ x ≤ 2, the same rows) starts
-    // from zero, as a new solver's does, not from (128.25, −127.75).
+    // The diverged state is dropped: the next solve (1 ≤ x₁ + x₂ ≤ 2, the same rows)
+    // starts from zero, as a new solver's does, not from (128.25, −127.75).
     let feasible = one_to(2.0);
     let after = sdnn.solve(&feasible);
     let fresh = SolverKind::Sdnn.build(plain()).solve(&feasible);
     assert_eq!(after.report.status, Status::Solved);
     assert_eq!(after.report.iterations, fresh.report.iterations);
-    assert!((after.x[0] - 1.0).abs() < 1e-9, "{}", after.x);
+    assert!((after.x[0] - 0.5).abs() < 1e-9, "{}", after.x);
+    // With one variable the same two rows bound x by themselves (x ≥ 1, x ≤ 0: an empty
+    // box), so the first window's inexact drift is already a proof: 256 steps.
+    let one_variable = Qp::new(
+        DMatrix::zeros(0, 1),
+        DVector::zeros(0),
+        DMatrix::from_element(2, 1, 1.0),
+        DVector::from_vec(vec![1.0, f64::NEG_INFINITY]),
+        DVector::from_vec(vec![f64::INFINITY, 0.0]),
+    )
+    .unwrap();
+    let s = SolverKind::Sdnn.build(plain()).solve(&one_variable);
+    assert_eq!(s.report.status, Status::Infeasible);
+    assert_eq!(s.report.iterations, 256);
 }
 
 #[test]
 fn clarabel_reports_its_own_dual_residual_when_it_exceeds_the_violation() {
     // min ½‖x‖² with x₁ + x₂ ≥ 1 and x₁ − x₂ ≤ 0.2, solved once through the wrapper and
     // once by Clarabel directly (same rows: −F x + s = −ξ⁻, F x + s = ξ⁺, s ≥ 0, same
-    // tolerances): the reported residual is the larger of Clarabel's dual residual
-    // and the constraint violation of x (worked out here), not the violation alone.
+    // tolerances): the reported residual is Clarabel's own dual residual, which here
+    // exceeds the constraint violation of x (worked out here), the check's figure.
     use clarabel::algebra::CscMatrix;
     use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT};
     let qp = Qp::new(
@@ -897,4 +911,8 @@ fn clarabel_reports_its_own_dual_residual_when_it_exceeds_the_violation() {
         "dual residual {dual:e}, violation {violation:e}"
     );
     assert_eq!(got.report.residual, dual);
+    // the check's violation is per row norm: the first row's |1 − (x₁ + x₂)|/√2 at most
+    let per_norm = (1.0 - (x[0] + x[1])).max(0.0) / 2f64.sqrt();
+    let second = (x[0] - x[1] - 0.2).max(0.0) / 2f64.sqrt();
+    assert!((got.report.violation - per_norm.max(second)).abs() < 1e-18);
 }

@@ -66,6 +66,9 @@ pub struct Command {
     pub objective: f64,
     /// The fallback taken, if any.
     pub safe_action: SafeAction,
+    /// Answers of this step's solves (main and fallbacks) that the check rejected: a
+    /// claimed solution or infeasibility it could not confirm.
+    pub rejected: usize,
     /// Critical points that produced rows this step.
     pub critical_points: Vec<CriticalPoint>,
 }
@@ -95,12 +98,7 @@ fn critical_point(
 
 /// The report of a QP that could not be built: no solver ran.
 fn not_built() -> SolveReport {
-    SolveReport {
-        status: Status::NotBuilt,
-        iterations: 0,
-        residual: f64::INFINITY,
-        objective: 0.0,
-    }
+    SolveReport::without_solve(Status::NotBuilt)
 }
 
 /// The controller: scheme, solver (whose state persists), and its settings.
@@ -266,6 +264,7 @@ impl Controller {
             Ok(s) => s.report,
             Err(_) => not_built(),
         };
+        let mut rejected = usize::from(report.rejected());
         let (rates, safe_action, fallback) = match main {
             Ok(s) if s.report.status == Status::Solved => (s.x, SafeAction::None, None),
             _ => {
@@ -287,7 +286,10 @@ impl Controller {
                             chosen = Some((s.x, action, Some(s.report)));
                             break;
                         }
-                        Ok(s) => last = s.report,
+                        Ok(s) => {
+                            rejected += usize::from(s.report.rejected());
+                            last = s.report;
+                        }
                         Err(_) => last = not_built(),
                     }
                 }
@@ -306,6 +308,7 @@ impl Controller {
             fallback,
             objective,
             safe_action,
+            rejected,
             critical_points: points,
         }
     }

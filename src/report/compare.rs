@@ -77,15 +77,15 @@ impl Comparison {
     pub fn markdown(&self) -> String {
         let mut s = format!(
             "World `{}`, solver `{}`; figures from each engine's simulated bodies.\n\n\
-             | scheme | engine | collision free | min clearance [mm] | max tracking error [mm] | RMS tracking error [mm] | mean ½‖θ̇‖² | max ½‖θ̇‖² | main QP unsolved: infeasible / not converged / not built | solver iterations mean / max | row switches [1/s] | max joint acceleration [rad/s²] | saturated steps | rate error RMS [rad/s] | longest off task [s] |\n\
-             |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+             | scheme | engine | collision free | min clearance [mm] | max tracking error [mm] | RMS tracking error [mm] | mean ½‖θ̇‖² | max ½‖θ̇‖² | main QP unsolved: infeasible / not converged / not built | rejected answers | solver iterations mean / max | row switches [1/s] | max joint acceleration [rad/s²] | saturated steps | rate error RMS [rad/s] | longest off task [s] |\n\
+             |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
             self.world, self.solver
         );
         for r in &self.rows {
             let m = &r.summary;
             let h = &m.hard_moments;
             s += &format!(
-                "| {} | {} | {} | {:.2} | {:.3} | {:.3} | {:.4} | {:.3} | {} / {} / {} of {} | {:.1} / {} | {:.1} | {:.0} | {} | {:.1e} | {:.2} |\n",
+                "| {} | {} | {} | {:.2} | {:.3} | {:.3} | {:.4} | {:.3} | {} / {} / {} of {} | {} | {:.1} / {} | {:.1} | {:.0} | {} | {:.1e} | {:.2} |\n",
                 r.scheme,
                 r.engine,
                 if m.divergence.is_some() {
@@ -104,6 +104,7 @@ impl Comparison {
                 m.not_converged_steps,
                 m.not_built_steps,
                 m.steps,
+                m.rejected_answers,
                 m.mean_iterations,
                 m.max_iterations,
                 h.row_switches_per_second,

@@ -172,6 +172,7 @@ impl<'w> Runner<'w> {
                 infeasible_steps: 0,
                 not_converged_steps: 0,
                 not_built_steps: 0,
+                rejected_answers: 0,
                 track_steps: 0,
                 avoid_steps: 0,
                 hold_steps: 0,
@@ -256,6 +257,7 @@ impl<'w> Runner<'w> {
             Status::NotConverged => s.not_converged_steps += 1,
             Status::NotBuilt => s.not_built_steps += 1,
         }
+        s.rejected_answers += command.rejected;
         match command.safe_action {
             SafeAction::None => {}
             SafeAction::Track => s.track_steps += 1,
@@ -333,15 +335,11 @@ impl<'w> Runner<'w> {
         let n = self.world.robot.dof();
         self.record_of_last(Command {
             rates: vec![0.0; n],
-            report: SolveReport {
-                status: Status::Solved,
-                iterations: 0,
-                residual: 0.0,
-                objective: 0.0,
-            },
+            report: SolveReport::without_solve(Status::Solved),
             fallback: None,
             objective: 0.0,
             safe_action: SafeAction::None,
+            rejected: 0,
             critical_points: Vec::new(),
         })
     }

@@ -143,6 +143,11 @@ pub struct Summary {
     pub not_converged_steps: usize,
     /// Steps whose QP could not be built (dependent equality rows).
     pub not_built_steps: usize,
+    /// Answers the independent check rejected (`qp::check_solution`,
+    /// `qp::proves_infeasible`), over every solve of the run (main QPs and fallbacks): a
+    /// solver claimed solved or infeasible and the QP as posed said otherwise. Each
+    /// counts its step as not converged and takes the safe action.
+    pub rejected_answers: usize,
     /// Steps that fell back to best-effort tracking.
     pub track_steps: usize,
     /// Steps that fell back to avoidance only.

@@ -56,6 +56,9 @@ pub mod col {
     pub const RATE_ERROR: &str = "rate_error";
     /// 1 when some motor could not follow its command.
     pub const SATURATED: &str = "saturated";
+    /// Answers of the step's solves (main and fallbacks) the independent check
+    /// rejected; 0 at t = 0.
+    pub const REJECTED: &str = "rejected";
     /// Columns that hold words, not numbers.
     pub const TEXT: [&str; 2] = [STATUS, SAFE_ACTION];
     /// Axis suffixes of a position's three columns.
@@ -111,6 +114,7 @@ pub(super) fn header(w: &World) -> String {
             col::JOINT_ACCELERATION,
             col::RATE_ERROR,
             col::SATURATED,
+            col::REJECTED,
         ]
         .map(String::from),
     );
@@ -150,7 +154,7 @@ fn write_row(line: &mut String, r: &StepRecord, m: &Measurement, status: &dyn st
     let h = &r.metrics;
     let _ = write!(
         line,
-        ",{:.9e},{},{},{},{},{},{:.6e},{:.6e},{}",
+        ",{:.9e},{},{},{},{},{},{:.6e},{:.6e},{},{}",
         c.objective,
         c.report.iterations,
         status,
@@ -159,7 +163,8 @@ fn write_row(line: &mut String, r: &StepRecord, m: &Measurement, status: &dyn st
         u8::from(h.row_switch),
         h.joint_acceleration,
         h.rate_error,
-        u8::from(h.saturated)
+        u8::from(h.saturated),
+        c.rejected
     );
 }
 

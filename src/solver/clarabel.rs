@@ -1,7 +1,7 @@
 //! Clarabel (interior point, pure Rust) as the exact reference solver.
 
 use super::{Solution, Solver, Status};
-use crate::qp::Qp;
+use crate::qp::{Multipliers, Qp};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
@@ -51,9 +51,11 @@ impl Solver for ClarabelSolver {
             .linear
             .as_ref()
             .map_or_else(|| vec![0.0; n], |v| v.iter().copied().collect());
-        // Rows: A x + s = b, s = 0; then F x + s = ξ⁺ and −F x + s = −ξ⁻, s ≥ 0.
+        // Rows: A x + s = b, s = 0; then F x + s = ξ⁺ and −F x + s = −ξ⁻, s ≥ 0. `side`
+        // keeps which row of F (and which bound, +1 upper, −1 lower) each came from.
         let mut rows: Vec<Vec<f64>> = Vec::new();
         let mut rhs = Vec::new();
+        let mut side: Vec<(usize, f64)> = Vec::new();
         for i in 0..qp.m() {
             rows.push(qp.a.row(i).iter().copied().collect());
             rhs.push(qp.b[i]);
@@ -62,10 +64,12 @@ impl Solver for ClarabelSolver {
             if qp.upper[i].is_finite() {
                 rows.push(qp.f.row(i).iter().copied().collect());
                 rhs.push(qp.upper[i]);
+                side.push((i, 1.0));
             }
             if qp.lower[i].is_finite() {
                 rows.push(qp.f.row(i).iter().map(|v| -v).collect());
                 rhs.push(-qp.lower[i]);
+                side.push((i, -1.0));
             }
         }
         let k = rows.len();
@@ -108,9 +112,25 @@ impl Solver for ClarabelSolver {
             }
             _ => Status::NotConverged,
         };
+        // Clarabel's z (Px + q + Aᵀz = 0, or the ray of an infeasibility) in this
+        // crate's signs: λ = −z_eq, μᵢ = z_lower − z_upper.
+        let m = qp.m();
+        let multipliers = (sol.z.len() == m + side.len()).then(|| {
+            let mut mu = DVector::zeros(qp.p());
+            for (k, &(i, s)) in side.iter().enumerate() {
+                mu[i] -= s * sol.z[m + k];
+            }
+            Multipliers {
+                equality: DVector::from_fn(m, |i, _| -sol.z[i]),
+                inequality: mu,
+            }
+        });
+        if status == Status::Infeasible {
+            return Solution::infeasible(qp, x, iterations, multipliers);
+        }
         if status != Status::Solved || !x.iter().all(|v| v.is_finite()) {
             return Solution::failed(qp, x, status, iterations);
         }
-        Solution::solved(qp, x, iterations, sol.r_dual.abs())
+        Solution::solved(qp, x, iterations, sol.r_dual.abs(), multipliers)
     }
 }

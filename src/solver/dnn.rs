@@ -2,10 +2,9 @@
 //! ε du/dt = P(EQ⁻¹Eᵀu − u + d) − (EQ⁻¹Eᵀu + d), x = Q⁻¹(Eᵀu − q), with
 //! E = [A; F] and P clipping to [b; ξ⁻], [b; ξ⁺]. One state per row: m + p.
 
-use super::certificate::certifies_infeasible;
 use super::network::{Network, NetworkSettings, conclude};
 use super::{Solution, Solver, Status};
-use crate::qp::Qp;
+use crate::qp::{Multipliers, Qp, certify};
 use nalgebra::{DMatrix, DVector};
 
 /// The DNN solver; warm-started like [`super::Sdnn`].
@@ -78,14 +77,22 @@ impl Solver for Dnn {
             lo: &lo,
             hi: &hi,
         };
-        let certify = |y: &DVector<f64>| {
+        // u scaled back to the rows as posed: λ then μ.
+        let split = |y: &DVector<f64>| {
             let y = y.component_div(&norms);
-            let lambda = y.rows(0, m).into_owned();
-            let mu = y.rows(m, p).into_owned();
-            certifies_infeasible(qp, &lambda, &mu)
+            Multipliers {
+                equality: y.rows(0, m).into_owned(),
+                inequality: y.rows(m, p).into_owned(),
+            }
         };
-        let run = net.run(&mut self.u, &self.settings, certify);
+        let mut proof = None;
+        let prove = |y: &DVector<f64>| {
+            proof = certify(qp, &split(y));
+            proof.is_some()
+        };
+        let run = net.run(&mut self.u, &self.settings, prove);
         let x = &b * &self.u + &s;
-        conclude(qp, &mut self.u, x, run)
+        let multipliers = split(&self.u);
+        conclude(qp, &mut self.u, x, run, multipliers, proof)
     }
 }

@@ -1,7 +1,7 @@
 //! The JSON Lines form of a [`Qp`] and of a solver's answer (`clearance qp`).
 
 use super::{Solution, Solver, Status};
-use crate::qp::{MAX_MAGNITUDE, MAX_ROWS, MAX_VARIABLES, Qp};
+use crate::qp::{MAX_MAGNITUDE, MAX_ROWS, MAX_VARIABLES, Qp, row_violation};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -44,16 +44,24 @@ pub struct QpJson {
 /// One result line.
 #[derive(Debug, Serialize, Deserialize)]
 pub struct ResultJson {
-    /// "solved", "infeasible" or "not_converged".
+    /// "solved", "infeasible" or "not_converged", after the check.
     pub status: Status,
+    /// What the solver said before the check ("solved", "infeasible" or
+    /// "not_converged"); differs from `status` when the check rejected the claim.
+    pub claimed: Status,
     /// The solution (the last iterate unless solved).
     pub x: Vec<f64>,
     /// ½xᵀQx + qᵀx.
     pub objective: f64,
     /// Solver iterations.
     pub iterations: usize,
-    /// KKT residual.
+    /// The check's largest distance from x to a row's set, in x's units
+    /// (`qp::row_violation`; ≤ `qp::TOLERANCE` when solved).
     pub residual: f64,
+    /// The check's relative KKT residual with the solver's multipliers, for a claimed
+    /// solution whose solver returned them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kkt: Option<f64>,
 }
 
 fn matrix(rows: &[Vec<f64>], n: usize, what: &str) -> Result<DMatrix<f64>, String> {
@@ -213,14 +221,17 @@ impl ResultJson {
     pub fn new(qp: &Qp, sol: &Solution) -> Self {
         let finite = sol.x.iter().all(|v| v.is_finite())
             && sol.report.objective.is_finite()
-            && sol.report.residual.is_finite();
+            && sol.report.violation.is_finite();
+        let kkt = sol.report.kkt.filter(|k| k.is_finite());
         if finite {
             return ResultJson {
                 status: sol.report.status,
+                claimed: sol.report.claimed,
                 x: sol.x.iter().copied().collect(),
                 objective: sol.report.objective,
                 iterations: sol.report.iterations,
-                residual: sol.report.residual,
+                residual: sol.report.violation,
+                kkt,
             };
         }
         let x = DVector::zeros(qp.n());
@@ -231,10 +242,12 @@ impl ResultJson {
         let or_max = |v: f64| if v.is_finite() { v } else { f64::MAX };
         ResultJson {
             status,
+            claimed: sol.report.claimed,
             objective: or_max(qp.objective(&x)),
-            residual: or_max(qp.violation(&x)),
+            residual: or_max(row_violation(qp, &x)),
             x: x.iter().copied().collect(),
             iterations: sol.report.iterations,
+            kkt,
         }
     }
 

@@ -1,6 +1,6 @@
 //! The solver interface and the solvers by name.
 
-use super::{ClarabelSolver, Dnn, NetworkSettings, Sdnn, Solution};
+use super::{Checked, ClarabelSolver, Dnn, NetworkSettings, Sdnn, Solution};
 use crate::qp::Qp;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -32,8 +32,15 @@ impl SolverKind {
     /// All kinds, in CLI order.
     pub const ALL: [SolverKind; 3] = [SolverKind::Sdnn, SolverKind::Dnn, SolverKind::Clarabel];
 
-    /// A fresh solver of this kind; `settings` apply to the network solvers.
+    /// A fresh solver of this kind, its every answer checked on the QP as posed
+    /// ([`Checked`]); `settings` apply to the network solvers.
     pub fn build(self, settings: NetworkSettings) -> Box<dyn Solver> {
+        Box::new(Checked::new(self.build_unchecked(settings)))
+    }
+
+    /// The solver alone, its claims unchecked: for tests and benchmarks of the solver
+    /// itself.
+    pub fn build_unchecked(self, settings: NetworkSettings) -> Box<dyn Solver> {
         match self {
             SolverKind::Sdnn => Box::new(Sdnn::new(settings)),
             SolverKind::Dnn => Box::new(Dnn::new(settings)),

@@ -1,8 +1,9 @@
 //! QP solvers behind one trait: the SDNN of the paper (eq. 8), the dual neural network
-//! of Zhang & Wang 2004, and Clarabel as the exact reference.
+//! of Zhang & Wang 2004, and Clarabel as the exact reference; each answer checked on
+//! the QP as posed ([`Checked`]).
 
 mod active_set;
-mod certificate;
+mod checked;
 mod clarabel;
 mod dnn;
 mod json;
@@ -12,6 +13,7 @@ pub mod samples;
 mod sdnn;
 mod solution;
 
+pub use checked::Checked;
 pub use clarabel::ClarabelSolver;
 pub use dnn::Dnn;
 pub use json::{MAX_LINE_BYTES, QpJson, ResultJson};

@@ -4,7 +4,7 @@
 
 use super::active_set::{self, Outcome};
 use super::{Solution, Status};
-use crate::qp::Qp;
+use crate::qp::{Multipliers, Qp};
 use nalgebra::{DMatrix, DVector};
 
 /// How the networks are integrated digitally.
@@ -320,18 +320,26 @@ impl Network<'_> {
     }
 }
 
-/// Turns a finished network run into a [`Solution`] with x = B u + s, and resets the
-/// state u when it diverged (infeasible) or stopped being finite.
-pub(crate) fn conclude(qp: &Qp, u: &mut DVector<f64>, x: DVector<f64>, run: Run) -> Solution {
+/// Turns a finished network run into a [`Solution`] with x = B u + s (its
+/// `multipliers` the state scaled back to the QP's rows, the `proof` found for a drift),
+/// and resets the state u when it diverged (infeasible) or stopped being finite.
+pub(crate) fn conclude(
+    qp: &Qp,
+    u: &mut DVector<f64>,
+    x: DVector<f64>,
+    run: Run,
+    multipliers: Multipliers,
+    proof: Option<Multipliers>,
+) -> Solution {
     if run.drift.is_some() || !u.iter().all(|v| v.is_finite()) {
         *u = DVector::zeros(u.len());
     }
     if run.drift.is_some() {
-        Solution::failed(qp, x, Status::Infeasible, run.iterations)
+        Solution::infeasible(qp, x, run.iterations, proof)
     } else if !run.converged {
         Solution::failed(qp, x, Status::NotConverged, run.iterations)
     } else {
-        Solution::solved(qp, x, run.iterations, run.residual)
+        Solution::solved(qp, x, run.iterations, run.residual, Some(multipliers))
     }
 }
 

@@ -2,10 +2,9 @@
 //! ε du/dt = −FMFᵀu + g(FMFᵀu − u + Fs) − Fs, θ̇ = MFᵀu + s. One state per row of
 //! F = [L; I]: n + p states for p obstacle rows. Integrated by explicit Euler.
 
-use super::certificate::certifies_infeasible;
 use super::network::{Network, NetworkSettings, conclude};
 use super::{Solution, Solver, Status};
-use crate::qp::Qp;
+use crate::qp::{Multipliers, Qp, certify, equality_fit};
 use nalgebra::{DMatrix, DVector};
 
 /// The SDNN solver. Its state u persists between calls (warm start) while the
@@ -68,7 +67,11 @@ impl Solver for Sdnn {
         };
         let p = qp.p();
         if p == 0 {
-            return Solution::solved(qp, s, 0, 0.0);
+            let none = Multipliers {
+                equality: DVector::zeros(qp.m()),
+                inequality: DVector::zeros(0),
+            };
+            return Solution::solved(qp, s, 0, 0.0, Some(none));
         }
         let (f, mut lo, mut hi, mut norms) = qp.normalized_rows();
         // Rows as columns: the products below are p·p dot products of length n, too
@@ -106,25 +109,24 @@ impl Solver for Sdnn {
             lo: &lo,
             hi: &hi,
         };
-        let certify = |y: &DVector<f64>| {
+        // A drift (or the active set's ray) in original row units: u scaled back.
+        let mut proof = None;
+        let prove = |y: &DVector<f64>| {
             let mu = y.component_div(&norms);
-            let lambda = equality_multiplier(qp, &mu);
-            certifies_infeasible(qp, &lambda, &mu)
+            let direction = Multipliers {
+                equality: equality_fit(qp, &mu),
+                inequality: mu,
+            };
+            proof = certify(qp, &direction);
+            proof.is_some()
         };
-        let run = net.run(&mut self.u, &self.settings, certify);
+        let run = net.run(&mut self.u, &self.settings, prove);
         let x = &b * &self.u + &s;
-        conclude(qp, &mut self.u, x, run)
-    }
-}
-
-/// λ minimizing ‖Aᵀλ + Fᵀμ‖: the equality part of a Farkas combination.
-pub(crate) fn equality_multiplier(qp: &Qp, mu: &DVector<f64>) -> DVector<f64> {
-    if qp.m() == 0 {
-        return DVector::zeros(0);
-    }
-    let rhs = -(&qp.a * (qp.f.transpose() * mu));
-    match (&qp.a * qp.a.transpose()).cholesky() {
-        Some(c) => c.solve(&rhs),
-        None => DVector::zeros(qp.m()),
+        // θ̇ = MF̂ᵀu + s: u are the multipliers of the scaled rows (λ left to the check).
+        let multipliers = Multipliers {
+            equality: DVector::zeros(qp.m()),
+            inequality: self.u.component_div(&norms),
+        };
+        conclude(qp, &mut self.u, x, run, multipliers, proof)
     }
 }

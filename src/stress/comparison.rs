@@ -50,6 +50,8 @@ pub struct Row {
     pub mean_row_switches: f64,
     /// Mean saturated steps per run.
     pub mean_saturated_steps: f64,
+    /// Answers the independent check rejected, summed over the runs.
+    pub rejected_answers: usize,
     /// Share of simulated time in each safe action (none, track, avoid, hold).
     pub safe_action_share: BTreeMap<String, f64>,
     /// Median over runs of each run's median control-step time [µs].
@@ -99,6 +101,7 @@ fn row(label: &str, runs: &[&RunRecord]) -> Row {
         max_tracking_error: percentiles(runs.iter().filter_map(|r| r.max_tracking_error).collect()),
         mean_row_switches: mean(|r| r.row_switches as f64),
         mean_saturated_steps: mean(|r| r.saturated_steps as f64),
+        rejected_answers: runs.iter().map(|r| r.rejected_answers).sum(),
         safe_action_share: time,
         control_time_p50_us: median(runs.iter().map(|r| r.control_time_us.p50).collect()),
         control_time_p99_us: median(runs.iter().map(|r| r.control_time_us.p99).collect()),
@@ -248,12 +251,12 @@ impl Comparison {
         };
         let share = |r: &Row, a: &str| 100.0 * r.safe_action_share.get(a).copied().unwrap_or(0.0);
         let mut s = String::from(
-            "| variant | runs | collision rate (95 % CI) | self-collisions | min clearance p5 / p50 [mm] | max tracking error p50 / p95 [mm] | row switches / run | saturated steps / run | time in track / avoid / hold [%] | control step p50 / p99 [µs] |\n|---|---|---|---|---|---|---|---|---|---|\n",
+            "| variant | runs | collision rate (95 % CI) | self-collisions | min clearance p5 / p50 [mm] | max tracking error p50 / p95 [mm] | row switches / run | saturated steps / run | time in track / avoid / hold [%] | rejected answers | control step p50 / p99 [µs] |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
         );
         for v in &self.variants {
             let r = &v.overall;
             s += &format!(
-                "| {} | {} | {:.3} ({:.3}–{:.3}) | {} | {} / {} | {} / {} | {:.1} | {:.1} | {:.2} / {:.2} / {:.2} | {:.1} / {:.1} |\n",
+                "| {} | {} | {:.3} ({:.3}–{:.3}) | {} | {} / {} | {} / {} | {:.1} | {:.1} | {:.2} / {:.2} / {:.2} | {} | {:.1} / {:.1} |\n",
                 v.name,
                 r.runs,
                 r.collision_rate,
@@ -269,6 +272,7 @@ impl Comparison {
                 share(r, "track"),
                 share(r, "avoid"),
                 share(r, "hold"),
+                r.rejected_answers,
                 r.control_time_p50_us,
                 r.control_time_p99_us,
             );

@@ -66,6 +66,9 @@ pub struct RunRecord {
     pub infeasible_steps: usize,
     /// Steps whose solver did not converge.
     pub not_converged_steps: usize,
+    /// Answers the independent check rejected ([`Summary::rejected_answers`]).
+    #[serde(default)]
+    pub rejected_answers: usize,
     /// Steps at which the set of active avoidance rows (obstacle and self) changed.
     #[serde(default)]
     pub row_switches: usize,
@@ -113,6 +116,7 @@ impl RunRecord {
             max_tracking_error: Some(s.max_tracking_error),
             infeasible_steps: s.infeasible_steps,
             not_converged_steps: s.not_converged_steps,
+            rejected_answers: s.rejected_answers,
             row_switches: s.hard_moments.row_switches,
             max_joint_acceleration: s
                 .hard_moments
@@ -145,6 +149,7 @@ impl RunRecord {
             max_tracking_error: None,
             infeasible_steps: 0,
             not_converged_steps: 0,
+            rejected_answers: 0,
             row_switches: 0,
             max_joint_acceleration: 0.0,
             saturated_steps: 0,

@@ -63,6 +63,9 @@ pub struct Bin {
     pub collision_ci95: (f64, f64),
     /// Share of runs with at least one infeasible step.
     pub infeasible_rate: f64,
+    /// Answers the independent check rejected, summed over the runs
+    /// ([`RunRecord::rejected_answers`]).
+    pub rejected_answers: usize,
     /// Min clearance per run [m].
     pub min_clearance: Option<Percentiles>,
     /// Max tracking error per run [m].
@@ -88,6 +91,7 @@ fn bin(label: String, runs: &[&RunRecord]) -> Bin {
         } else {
             0.0
         },
+        rejected_answers: runs.iter().map(|r| r.rejected_answers).sum(),
         min_clearance: percentiles(runs.iter().filter_map(|r| r.min_clearance).collect()),
         max_tracking_error: percentiles(runs.iter().filter_map(|r| r.max_tracking_error).collect()),
     }
