@@ -192,3 +192,79 @@ fn a_claim_the_check_refuses_becomes_not_converged_and_drops_the_solvers_state()
     assert_eq!(s.certificate, Some(proof));
     assert_eq!(resets.load(Ordering::SeqCst), 0);
 }
+
+#[test]
+fn the_controller_qps_that_fooled_the_sdnn_are_proven_infeasible() {
+    // tests/data/README.md says where these come from: an LP calls each infeasible.
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/sdnn_fooled.jsonl"
+    ))
+    .unwrap();
+    let qps: Vec<Qp> = text
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<clearance::solver::QpJson>(l)
+                .unwrap()
+                .to_qp()
+                .unwrap()
+        })
+        .collect();
+    assert_eq!(qps.len(), 60);
+    // The controller's settings at dt 5 ms, ε = 1e-6: 5000 network steps per period.
+    let settings = NetworkSettings {
+        max_iterations: 5000,
+        ..NetworkSettings::default()
+    };
+    for (k, qp) in qps.iter().enumerate() {
+        // The SDNN itself no longer claims a solution...
+        let own = SolverKind::Sdnn.build_unchecked(settings).solve(qp);
+        assert_ne!(own.report.status, Status::Solved, "line {}", k + 1);
+        // ...and every solver, checked, proves the QP infeasible.
+        for kind in SolverKind::ALL {
+            let s = kind.build(settings).solve(qp);
+            assert_eq!(
+                s.report.status,
+                Status::Infeasible,
+                "line {}, {kind}",
+                k + 1
+            );
+            assert!(!s.report.rejected(), "line {}, {kind}", k + 1);
+        }
+    }
+}
+
+#[test]
+fn a_row_in_the_span_of_the_task_rows_is_decided_before_the_network_runs() {
+    // min ½‖x‖² s.t. x₁ = 1 (the "task") and x₁ ≥ c (an "obstacle row" the task fixes):
+    // c = 0.5 is implied (x = (1, 0)); c = 2 is infeasible, proven by λ = −1, μ = 1
+    // (r = 0 exactly, gap = −1 + 2 = 1) without a network step.
+    let qp = |c: f64| {
+        Qp::new(
+            DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+            DVector::from_vec(vec![1.0]),
+            DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+            DVector::from_vec(vec![c]),
+            DVector::from_vec(vec![INF]),
+        )
+        .unwrap()
+    };
+    for kind in [SolverKind::Sdnn, SolverKind::Dnn, SolverKind::Clarabel] {
+        let s = kind.build(NetworkSettings::default()).solve(&qp(0.5));
+        assert_eq!(s.report.status, Status::Solved, "{kind}");
+        assert!(
+            (s.x[0] - 1.0).abs() < 1e-12 && s.x[1].abs() < 1e-12,
+            "{kind}: {}",
+            s.x
+        );
+        let s = kind.build(NetworkSettings::default()).solve(&qp(2.0));
+        assert_eq!(s.report.status, Status::Infeasible, "{kind}");
+    }
+    let s = SolverKind::Sdnn
+        .build(NetworkSettings::default())
+        .solve(&qp(2.0));
+    assert_eq!(s.report.iterations, 0, "decided before the network");
+    let proof = s.certificate.unwrap();
+    assert_eq!(proof.inequality[0], 1.0);
+    assert_eq!(proof.equality[0], -1.0);
+}

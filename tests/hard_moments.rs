@@ -242,8 +242,9 @@ fn deliverable_bounds_brake_before_the_limits_and_stay_within_reach_of_the_last_
     let limits = [l; 3];
     let dt = 0.01;
     // Joint 0 mid-range, at rest: the window ±a·dt = ±0.1.
-    // Joint 1 0.02 rad below its upper limit moving up at 0.5: braking bound √(2·10·0.02)
-    // = 0.632, one-step bound 2.0, window [0.4, 0.6].
+    // Joint 1 0.02 rad below its upper limit moving up at 0.5: braking by 0.1 rad/s per
+    // step, bound −0.05 + √(0.05² + 2·10·0.02) ≈ 0.5844, one-step bound 2.0, window
+    // [0.4, 0.6]: [0.4, 0.5844].
     // Joint 2 at 1.9 rad/s and 0.001 rad from the limit: it can only brake at most.
     let b = JointRateBounds::deliverable(
         &limits,
@@ -254,7 +255,8 @@ fn deliverable_bounds_brake_before_the_limits_and_stay_within_reach_of_the_last_
     );
     let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
     assert!(close(b.lower[0], -0.1) && close(b.upper[0], 0.1), "{b:?}");
-    assert!(close(b.lower[1], 0.4) && close(b.upper[1], 0.6), "{b:?}");
+    let brake = -0.05 + (0.05f64.powi(2) + 0.4).sqrt();
+    assert!(close(b.lower[1], 0.4) && close(b.upper[1], brake), "{b:?}");
     assert!(close(b.lower[2], 1.8) && close(b.upper[2], 1.8), "{b:?}");
 }
 

@@ -746,17 +746,20 @@ fn deliverable_one(q: f64, prev: f64, a: f64, dt: f64) -> (f64, f64) {
 
 #[test]
 fn deliverable_bounds_brake_within_the_room_left() {
-    // 0.01 rad below the upper limit at a = 10: it can still stop from √(2·10·0.01)
-    // = √0.2; one step would allow min(0.01/0.001, 2) = 2; the window 0.45 ± 0.01.
+    // 0.01 rad below the upper limit at a = 10, dt = 0.001: braking by 0.01 rad/s per
+    // step from u covers u·dt/2 + u²/20, so it can still stop from
+    // u = −0.005 + √(0.005² + 0.2) ≈ 0.44224 (continuous time: √0.2 ≈ 0.44721); one
+    // step would allow min(0.01/0.001, 2) = 2; the window 0.45 ± 0.01.
+    let u = -0.005 + (0.005f64.powi(2) + 0.2).sqrt();
     pair_close(
         deliverable_one(0.99, 0.45, 10.0, 0.001),
-        (0.44, 0.2_f64.sqrt()),
+        (0.44, u),
         "braking toward the upper limit",
     );
     // The mirror image near the lower limit.
     pair_close(
         deliverable_one(-0.99, -0.45, 10.0, 0.001),
-        (-(0.2_f64.sqrt()), -0.44),
+        (-u, -0.44),
         "braking toward the lower limit",
     );
 }
@@ -776,21 +779,22 @@ fn a_command_the_window_cannot_reach_gets_the_hardest_braking() {
 fn outside_its_range_a_joint_that_cannot_come_back_in_one_step_and_still_brake_may_not_move_out() {
     // Limits [0, 0.1], 2 rad/s, dt = 0.5, a = 0.5, at q = −0.5: coming back in one step
     // takes ≥ (0 + 0.5)/0.5 = 1 rad/s, but braking before the upper limit, 0.6 rad away,
-    // allows at most √(2 · 0.5 · 0.6) = √0.6 ≈ 0.775. The joint then only may not move
-    // further out (≥ 0), and the window 0.9 ± 0.25 gives [0.65, √0.6]. The mirror
-    // image above the range gives [−√0.6, −0.65].
+    // allows at most B = −0.125 + √(0.125² + 0.6) ≈ 0.6596. The joint then only may not
+    // move further out (≥ 0), and the window 0.9 ± 0.25 gives [0.65, B]. The mirror
+    // image above the range gives [−B, −0.65].
+    let brake = -0.125 + (0.125f64.powi(2) + 0.6).sqrt();
     let below =
         JointRateBounds::deliverable(&[limits(0.0, 0.1, 2.0)], &[-0.5], 0.5, &[0.9], &[0.5]);
     pair_close(
         (below.lower[0], below.upper[0]),
-        (0.65, 0.6_f64.sqrt()),
+        (0.65, brake),
         "below the range",
     );
     let above =
         JointRateBounds::deliverable(&[limits(-0.1, 0.0, 2.0)], &[0.5], 0.5, &[-0.9], &[0.5]);
     pair_close(
         (above.lower[0], above.upper[0]),
-        (-(0.6_f64.sqrt()), -0.65),
+        (-brake, -0.65),
         "above the range",
     );
     // Nowhere on a grid of positions in and around [0, 0.1], last commands, motors and
@@ -816,4 +820,57 @@ fn exactly_v_dt_beyond_a_limit_the_only_rate_back_is_full_speed() {
     // exactly −v, which is also the most the velocity limit allows.
     pair_close(one(limits(-1.0, 1.0, 2.0), 2.0, 0.5), (-2.0, -2.0), "above");
     pair_close(one(limits(-1.0, 1.0, 2.0), -2.0, 0.5), (2.0, 2.0), "below");
+}
+
+#[test]
+fn a_joint_driven_into_its_limit_under_deliverable_bounds_never_passes_it() {
+    // One joint (limits ±1 rad, 2 rad/s) starts at rest at −0.9 and is commanded, step
+    // after step, the fastest rate toward +1 the bounds allow; its position integrates
+    // exactly (θ ← θ + u·dt, the kinematic twin). The braking bound must keep the window
+    // reachable all the way (no step forced past the bounds by the window) and the
+    // joint within a·dt²/8 of its limit — with the continuous-time √(2a·room) the window
+    // is left behind on the way in (checked for the record below).
+    let l = limits(-1.0, 1.0, 2.0);
+    for (a, dt) in [
+        (0.5, 0.05),
+        (3.0, 0.01),
+        (10.0, 0.005),
+        (40.0, 0.001),
+        (200.0, 0.02),
+    ] {
+        let (mut q, mut prev) = (-0.9, 0.0);
+        let mut worst: f64 = f64::NEG_INFINITY;
+        for step in 0..20_000 {
+            let b = JointRateBounds::deliverable(&[l], &[q], dt, &[prev], &[a]);
+            let u = b.upper[0];
+            assert!(
+                u >= prev - a * dt * (1.0 + 1e-12) && u <= prev + a * dt * (1.0 + 1e-12),
+                "a {a}, dt {dt}, step {step}: {u} outside the window around {prev}"
+            );
+            q += u * dt;
+            prev = u;
+            worst = worst.max(q - l.upper);
+        }
+        assert!(
+            worst <= a * dt * dt / 8.0 + 1e-9,
+            "a {a}, dt {dt}: past by {worst}"
+        );
+        assert!(
+            worst > -1e-3,
+            "a {a}, dt {dt}: it reaches the limit ({worst})"
+        );
+    }
+    // The continuous-time bound, for the record: at a = 10, dt = 0.005 it asks the motor
+    // to slow faster than a·dt somewhere on the way in.
+    let (a, dt) = (10.0, 0.005);
+    let (mut q, mut prev, mut left_window) = (-0.9, 0.0_f64, false);
+    for _ in 0..20_000 {
+        let room = l.upper - q;
+        let continuous = (2.0 * a * room.max(0.0)).sqrt().min(room / dt).min(2.0);
+        let u = continuous.min(prev + a * dt);
+        left_window |= u < prev - a * dt * (1.0 + 1e-12);
+        q += u * dt;
+        prev = u;
+    }
+    assert!(left_window);
 }

@@ -41,9 +41,9 @@ impl JointRateBounds {
 
     /// Bounds a motor that accelerates at most `accel` (per joint, rad/s² or m/s²) can
     /// deliver from the previous command `prev`: the velocity and position bounds, the
-    /// position ones as braking bounds (the joint can still stop before its limit,
-    /// |θ̇| ≤ √(2a·room)), intersected with prev ± a·dt. Where the two do not meet, the
-    /// hardest braking the window allows. The bounds never cross.
+    /// position ones as braking bounds ([`braking_rate`]: the joint can still stop before
+    /// its limit, braking by a·dt per step), intersected with prev ± a·dt. Where the two
+    /// do not meet, the hardest braking the window allows. The bounds never cross.
     pub fn deliverable(
         limits: &[JointLimits],
         q: &[f64],
@@ -56,11 +56,11 @@ impl JointRateBounds {
             let a = accel[j];
             let room_up = l.upper - q[j];
             if room_up >= 0.0 {
-                b.upper[j] = b.upper[j].min((2.0 * a * room_up).sqrt());
+                b.upper[j] = b.upper[j].min(braking_rate(a, dt, room_up));
             }
             let room_down = q[j] - l.lower;
             if room_down >= 0.0 {
-                b.lower[j] = b.lower[j].max(-(2.0 * a * room_down).sqrt());
+                b.lower[j] = b.lower[j].max(-braking_rate(a, dt, room_down));
             }
             // Outside its range, coming back in one step can ask for more than the
             // joint could brake from before the far limit: then, as beyond reach, it
@@ -84,4 +84,24 @@ impl JointRateBounds {
         }
         b
     }
+}
+
+/// The fastest rate [rad/s or m/s] from which a joint commanded step by step (each rate
+/// held for `dt`, each step at most `a`·dt slower) still stops within `room`: the rates
+/// u, u − a·dt, … cover u·dt/2 + u²/(2a), so u = −a·dt/2 + √((a·dt/2)² + 2a·room). The
+/// continuous-time √(2a·room) overshoots by up to about u·dt/2; this one by at most
+/// a·dt²/8 (the last step's rate is below a·dt), and, held from step to step, keeps
+/// the next step's bound within the window: if u ≤ B(r), then u − a·dt ≤ B(r − u·dt).
+/// Written as 2a·room/(a·dt/2 + √(…)) to keep its digits when a·dt is large; a joint
+/// that moves no mass (a = ∞) is not limited.
+pub fn braking_rate(a: f64, dt: f64, room: f64) -> f64 {
+    if !a.is_finite() {
+        return f64::INFINITY;
+    }
+    let h = 0.5 * a * dt;
+    let r = 2.0 * a * room;
+    if r <= 0.0 {
+        return 0.0;
+    }
+    r / (h + (h * h + r).sqrt())
 }

@@ -13,7 +13,7 @@ mod kind;
 mod params;
 mod sign;
 
-pub use bounds::JointRateBounds;
+pub use bounds::{JointRateBounds, braking_rate};
 pub use build::{StepInput, Tracking, build_qp};
 pub use critical_point::{CriticalPoint, Partner};
 pub use kind::Scheme;

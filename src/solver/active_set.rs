@@ -4,7 +4,7 @@
 //! so it ends in a few steps where the network needs hundreds. The network keeps its
 //! answer only if it meets the network's stopping rule: the equilibria are unchanged.
 
-use super::network::Network;
+use super::network::{Network, factor};
 use nalgebra::{DMatrix, DVector};
 
 /// A row counts as independent of the active rows when its Schur complement exceeds
@@ -92,7 +92,7 @@ pub(crate) fn solve(net: &Network, tolerance: f64) -> Outcome {
             let z = if na > 0 {
                 let block = DMatrix::from_fn(na, na, |r, c| g[(active[r].row, active[c].row)]);
                 let col = DVector::from_fn(na, |r, _| -g[(active[r].row, q)]);
-                match block.cholesky() {
+                match factor(block) {
                     Some(c) => c.solve(&col),
                     None => return Outcome::Failed,
                 }
@@ -171,7 +171,7 @@ fn exact(net: &Network, active: &[Member], u: &mut DVector<f64>) -> Option<()> {
         };
         bound - net.d[m.row]
     });
-    let ua = block.cholesky()?.solve(&rhs);
+    let ua = factor(block)?.solve(&rhs);
     for (m, x) in active.iter().zip(ua.iter()) {
         u[m.row] = *x;
     }

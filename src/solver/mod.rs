@@ -12,6 +12,7 @@ mod network;
 pub mod samples;
 mod sdnn;
 mod solution;
+mod span;
 
 pub use checked::Checked;
 pub use clarabel::ClarabelSolver;

@@ -130,7 +130,7 @@ impl Network<'_> {
                 };
                 bound - self.d[i]
             });
-            let ya = block.cholesky()?.solve(&rhs);
+            let ya = factor(block)?.solve(&rhs);
             for (r, &i) in active.iter().enumerate() {
                 y[i] = ya[r];
             }
@@ -318,6 +318,24 @@ impl Network<'_> {
             drift: None,
         }
     }
+}
+
+/// Below this ratio of the smallest to the largest squared pivot (a condition number
+/// above ~10¹⁴) a block of G counts as singular: its solve would be mostly rounding.
+const SINGULAR: f64 = 1e-14;
+
+/// The Cholesky factor of a block of G, refused (`None`) when the block is singular or
+/// so ill-conditioned ([`SINGULAR`]) that the multipliers it gives cannot be trusted.
+pub(crate) fn factor(block: DMatrix<f64>) -> Option<nalgebra::Cholesky<f64, nalgebra::Dyn>> {
+    let c = block.cholesky()?;
+    let l = c.l_dirty();
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+    for i in 0..l.nrows() {
+        let d = l[(i, i)] * l[(i, i)];
+        lo = lo.min(d);
+        hi = hi.max(d);
+    }
+    (l.nrows() == 0 || lo > SINGULAR * hi).then_some(c)
 }
 
 /// Turns a finished network run into a [`Solution`] with x = B u + s (its

@@ -3,6 +3,7 @@
 //! F = [L; I]: n + p states for p obstacle rows. Integrated by explicit Euler.
 
 use super::network::{Network, NetworkSettings, conclude};
+use super::span;
 use super::{Solution, Solver, Status};
 use crate::qp::{Multipliers, Qp, certify, equality_fit};
 use nalgebra::{DMatrix, DVector};
@@ -78,10 +79,23 @@ impl Solver for Sdnn {
         // small for a blocked matrix product to pay off.
         let mut ft = f.transpose();
         let mut b = DMatrix::zeros(qp.n(), p); // MFᵀ, n×p
+        let floor = span::floor(qp);
         for i in 0..p {
             b.column_mut(i).gemv(1.0, &m, &ft.column(i), 0.0);
-            // Second scaling in the metric of M: unit diagonal of FMFᵀ (same feasible set).
             let mi = ft.column(i).dot(&b.column(i));
+            if qp.m() > 0 && mi <= floor {
+                // In the span of the task rows: its value is fixed at f̂s.
+                if let Some(side) = span::missed_side(ft.column(i).dot(&s), lo[i], hi[i]) {
+                    self.u = DVector::zeros(0);
+                    return span::verdict(qp, s, i, side, norms[i]);
+                }
+                // Implied: out of the network (never clipped, so its state stays 0).
+                b.column_mut(i).fill(0.0);
+                ft.column_mut(i).fill(0.0);
+                (lo[i], hi[i]) = (f64::NEG_INFINITY, f64::INFINITY);
+                continue;
+            }
+            // Second scaling in the metric of M: unit diagonal of FMFᵀ (same feasible set).
             if mi > 1e-12 {
                 let k = mi.sqrt();
                 ft.column_mut(i).unscale_mut(k);
