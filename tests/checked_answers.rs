@@ -268,3 +268,32 @@ fn a_row_in_the_span_of_the_task_rows_is_decided_before_the_network_runs() {
     assert_eq!(proof.inequality[0], 1.0);
     assert_eq!(proof.equality[0], -1.0);
 }
+
+#[test]
+fn no_answer_is_rejected_in_any_bundled_world_under_any_scheme() {
+    // The check stands between every solver and the motors; after the SDNN's fixes it
+    // should have nothing to reject on the controller's own QPs (eq. (2)'s six task and
+    // escape rows left W2's box rows in their span, eq. (6)'s sign rows the tool's).
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds");
+    let mut worlds: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    worlds.sort();
+    assert!(worlds.len() >= 10);
+    for path in &worlds {
+        for scheme in ["inequality", "damper", "sign", "equality", "none"] {
+            let sets = [format!("controller.scheme={scheme}")];
+            let world = clearance::World::load_with(path, &sets).unwrap();
+            let s = clearance::run(&world, None).unwrap();
+            assert_eq!(
+                s.rejected_answers,
+                0,
+                "{} with {scheme}: {} not converged",
+                path.display(),
+                s.not_converged_steps
+            );
+        }
+    }
+}

@@ -16,31 +16,67 @@ pub struct Sdnn {
     u: DVector<f64>,
 }
 
-/// M and s of eq. (8) in the general form: M = Q⁻¹ − Q⁻¹Aᵀ(AQ⁻¹Aᵀ)⁻¹AQ⁻¹,
-/// s = Q⁻¹Aᵀ(AQ⁻¹Aᵀ)⁻¹b − Mq. `None` if AQ⁻¹Aᵀ is singular.
-pub(crate) fn projection(qp: &Qp) -> Option<(DMatrix<f64>, DVector<f64>)> {
-    let n = qp.n();
-    let qinv = match &qp.cost {
-        Some(q) => Some(q.clone().cholesky()?.inverse()),
+/// M and s of eq. (8) in the general form, M = Q⁻¹ − Q⁻¹Aᵀ(AQ⁻¹Aᵀ)⁻¹AQ⁻¹ and
+/// s = Q⁻¹Aᵀ(AQ⁻¹Aᵀ)⁻¹b − Mq, kept as M = N Nᵀ: with Q = L Lᵀ and Ã = A L⁻ᵀ, the columns
+/// of N = L⁻ᵀ Ñ are an orthonormal basis Ñ of Ã's null space (a Householder QR of
+/// [Ãᵀ | I]) mapped back. A row f in the span of A then has ‖Nᵀf‖ at rounding level
+/// (≈ 1e-16·cond(A)), where forming I − Aᵀ(AAᵀ)⁻¹A leaves ≈ 1e-16·cond(A)² in f M fᵀ
+/// (4.8e-12 in an eq. (2) QP with cond(A) = 500, against a threshold of 1e-14).
+pub(crate) struct Projection {
+    /// N, n × (n − m).
+    pub basis: DMatrix<f64>,
+    /// s, n.
+    pub s: DVector<f64>,
+}
+
+/// The [`Projection`] of `qp`; `None` if Q or A Q⁻¹ Aᵀ is singular.
+pub(crate) fn projection(qp: &Qp) -> Option<Projection> {
+    let (n, m) = (qp.n(), qp.m());
+    // L⁻ᵀ as a solve: Q = L Lᵀ.
+    let chol = match &qp.cost {
+        Some(q) => Some(q.clone().cholesky()?),
         None => None,
     };
-    let mut m = qinv.clone().unwrap_or_else(|| DMatrix::identity(n, n));
-    let mut s = DVector::zeros(n);
-    if qp.m() > 0 {
-        let qa = match &qinv {
-            Some(qinv) => qinv * qp.a.transpose(), // Q⁻¹Aᵀ, n×m
+    let l_inv_t = |x: DMatrix<f64>| -> DMatrix<f64> {
+        match &chol {
+            // L has a positive diagonal: the triangular solve exists.
+            Some(c) => c.l().transpose().solve_upper_triangular(&x).unwrap_or(x),
+            None => x,
+        }
+    };
+    let (basis, mut s) = if m == 0 {
+        (l_inv_t(DMatrix::identity(n, n)), DVector::zeros(n))
+    } else {
+        // Ãᵀ = L⁻¹Aᵀ, n×m.
+        let at = match &chol {
+            Some(c) => c.l().solve_lower_triangular(&qp.a.transpose())?,
             None => qp.a.transpose(),
         };
-        let aqa = &qp.a * &qa; // AQ⁻¹Aᵀ
-        let chol = aqa.cholesky()?;
-        let k = chol.solve(&qa.transpose()); // (AQ⁻¹Aᵀ)⁻¹AQ⁻¹, m×n
-        m.gemm(-1.0, &qa, &k, 1.0);
-        s = k.transpose() * &qp.b;
+        let mut stacked = DMatrix::zeros(n, m + n);
+        stacked.columns_mut(0, m).copy_from(&at);
+        stacked.columns_mut(m, n).fill_with_identity();
+        let qr = stacked.qr();
+        let q = qr.q(); // n×n
+        let r = qr.r();
+        let r1 = r.view((0, 0), (m, m)).into_owned();
+        // Least-norm ỹ with Ã ỹ = b: ỹ = Q₁ R₁⁻ᵀ b.
+        let w = r1.transpose().solve_lower_triangular(&qp.b)?;
+        let y = q.columns(0, m) * w;
+        let x = l_inv_t(DMatrix::from_column_slice(n, 1, y.as_slice()));
+        (
+            l_inv_t(q.columns(m, n - m).into_owned()),
+            DVector::from_column_slice(x.as_slice()),
+        )
+    };
+    if !basis.iter().chain(s.iter()).all(|v| v.is_finite()) {
+        return None;
     }
     if let Some(q) = &qp.linear {
-        s -= &m * q;
+        // s −= N Nᵀ q
+        let t = basis.tr_mul(q);
+        s.gemv(-1.0, &basis, &t, 1.0);
     }
-    Some((m, s))
+    Some(Projection { basis, s })
 }
 
 impl Sdnn {
@@ -63,7 +99,7 @@ impl Solver for Sdnn {
     }
 
     fn solve(&mut self, qp: &Qp) -> Solution {
-        let Some((m, s)) = projection(qp) else {
+        let Some(Projection { basis, s }) = projection(qp) else {
             return Solution::failed(qp, DVector::zeros(qp.n()), Status::NotConverged, 0);
         };
         let p = qp.p();
@@ -75,14 +111,14 @@ impl Solver for Sdnn {
             return Solution::solved(qp, s, 0, 0.0, Some(none));
         }
         let (f, mut lo, mut hi, mut norms) = qp.normalized_rows();
-        // Rows as columns: the products below are p·p dot products of length n, too
-        // small for a blocked matrix product to pay off.
+        // Rows as columns: the products below are dot products of length n or n − m,
+        // too small for a blocked matrix product to pay off.
         let mut ft = f.transpose();
-        let mut b = DMatrix::zeros(qp.n(), p); // MFᵀ, n×p
+        // W = Nᵀ F̂ᵀ, (n − m)×p: F̂MF̂ᵀ = WᵀW and MF̂ᵀ = N W.
+        let mut w = basis.tr_mul(&ft);
         let floor = span::floor(qp);
         for i in 0..p {
-            b.column_mut(i).gemv(1.0, &m, &ft.column(i), 0.0);
-            let mi = ft.column(i).dot(&b.column(i));
+            let mi = w.column(i).norm_squared();
             if qp.m() > 0 && mi <= floor {
                 // In the span of the task rows: its value is fixed at f̂s.
                 if let Some(side) = span::missed_side(ft.column(i).dot(&s), lo[i], hi[i]) {
@@ -90,7 +126,7 @@ impl Solver for Sdnn {
                     return span::verdict(qp, s, i, side, norms[i]);
                 }
                 // Implied: out of the network (never clipped, so its state stays 0).
-                b.column_mut(i).fill(0.0);
+                w.column_mut(i).fill(0.0);
                 ft.column_mut(i).fill(0.0);
                 (lo[i], hi[i]) = (f64::NEG_INFINITY, f64::INFINITY);
                 continue;
@@ -99,16 +135,17 @@ impl Solver for Sdnn {
             if mi > 1e-12 {
                 let k = mi.sqrt();
                 ft.column_mut(i).unscale_mut(k);
-                b.column_mut(i).unscale_mut(k);
+                w.column_mut(i).unscale_mut(k);
                 lo[i] /= k;
                 hi[i] /= k;
                 norms[i] *= k;
             }
         }
-        let mut g = DMatrix::zeros(p, p); // FMFᵀ, symmetric
+        let b = &basis * &w; // MFᵀ, n×p
+        let mut g = DMatrix::zeros(p, p); // FMFᵀ = WᵀW, symmetric
         for j in 0..p {
             for i in 0..=j {
-                let v = ft.column(i).dot(&b.column(j));
+                let v = w.column(i).dot(&w.column(j));
                 g[(i, j)] = v;
                 g[(j, i)] = v;
             }
