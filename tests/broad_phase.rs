@@ -105,9 +105,9 @@ fn check_scene(w: &World, seed: u64, count: usize, stats: &mut [usize; 2]) {
     for (j, (op, ob)) in poses.iter().zip(&shapes.obstacles).enumerate() {
         let mut min = FAR;
         for (li, lp) in links.iter().enumerate() {
-            // Brute force: every shape of the link, parry directly.
-            let mut pair = f64::INFINITY;
-            for s in &shapes.links[li] {
+            // Brute force: every shape of the link, parry directly; each shape is its
+            // own pair.
+            for (si, s) in shapes.links[li].iter().enumerate() {
                 let c = query::contact(
                     &pose(&(lp * s.local)),
                     s.shape.as_ref(),
@@ -116,28 +116,30 @@ fn check_scene(w: &World, seed: u64, count: usize, stats: &mut [usize; 2]) {
                     FAR,
                 )
                 .unwrap();
-                if let Some(c) = c {
-                    pair = pair.min(c.dist);
+                let pair = c.map_or(f64::INFINITY, |c| c.dist);
+                min = min.min(pair);
+                let got = m
+                    .pairs
+                    .iter()
+                    .find(|p| p.link == li && p.shape == si && p.obstacle == j);
+                stats[0] += usize::from(pair.is_finite());
+                stats[1] += usize::from(got.is_some());
+                if pair < range {
+                    let got = got
+                        .unwrap_or_else(|| panic!("{tag}: pair {li}.{si}/{j} at {pair} missing"));
+                    assert!(
+                        (got.proximity.distance - pair).abs() <= 1e-12,
+                        "{tag}: pair {li}.{si}/{j}: {} vs {pair}",
+                        got.proximity.distance
+                    );
+                } else if let Some(got) = got {
+                    // Reported beyond the range: still exact.
+                    assert!(
+                        (got.proximity.distance - pair).abs() <= 1e-12,
+                        "{tag}: pair {li}.{si}/{j} beyond range: {} vs {pair}",
+                        got.proximity.distance
+                    );
                 }
-            }
-            min = min.min(pair);
-            let got = m.pairs.iter().find(|p| p.link == li && p.obstacle == j);
-            stats[0] += usize::from(pair.is_finite());
-            stats[1] += usize::from(got.is_some());
-            if pair < range {
-                let got = got.unwrap_or_else(|| panic!("{tag}: pair {li}/{j} at {pair} missing"));
-                assert!(
-                    (got.proximity.distance - pair).abs() <= 1e-12,
-                    "{tag}: pair {li}/{j}: {} vs {pair}",
-                    got.proximity.distance
-                );
-            } else if let Some(got) = got {
-                // Reported beyond the range: still exact.
-                assert!(
-                    (got.proximity.distance - pair).abs() <= 1e-12,
-                    "{tag}: pair {li}/{j} beyond range: {} vs {pair}",
-                    got.proximity.distance
-                );
             }
         }
         assert!(

@@ -133,7 +133,9 @@ fn point(d: f64, v_o: Vector3<f64>) -> CriticalPoint {
     jc[(2, 2)] = 0.4;
     CriticalPoint {
         link: 3,
+        shape: 0,
         partner: Partner::Obstacle(0),
+        partner_shape: 0,
         link_point: Point3::new(d + 0.05, 0.0, 0.0),
         obstacle_point: Point3::origin(),
         normal: Unit::new_normalize(Vector3::x()),

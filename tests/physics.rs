@@ -108,6 +108,8 @@ fn moving_obstacle_worlds_need_avoidance() {
         "thrown",
         "panda_crossing",
         "iiwa_crossing",
+        "panda_hand",
+        "neo_scene",
     ] {
         let s = run(&world(name, &["controller.scheme=none"]), None).unwrap();
         let c = s

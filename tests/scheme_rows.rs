@@ -52,7 +52,9 @@ const NORMAL: [f64; 3] = [2.0 / 7.0, -3.0 / 7.0, 6.0 / 7.0];
 fn point(normal: [f64; 3], distance: f64) -> CriticalPoint {
     CriticalPoint {
         link: 4,
+        shape: 0,
         partner: Partner::Obstacle(1),
+        partner_shape: 0,
         link_point: Point3::new(0.3, -0.1, 0.8),
         obstacle_point: Point3::new(0.3, -0.1, 0.8) - Vector3::from(normal) * distance.max(0.0),
         normal: Unit::new_normalize(Vector3::from(normal)),

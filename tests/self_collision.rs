@@ -109,22 +109,25 @@ fn self_distances_equal_brute_force_on_random_poses() {
         let got = measure_self(&shapes.links, &poses, pairs, range);
         let mut nearest = f64::INFINITY;
         for &(a, b) in pairs {
-            let mut d = f64::INFINITY;
-            for sa in &shapes.links[a] {
-                for sb in &shapes.links[b] {
+            // Each shape pair is its own entry.
+            for (si, sa) in shapes.links[a].iter().enumerate() {
+                for (oi, sb) in shapes.links[b].iter().enumerate() {
                     let pa = pose(&(poses[a] * sa.local));
                     let pb = pose(&(poses[b] * sb.local));
-                    let c = query::contact(&pa, sa.shape.as_ref(), &pb, sb.shape.as_ref(), 100.0)
+                    let d = query::contact(&pa, sa.shape.as_ref(), &pb, sb.shape.as_ref(), 100.0)
                         .unwrap()
-                        .unwrap();
-                    d = d.min(c.dist);
+                        .unwrap()
+                        .dist;
+                    nearest = nearest.min(d);
+                    let m = got.iter().find(|p| {
+                        p.link == a && p.shape == si && p.other == b && p.other_shape == oi
+                    });
+                    if d < range {
+                        let m =
+                            m.unwrap_or_else(|| panic!("{a}.{si}-{b}.{oi} at {d} m not measured"));
+                        assert!((m.proximity.distance - d).abs() < 1e-9, "{a}.{si}-{b}.{oi}");
+                    }
                 }
-            }
-            nearest = nearest.min(d);
-            let m = got.iter().find(|p| p.link == a && p.other == b);
-            if d < range {
-                let m = m.unwrap_or_else(|| panic!("{a}-{b} at {d} m not measured"));
-                assert!((m.proximity.distance - d).abs() < 1e-9, "{a}-{b}");
             }
         }
         // Every measured pair is a candidate, and the closest is there when within range.

@@ -82,9 +82,10 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
             s.min_clearance.overall
         )?,
         Some(c) => outln!(
-            "  CONTACT at t = {:.3} s: link {} – obstacle {} (depth {:.4} m, force {:.2} N); {} steps in contact",
+            "  CONTACT at t = {:.3} s: link {} shape {} – obstacle {} (depth {:.4} m, force {:.2} N); {} steps in contact",
             c.time,
             c.link,
+            c.shape_name,
             c.obstacle,
             c.depth,
             c.force,
@@ -96,10 +97,12 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
     }
     match (&s.first_self_contact, s.min_self_clearance) {
         (Some(c), _) => outln!(
-            "  SELF-CONTACT at t = {:.3} s: link {} – link {} (depth {:.4} m); {} steps in self-contact",
+            "  SELF-CONTACT at t = {:.3} s: link {} shape {} – link {} shape {} (depth {:.4} m); {} steps in self-contact",
             c.time,
             c.link,
+            c.shape_name,
             c.other,
+            c.other_shape_name,
             c.depth,
             s.self_contact_steps
         )?,

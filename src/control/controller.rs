@@ -73,10 +73,11 @@ pub struct Command {
     pub critical_points: Vec<CriticalPoint>,
 }
 
-/// The critical point of a measured pair, or `None` when its normal is undefined or no
-/// joint can move C along it (the base): such a point gives no usable row.
+/// The critical point of a measured pair (link, its shape, the partner, the partner's
+/// shape), or `None` when its normal is undefined or no joint can move C along it (the
+/// base): such a point gives no usable row.
 fn critical_point(
-    (link, partner): (usize, Partner),
+    (link, shape, partner, partner_shape): (usize, usize, Partner, usize),
     p: &Proximity,
     radius: f64,
     jacobian: Matrix3xX<f64>,
@@ -85,7 +86,9 @@ fn critical_point(
     let normal = Unit::try_new(p.normal, 1e-12)?;
     ((normal.transpose() * &jacobian).norm() > 1e-9).then_some(CriticalPoint {
         link,
+        shape,
         partner,
+        partner_shape,
         link_point: p.point1,
         obstacle_point: p.point2,
         normal,
@@ -213,7 +216,7 @@ impl Controller {
             }
             let jacobian = frames.point_jacobian(pd.link, &pd.proximity.point1);
             points.extend(critical_point(
-                (pd.link, Partner::Obstacle(pd.obstacle)),
+                (pd.link, pd.shape, Partner::Obstacle(pd.obstacle), 0),
                 &pd.proximity,
                 pd.radius,
                 jacobian,
@@ -237,7 +240,7 @@ impl Controller {
             let jacobian = frames.point_jacobian(sd.link, &sd.proximity.point1)
                 - frames.point_jacobian(sd.other, &sd.proximity.point2);
             points.extend(critical_point(
-                (sd.link, Partner::Link(sd.other)),
+                (sd.link, sd.shape, Partner::Link(sd.other), sd.other_shape),
                 &sd.proximity,
                 sd.radius,
                 jacobian,

@@ -21,12 +21,14 @@ pub struct Proximity {
     pub normal: Vector3<f64>,
 }
 
-/// One link–obstacle signed distance measured on the simulated bodies (shape 1 the
-/// link's, shape 2 the obstacle's).
+/// One link shape–obstacle signed distance measured on the simulated bodies (shape 1
+/// the link's, shape 2 the obstacle's).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PairDistance {
     /// Chain link index.
     pub link: usize,
+    /// Index of the shape among the link's collision shapes.
+    pub shape: usize,
     /// Obstacle index.
     pub obstacle: usize,
     /// The closest points and normal.
@@ -43,6 +45,8 @@ pub struct PairDistance {
 pub struct Touch {
     /// Chain link index.
     pub link: usize,
+    /// Index of the touching shape among the link's collision shapes.
+    pub shape: usize,
     /// Obstacle index.
     pub obstacle: usize,
     /// Penetration depth [m] (≥ 0; 0 when the engine held the shapes apart).
@@ -57,8 +61,12 @@ pub struct Touch {
 pub struct SelfDistance {
     /// Chain index of the first link.
     pub link: usize,
+    /// Index of the shape among `link`'s collision shapes.
+    pub shape: usize,
     /// Chain index of the second link (> `link`).
     pub other: usize,
+    /// Index of the shape among `other`'s collision shapes.
+    pub other_shape: usize,
     /// The closest points and normal (from `other` toward `link`).
     pub proximity: Proximity,
     /// Radius of `link`'s shape involved [m].
@@ -70,8 +78,12 @@ pub struct SelfDistance {
 pub struct SelfTouch {
     /// Chain index of the first link.
     pub link: usize,
+    /// Index of the touching shape among `link`'s.
+    pub shape: usize,
     /// Chain index of the second link.
     pub other: usize,
+    /// Index of the touching shape among `other`'s.
+    pub other_shape: usize,
     /// Penetration depth [m] (≥ 0).
     pub depth: f64,
 }
@@ -91,14 +103,15 @@ pub struct Measurement {
     pub obstacle_poses: Vec<Isometry3<f64>>,
     /// The measuring range the pairs cover [m].
     pub range: f64,
-    /// Link–obstacle distances, each exact: every pair closer than `range` is here;
-    /// pairs whose bounds stay `range` apart are not (an obstacle's clearance:
-    /// `physics::clearances`).
+    /// Link shape–obstacle distances, each exact: every (link, shape, obstacle) closer
+    /// than `range` is here; those whose bounds stay `range` apart are not (an obstacle's
+    /// clearance: `physics::clearances`).
     pub pairs: Vec<PairDistance>,
-    /// Touching pairs, one entry per (link, obstacle).
+    /// Touching pairs, one entry per (link, shape, obstacle).
     pub touches: Vec<Touch>,
-    /// Distances of the self-collision pairs whose bounds come within the measuring
-    /// range, each exact (every pair closer than the range is here).
+    /// Distances of the shapes of the self-collision pairs whose bounds come within the
+    /// measuring range, one per shape pair, each exact (every shape pair closer than the
+    /// range is here).
     pub self_pairs: Vec<SelfDistance>,
     /// Links of the arm touching each other.
     pub self_touches: Vec<SelfTouch>,

@@ -37,11 +37,12 @@ pub fn proximity(
     })
 }
 
-/// Signed distances between links and obstacles (closest shape per pair) for every
-/// pair whose bounds come within `range` (the broad phase), each exact: so every pair
-/// closer than `range` is there, and an obstacle farther than `range` from the arm
-/// has none (its clearance: [`clearances`]). `velocity_at(j, p)` gives obstacle j's
-/// point velocity.
+/// Signed distances between link shapes and obstacles, one per (link, shape, obstacle)
+/// whose bounds come within `range` (the broad phase), each exact: so every shape
+/// closer than `range` is there, each its own critical point (a link of several shapes
+/// keeps a row on each, so the guarantee holds when its closest shape changes between
+/// steps), and an obstacle farther than `range` from the arm has none (its clearance:
+/// [`clearances`]). `velocity_at(j, p)` gives obstacle j's point velocity.
 pub fn measure_pairs(
     shapes: &SceneShapes,
     link_poses: &[Isometry3<f64>],
@@ -57,20 +58,27 @@ pub fn measure_pairs(
             continue;
         }
         for (li, pose) in link_poses.iter().enumerate() {
-            if bounds.link_bound(li, &oc, orad) >= range
-                || bounds.shape_bounds(li, &oc, orad).all(|lb| lb >= range)
-            {
+            if bounds.link_bound(li, &oc, orad) >= range {
                 continue;
             }
-            let link = (li, pose);
-            if let Some((p, radius)) = closest_shape(shapes, &bounds, link, op, j, FAR) {
-                out.push(PairDistance {
-                    link: li,
-                    obstacle: j,
-                    obstacle_velocity: velocity_at(j, &p.point2),
-                    proximity: p,
-                    radius,
-                });
+            for (si, (s, lb)) in shapes.links[li]
+                .iter()
+                .zip(bounds.shape_bounds(li, &oc, orad))
+                .enumerate()
+            {
+                if lb >= range {
+                    continue;
+                }
+                if let Some(p) = proximity(&(pose * s.local), &s.shape, op, &ob.shape, FAR) {
+                    out.push(PairDistance {
+                        link: li,
+                        shape: si,
+                        obstacle: j,
+                        obstacle_velocity: velocity_at(j, &p.point2),
+                        proximity: p,
+                        radius: s.radius,
+                    });
+                }
             }
         }
     }
@@ -79,47 +87,52 @@ pub fn measure_pairs(
 
 /// Each obstacle's exact clearance [m]: its smallest signed distance to any link shape
 /// ([`FAR`] when none is closer). Taken from the measured pairs where one is closer
-/// than the measuring range (no unmeasured link can be that close); otherwise by
-/// exact queries, links in the order of their bounds, until no bound is below the
-/// closest found. Far obstacles thus cost their queries only where a clearance is
-/// reported, not in the control step.
+/// than the measuring range (no unmeasured shape can be that close); otherwise by
+/// exact queries on the unmeasured shapes in the order of their bounds, until no bound
+/// is below the closest found. Far obstacles thus cost their queries only where a
+/// clearance is reported, not in the control step.
 pub fn clearances(shapes: &SceneShapes, m: &Measurement) -> Vec<f64> {
     let mut clear = vec![FAR; m.obstacle_poses.len()];
     for pd in &m.pairs {
         clear[pd.obstacle] = clear[pd.obstacle].min(pd.proximity.distance);
     }
-    let links = m.link_poses.len();
-    let mut measured = vec![false; links * clear.len()];
+    // measured[j·S + offset[li] + si]: (link li, shape si, obstacle j) is in the pairs.
+    let mut offset = Vec::with_capacity(shapes.links.len());
+    let mut total = 0;
+    for link in &shapes.links {
+        offset.push(total);
+        total += link.len();
+    }
+    let mut measured = vec![false; total * clear.len()];
     for pd in &m.pairs {
-        measured[pd.obstacle * links + pd.link] = true;
+        measured[pd.obstacle * total + offset[pd.link] + pd.shape] = true;
     }
     let bounds = LinkBounds::new(shapes, &m.link_poses);
-    let mut order: Vec<(f64, usize)> = Vec::with_capacity(links);
+    let mut order: Vec<(f64, usize, usize)> = Vec::new();
     for (j, (op, ob)) in m.obstacle_poses.iter().zip(&shapes.obstacles).enumerate() {
         if clear[j] < m.range {
             continue;
         }
         let (oc, orad) = (op * ob.bound.0, ob.bound.1);
         order.clear();
-        for li in 0..links {
-            // A measured pair is already in clear[j].
-            if measured[j * links + li] {
-                continue;
-            }
-            let lb = bounds
-                .shape_bounds(li, &oc, orad)
-                .fold(f64::INFINITY, f64::min);
-            if lb < clear[j] {
-                order.push((lb, li));
+        for li in 0..m.link_poses.len() {
+            for (si, lb) in bounds.shape_bounds(li, &oc, orad).enumerate() {
+                // A measured pair is already in clear[j].
+                if lb < clear[j] && !measured[j * total + offset[li] + si] {
+                    order.push((lb, li, si));
+                }
             }
         }
         order.sort_by(|a, b| a.0.total_cmp(&b.0));
-        for &(lb, li) in &order {
+        for &(lb, li, si) in &order {
             if lb >= clear[j] {
                 break;
             }
-            let link = (li, &m.link_poses[li]);
-            if let Some((p, _)) = closest_shape(shapes, &bounds, link, op, j, clear[j]) {
+            let s = &shapes.links[li][si];
+            let pose = m.link_poses[li] * s.local;
+            if let Some(p) = proximity(&pose, &s.shape, op, &ob.shape, clear[j])
+                && p.distance < clear[j]
+            {
                 clear[j] = p.distance;
             }
         }
@@ -127,45 +140,15 @@ pub fn clearances(shapes: &SceneShapes, m: &Measurement) -> Vec<f64> {
     clear
 }
 
-/// The closest shape of link `(li, pose)` to obstacle `j` at `op`, if closer than
-/// `below`: exact queries on the link's shapes whose bound is under the best so far.
-/// Returns its proximity and the shape's radius.
-fn closest_shape(
-    shapes: &SceneShapes,
-    bounds: &LinkBounds,
-    (li, pose): (usize, &Isometry3<f64>),
-    op: &Isometry3<f64>,
-    j: usize,
-    below: f64,
-) -> Option<(Proximity, f64)> {
-    let ob = &shapes.obstacles[j];
-    let (oc, orad) = (op * ob.bound.0, ob.bound.1);
-    let mut best: Option<(Proximity, f64)> = None;
-    for (s, lb) in shapes.links[li]
-        .iter()
-        .zip(bounds.shape_bounds(li, &oc, orad))
-    {
-        let limit = best.as_ref().map_or(below, |b| b.0.distance);
-        if lb >= limit {
-            continue;
-        }
-        if let Some(p) = proximity(&(pose * s.local), &s.shape, op, &ob.shape, FAR)
-            && p.distance < limit
-        {
-            best = Some((p, s.radius));
-        }
-    }
-    best
-}
-
-/// The touches the distances show: every pair at signed distance ≤ 0, in pair order,
-/// with its depth (no force: an engine adds the forces it measured).
+/// The touches the distances show: every (link, shape, obstacle) at signed distance
+/// ≤ 0, in pair order, with its depth (no force: an engine adds the forces it measured).
 pub fn touches_of(pairs: &[PairDistance]) -> Vec<Touch> {
     pairs
         .iter()
         .filter(|pd| pd.proximity.distance <= 0.0)
         .map(|pd| Touch {
             link: pd.link,
+            shape: pd.shape,
             obstacle: pd.obstacle,
             depth: -pd.proximity.distance,
             force: 0.0,

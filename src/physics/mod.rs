@@ -22,6 +22,7 @@ pub use self_distance::{
 };
 pub use shapes::{
     BodyShape, PlacedShape, SceneShapes, convexify_meshes, link_radius, link_shape, obstacle_shape,
+    shape_label,
 };
 pub use spec::{EngineKind, SimSpec};
 

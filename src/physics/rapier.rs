@@ -55,7 +55,8 @@ impl std::fmt::Debug for RapierEngine {
 /// What a collider belongs to.
 #[derive(Debug, Clone, Copy)]
 enum Owner {
-    Link(usize),
+    /// Link, and the shape's index among its collision shapes.
+    Link(usize, usize),
     Obstacle(usize),
 }
 
@@ -63,6 +64,7 @@ enum Owner {
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct ContactForce {
     link: usize,
+    shape: usize,
     obstacle: usize,
     /// Mean contact force over the step [N].
     force: f64,
@@ -121,7 +123,7 @@ impl RapierEngine {
                 .additional_mass_properties(mprops)
                 .build();
             let h = world.insert_body(body);
-            for s in &shapes.links[i] {
+            for (si, s) in shapes.links[i].iter().enumerate() {
                 let col = ColliderBuilder::new(s.shape.clone())
                     .position(to_pose(&s.local))
                     .density(0.0)
@@ -129,7 +131,7 @@ impl RapierEngine {
                     .active_collision_types(ActiveCollisionTypes::all())
                     .build();
                 let ch = world.insert_collider(col, Some(h));
-                owners.insert(ch, Owner::Link(i));
+                owners.insert(ch, Owner::Link(i, si));
             }
             links.push(h);
         }
@@ -288,15 +290,16 @@ impl RapierEngine {
                 self.owners.get(&pair.collider1),
                 self.owners.get(&pair.collider2),
             );
-            let (link, obstacle) = match owners {
-                (Some(Owner::Link(l)), Some(Owner::Obstacle(o)))
-                | (Some(Owner::Obstacle(o)), Some(Owner::Link(l))) => (*l, *o),
+            let (link, shape, obstacle) = match owners {
+                (Some(Owner::Link(l, s)), Some(Owner::Obstacle(o)))
+                | (Some(Owner::Obstacle(o)), Some(Owner::Link(l, s))) => (*l, *s, *o),
                 _ => continue,
             };
             let impulse = pair.total_impulse_magnitude();
             if pair.has_any_active_contact() && impulse > 0.0 {
                 out.push(ContactForce {
                     link,
+                    shape,
                     obstacle,
                     force: impulse / dt,
                 });
@@ -334,16 +337,17 @@ impl Engine for RapierEngine {
             self.obstacle_velocity_at(j, p)
         });
         // A touch: signed distance ≤ 0, or a contact that carried force; one entry per
-        // (link, obstacle).
+        // (link, shape, obstacle).
         let mut touches: Vec<Touch> = touches_of(&pairs);
         for f in self.contact_forces() {
             match touches
                 .iter_mut()
-                .find(|c| c.link == f.link && c.obstacle == f.obstacle)
+                .find(|c| c.link == f.link && c.shape == f.shape && c.obstacle == f.obstacle)
             {
                 Some(c) => c.force = f.force,
                 None => touches.push(Touch {
                     link: f.link,
+                    shape: f.shape,
                     obstacle: f.obstacle,
                     depth: 0.0,
                     force: f.force,

@@ -71,39 +71,42 @@ fn closest(
     best
 }
 
-/// Signed distances of the candidate `pairs` at `poses`, exact, for every pair whose
-/// bounding spheres come within `range` (so every pair closer than `range` is here);
-/// other pairs are skipped at the cost of a sphere test.
+/// Signed distances of the candidate `pairs` at `poses`, one per shape pair whose
+/// bounding spheres come within `range`, each exact (so every shape pair closer than
+/// `range` is here, each its own critical point); other shape pairs are skipped at the
+/// cost of a sphere test.
 pub fn measure_self(
     links: &[Vec<PlacedShape>],
     poses: &[Isometry3<f64>],
     pairs: &[(usize, usize)],
     range: f64,
 ) -> Vec<SelfDistance> {
-    let bound = |a: usize, b: usize| {
-        let mut lb = f64::INFINITY;
-        for sa in &links[a] {
-            for sb in &links[b] {
-                let d = (poses[a] * sa.bound.0 - poses[b] * sb.bound.0).norm()
-                    - sa.bound.1
-                    - sb.bound.1;
-                lb = lb.min(d);
-            }
-        }
-        lb
-    };
     let mut out = Vec::new();
     for &(a, b) in pairs {
-        if bound(a, b) >= range {
-            continue;
-        }
-        if let Some((p, radius)) = closest(links, poses, a, b) {
-            out.push(SelfDistance {
-                link: a,
-                other: b,
-                proximity: p,
-                radius,
-            });
+        for (si, sa) in links[a].iter().enumerate() {
+            let ca = poses[a] * sa.bound.0;
+            for (oi, sb) in links[b].iter().enumerate() {
+                let lb = (ca - poses[b] * sb.bound.0).norm() - sa.bound.1 - sb.bound.1;
+                if lb >= range {
+                    continue;
+                }
+                if let Some(p) = proximity(
+                    &(poses[a] * sa.local),
+                    &sa.shape,
+                    &(poses[b] * sb.local),
+                    &sb.shape,
+                    FAR,
+                ) {
+                    out.push(SelfDistance {
+                        link: a,
+                        shape: si,
+                        other: b,
+                        other_shape: oi,
+                        proximity: p,
+                        radius: sa.radius,
+                    });
+                }
+            }
         }
     }
     out
@@ -121,14 +124,16 @@ pub fn measure_arm(
     (pairs, touches)
 }
 
-/// The touching link pairs: signed distance ≤ 0.
+/// The touching shape pairs: signed distance ≤ 0.
 pub fn self_touches_of(pairs: &[SelfDistance]) -> Vec<SelfTouch> {
     pairs
         .iter()
         .filter(|p| p.proximity.distance <= 0.0)
         .map(|p| SelfTouch {
             link: p.link,
+            shape: p.shape,
             other: p.other,
+            other_shape: p.other_shape,
             depth: -p.proximity.distance,
         })
         .collect()

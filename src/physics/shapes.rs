@@ -136,6 +136,26 @@ pub fn convexify_meshes(robot: &mut Robot, decompose: bool) {
     }
 }
 
+/// How reports name shape `shape` of link `link`: its index among the link's collision
+/// shapes (URDF order; a mesh split into convex parts gives one index per part) and its
+/// kind, e.g. `1 (mesh finger.stl)`, `0 (capsule)`.
+pub fn shape_label(robot: &Robot, link: usize, shape: usize) -> String {
+    let kind = match robot.links.get(link).and_then(|l| l.shapes.get(shape)) {
+        None => return shape.to_string(),
+        Some(s) => match &s.geometry {
+            Geometry::Sphere { .. } => "sphere".to_string(),
+            Geometry::Box { .. } => "box".to_string(),
+            Geometry::Cylinder { .. } => "cylinder".to_string(),
+            Geometry::Capsule { .. } => "capsule".to_string(),
+            Geometry::Mesh { source, .. } => {
+                let file = source.rsplit(['/', '\\']).next().unwrap_or(source);
+                format!("mesh {file}")
+            }
+        },
+    };
+    format!("{shape} ({kind})")
+}
+
 /// The parry shape of an obstacle, in its body frame.
 pub fn obstacle_shape(s: &ObstacleShape) -> SharedShape {
     match *s {

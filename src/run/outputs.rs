@@ -22,7 +22,7 @@ pub fn run_recorded(
     let start = runner.start_record();
     if let Some(t) = trace.as_mut() {
         writeln!(t, "{}", trace::header(w))?;
-        trace::start_row(&mut line, &start, runner.measurement());
+        trace::start_row(&mut line, w, &start, runner.measurement());
         writeln!(t, "{line}")?;
     }
     let mut playback = record
@@ -33,7 +33,7 @@ pub fn run_recorded(
             break;
         }
         if let Some(tr) = trace.as_mut() {
-            trace::row(&mut line, &r, runner.measurement());
+            trace::row(&mut line, w, &r, runner.measurement());
             writeln!(tr, "{line}")?;
         }
         if let Some(p) = playback.as_mut() {

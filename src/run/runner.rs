@@ -8,7 +8,7 @@ use super::summary::{
     expectations,
 };
 use crate::control::{Command, Controller, FAR, Measurement, SafeAction};
-use crate::physics::{Engine, build_engine, clearances};
+use crate::physics::{Engine, build_engine, clearances, shape_label};
 use crate::solver::{SolveReport, Status};
 use crate::trajectory::{Goal, Orientation, rotation_error};
 use crate::world::World;
@@ -292,6 +292,8 @@ impl<'w> Runner<'w> {
             s.first_contact.get_or_insert_with(|| Contact {
                 time,
                 link: robot.links[t.link].name.clone(),
+                shape: t.shape,
+                shape_name: shape_label(robot, t.link, t.shape),
                 obstacle: w.obstacles[t.obstacle].name.clone(),
                 depth: t.depth,
                 force: t.force,
@@ -306,7 +308,9 @@ impl<'w> Runner<'w> {
             s.first_self_contact.get_or_insert_with(|| SelfContact {
                 time,
                 link: robot.links[t.link].name.clone(),
+                shape_name: shape_label(robot, t.link, t.shape),
                 other: robot.links[t.other].name.clone(),
+                other_shape_name: shape_label(robot, t.other, t.other_shape),
                 depth: t.depth,
             });
         }
@@ -435,10 +439,12 @@ impl<'w> Runner<'w> {
     }
 }
 
-/// The touching (link, obstacle) pairs of a measurement, sorted.
+/// The touching (link, obstacle) pairs of a measurement, sorted, each once (however
+/// many of the link's shapes touch).
 fn contacts_of(m: &Measurement) -> Vec<(usize, usize)> {
     let mut contacts: Vec<(usize, usize)> =
         m.touches.iter().map(|t| (t.link, t.obstacle)).collect();
     contacts.sort_unstable();
+    contacts.dedup();
     contacts
 }

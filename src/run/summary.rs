@@ -13,6 +13,12 @@ pub struct Contact {
     pub time: f64,
     /// Link name.
     pub link: String,
+    /// Index of the touching shape among the link's collision shapes.
+    #[serde(default)]
+    pub shape: usize,
+    /// The shape as reports name it: index and kind (`physics::shape_label`).
+    #[serde(default)]
+    pub shape_name: String,
     /// Obstacle name.
     pub obstacle: String,
     /// Penetration depth [m] (≥ 0; 0 when the solver held the shapes apart).
@@ -29,8 +35,14 @@ pub struct SelfContact {
     pub time: f64,
     /// One link's name.
     pub link: String,
+    /// Its touching shape (index and kind, `physics::shape_label`).
+    #[serde(default)]
+    pub shape_name: String,
     /// The other link's name.
     pub other: String,
+    /// The other's touching shape.
+    #[serde(default)]
+    pub other_shape_name: String,
     /// Penetration depth [m] (≥ 0).
     pub depth: f64,
 }

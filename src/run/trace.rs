@@ -59,8 +59,11 @@ pub mod col {
     /// Answers of the step's solves (main and fallbacks) the independent check
     /// rejected; 0 at t = 0.
     pub const REJECTED: &str = "rejected";
+    /// The touching link shapes and obstacles, `LINK/SHAPE:OBSTACLE` separated by `;`
+    /// (SHAPE the index among the link's collision shapes); empty without a contact.
+    pub const CONTACTS: &str = "contacts";
     /// Columns that hold words, not numbers.
-    pub const TEXT: [&str; 2] = [STATUS, SAFE_ACTION];
+    pub const TEXT: [&str; 3] = [STATUS, SAFE_ACTION, CONTACTS];
     /// Axis suffixes of a position's three columns.
     pub const AXES: [&str; 3] = ["x", "y", "z"];
 
@@ -115,6 +118,7 @@ pub(super) fn header(w: &World) -> String {
             col::RATE_ERROR,
             col::SATURATED,
             col::REJECTED,
+            col::CONTACTS,
         ]
         .map(String::from),
     );
@@ -123,17 +127,23 @@ pub(super) fn header(w: &World) -> String {
 
 /// Formats one step's trace row (columns as in [`header`]) into `line`, from the step's
 /// record and the measurement taken after it.
-pub(super) fn row(line: &mut String, r: &StepRecord, m: &Measurement) {
-    write_row(line, r, m, &r.command.report.status);
+pub(super) fn row(line: &mut String, w: &World, r: &StepRecord, m: &Measurement) {
+    write_row(line, w, r, m, &r.command.report.status);
 }
 
 /// Formats the t = 0 row into `line`, from the start record and the first measurement
 /// (status [`col::START`]: no solve yet).
-pub(super) fn start_row(line: &mut String, r: &StepRecord, m: &Measurement) {
-    write_row(line, r, m, &col::START);
+pub(super) fn start_row(line: &mut String, w: &World, r: &StepRecord, m: &Measurement) {
+    write_row(line, w, r, m, &col::START);
 }
 
-fn write_row(line: &mut String, r: &StepRecord, m: &Measurement, status: &dyn std::fmt::Display) {
+fn write_row(
+    line: &mut String,
+    w: &World,
+    r: &StepRecord,
+    m: &Measurement,
+    status: &dyn std::fmt::Display,
+) {
     use std::fmt::Write as _;
     line.clear();
     let _ = write!(line, "{:.6}", r.time);
@@ -166,6 +176,13 @@ fn write_row(line: &mut String, r: &StepRecord, m: &Measurement, status: &dyn st
         u8::from(h.saturated),
         c.rejected
     );
+    line.push(',');
+    for (k, t) in m.touches.iter().enumerate() {
+        let sep = if k > 0 { ";" } else { "" };
+        let link = &w.robot.links[t.link].name;
+        let obstacle = &w.obstacles[t.obstacle].name;
+        let _ = write!(line, "{sep}{link}/{}:{obstacle}", t.shape);
+    }
 }
 
 /// Why a run's trace could not be read.

@@ -1,4 +1,5 @@
-//! The critical point C of a link: its point closest to an obstacle O.
+//! The critical point C of a link: the point of one of its collision shapes closest to
+//! an obstacle O (or to a shape of another link).
 
 use nalgebra::{Matrix3xX, Point3, Unit, Vector3};
 
@@ -18,8 +19,13 @@ pub enum Partner {
 pub struct CriticalPoint {
     /// Index of the link in the chain.
     pub link: usize,
+    /// Index of the link's collision shape C lies on: each shape near a partner is its
+    /// own critical point, with its own rows.
+    pub shape: usize,
     /// What C is kept away from.
     pub partner: Partner,
+    /// For a link partner, the index of its shape O lies on (0 for an obstacle).
+    pub partner_shape: usize,
     /// C: the point of the link's surface closest to the partner (world) [m].
     pub link_point: Point3<f64>,
     /// O: the partner's point closest to the link (world) [m].
