@@ -1,6 +1,7 @@
 //! The bundled real arms: forward kinematics against numbers computed without the loader
 //! (the Panda's published modified DH parameters; the iiwa's joint origins chained by hand,
-//! and the law of cosines across its elbow), their worlds' mesh hulls, and playback.
+//! and the law of cosines across its elbow), the Panda's mass matrix against Pinocchio's on
+//! its full URDF tree, their worlds' mesh hulls, and playback.
 
 use clearance::physics::SceneShapes;
 use clearance::robot::{Geometry, Robot};
@@ -117,6 +118,58 @@ fn panda_forward_kinematics_matches_its_published_dh_parameters() {
         (p - nalgebra::Point3::new(0.307, 0.0, 0.5903)).norm() < 1e-3,
         "{p:?}"
     );
+}
+
+/// Pinocchio's joint-space inertia of the Panda on its full URDF tree (fingers held at 0):
+/// (q, M) pairs from `tests/fixtures/panda_mass_matrix.txt`, whose header says how they
+/// were computed (`scripts/panda_crba.py`).
+fn pinocchio_panda() -> Vec<([f64; 7], [[f64; 7]; 7])> {
+    let text = std::fs::read_to_string(root("tests/fixtures/panda_mass_matrix.txt")).unwrap();
+    let mut out: Vec<([f64; 7], [[f64; 7]; 7])> = Vec::new();
+    let mut rows = 0;
+    for line in text.lines().filter(|l| !l.starts_with('#')) {
+        let mut words = line.split_whitespace();
+        let tag = words.next().unwrap();
+        let v: Vec<f64> = words.map(|w| w.parse().unwrap()).collect();
+        let v: [f64; 7] = v.try_into().unwrap();
+        match tag {
+            "q" => {
+                assert!(out.is_empty() || rows == 7, "a short M before {line}");
+                out.push((v, [[0.0; 7]; 7]));
+                rows = 0;
+            }
+            "M" => {
+                out.last_mut().unwrap().1[rows] = v;
+                rows += 1;
+            }
+            _ => panic!("unknown line {line}"),
+        }
+    }
+    assert_eq!(rows, 7);
+    out
+}
+
+#[test]
+fn panda_mass_matrix_matches_pinocchio_on_the_full_tree() {
+    let r = panda();
+    // the fingers hang off the hand, on prismatic joints outside the chain
+    let hand = &r.links[r.link_index("panda_hand").unwrap()];
+    assert_eq!(hand.carried, ["panda_leftfinger", "panda_rightfinger"]);
+    assert!((hand.inertial.mass - (0.73 + 2.0 * 0.015)).abs() < 1e-12);
+    let cases = pinocchio_panda();
+    assert_eq!(cases.len(), 5);
+    for (q, want) in cases {
+        let m = r.mass_matrix(&q);
+        for (i, row) in want.iter().enumerate() {
+            for (j, w) in row.iter().enumerate() {
+                assert!(
+                    (m[(i, j)] - w).abs() < 1e-9,
+                    "q {q:?}: M[{i}][{j}] = {} against Pinocchio's {w}",
+                    m[(i, j)]
+                );
+            }
+        }
+    }
 }
 
 fn iiwa() -> Robot {

@@ -362,3 +362,118 @@ fn a_tumbling_link_feels_its_rotated_inertia() {
         assert!(m[(0, 1)].abs() < 1e-12 && m[(1, 0)].abs() < 1e-12, "{m}");
     }
 }
+
+/// j1 about z, j2 about y at height 1, the tip c: 2 kg at (0.5, 0, 0), diag(0.01, 0.02,
+/// 0.03); `CARRIED` is replaced by what hangs off c.
+const CARRIER: &str = r#"<robot name="t">
+  <link name="a"/><link name="b"/>
+  <link name="c">INERTIAL</link>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" velocity="1" effort="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="b"/><child link="c"/><origin xyz="0 0 1"/>
+    <axis xyz="0 1 0"/><limit lower="-3" upper="3" velocity="1" effort="1"/></joint>
+  CARRIED
+</robot>"#;
+
+const C_OWN: &str = r#"<inertial><origin xyz="0.5 0 0"/><mass value="2"/>
+    <inertia ixx="0.01" iyy="0.02" izz="0.03" ixy="0" ixz="0" iyz="0"/></inertial>"#;
+
+#[test]
+fn links_hanging_off_the_chain_add_their_mass_to_the_link_they_hang_from() {
+    // Off c: a plate on a fixed joint at (1, 0, 0) turned +π/2 about z, 1 kg at (0.2, 0, 0)
+    // of its frame with diag(0.04, 0.05, 0.06), and a box collision shape; off the plate a
+    // slide on a prismatic joint along the plate's x, limits [0.1, 0.3] so held at 0.1,
+    // 1 kg at its origin with diag(0.01, 0.01, 0.01).
+    let carried = r#"
+      <link name="plate">
+        <inertial><origin xyz="0.2 0 0"/><mass value="1"/>
+          <inertia ixx="0.04" iyy="0.05" izz="0.06" ixy="0" ixz="0" iyz="0"/></inertial>
+        <collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision>
+      </link>
+      <link name="slide"><inertial><mass value="1"/>
+          <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <joint name="c_plate" type="fixed"><parent link="c"/><child link="plate"/>
+        <origin xyz="1 0 0" rpy="0 0 1.5707963267948966"/></joint>
+      <joint name="plate_slide" type="prismatic"><parent link="plate"/><child link="slide"/>
+        <axis xyz="1 0 0"/><limit lower="0.1" upper="0.3" velocity="1" effort="1"/></joint>"#;
+    let tree = CARRIER
+        .replace("INERTIAL", C_OWN)
+        .replace("CARRIED", carried);
+    let tree = load(&tree, None, Some("c")).unwrap();
+    // By hand, in c's frame: the plate's centre at (1, 0.2, 0) with diag(0.05, 0.04, 0.06)
+    // (x and y swap under the quarter turn), the slide's at (1, 0.1, 0). Together 4 kg,
+    // centre ((2·0.5 + 1 + 1)/4, (0.2 + 0.1)/4, 0) = (0.75, 0.075, 0). Offsets from it
+    // (−0.25, −0.075), (0.25, 0.125), (0.25, 0.025) with masses 2, 1, 1 add
+    // Σm·dy² = 0.0275 to ixx, Σm·dx² = 0.25 to iyy, both to izz, −Σm·dx·dy = −0.075 to ixy,
+    // on top of the tensors' sum diag(0.07, 0.07, 0.10).
+    let merged = CARRIER
+        .replace(
+            "INERTIAL",
+            r#"<inertial><origin xyz="0.75 0.075 0"/><mass value="4"/>
+            <inertia ixx="0.0975" iyy="0.32" izz="0.3775" ixy="-0.075" ixz="0" iyz="0"/>
+            </inertial>"#,
+        )
+        .replace("CARRIED", "");
+    let merged = load(&merged, None, None).unwrap();
+    let alone = load(
+        &CARRIER.replace("INERTIAL", C_OWN).replace("CARRIED", ""),
+        None,
+        None,
+    )
+    .unwrap();
+    let c = &tree.links[2];
+    assert_eq!(c.carried, ["plate", "slide"]);
+    assert!(
+        c.shapes.is_empty(),
+        "the plate's box is not c's: {:?}",
+        c.shapes
+    );
+    assert!((c.inertial.mass - 4.0).abs() < 1e-12);
+    assert!((c.inertial.com - Point3::new(0.75, 0.075, 0.0)).norm() < 1e-12);
+    let want = nalgebra::Matrix3::new(0.0975, -0.075, 0.0, -0.075, 0.32, 0.0, 0.0, 0.0, 0.3775);
+    assert!(
+        (c.inertial.inertia - want).amax() < 1e-12,
+        "{}",
+        c.inertial.inertia
+    );
+    for q in [[0.0, 0.0], [0.7, -0.4], [-2.1, 1.3], [2.9, 2.5]] {
+        let (m, w) = (tree.mass_matrix(&q), merged.mass_matrix(&q));
+        assert!((&m - &w).amax() < 1e-12, "q {q:?}: {m} vs {w}");
+        // and the carried links do count: without them M is another matrix
+        assert!((&m - alone.mass_matrix(&q)).amax() > 0.1, "q {q:?}");
+    }
+}
+
+#[test]
+fn joints_off_the_chain_are_held_at_zero_clamped_into_their_limits() {
+    // One joint about x, the tip a massless; everything else hangs off a:
+    // - flap: revolute about z with limits [π/2, 3], held at π/2; 1 kg at (0.3, 0, 0) of its
+    //   frame with diag(0.01, 0.02, 0.03), so at (0, 0.3, 0) of a's with diag(0.02, 0.01,
+    //   0.03): 0.02 + 1·0.3² = 0.11 about x;
+    // - tab: prismatic along z with limits [−0.5, −0.2], held at −0.2; 2 kg at its origin with
+    //   0.001 about every axis: 0.001 + 2·0.2² = 0.081;
+    // - wheel: continuous at (0, 0.1, 0), held at its origin; 1 kg, 0.001: 0.001 + 0.1² = 0.011.
+    let text = r#"<robot name="t">
+      <link name="base"/><link name="a"/>
+      <link name="flap"><inertial><origin xyz="0.3 0 0"/><mass value="1"/>
+        <inertia ixx="0.01" iyy="0.02" izz="0.03" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <link name="tab"><inertial><mass value="2"/>
+        <inertia ixx="0.001" iyy="0.001" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <link name="wheel"><inertial><mass value="1"/>
+        <inertia ixx="0.001" iyy="0.001" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <joint name="j" type="revolute"><parent link="base"/><child link="a"/><axis xyz="1 0 0"/>
+        <limit lower="-3" upper="3" velocity="1" effort="1"/></joint>
+      <joint name="flap" type="revolute"><parent link="a"/><child link="flap"/>
+        <axis xyz="0 0 1"/><limit lower="1.5707963267948966" upper="3" velocity="1" effort="1"/></joint>
+      <joint name="tab" type="prismatic"><parent link="a"/><child link="tab"/>
+        <axis xyz="0 0 1"/><limit lower="-0.5" upper="-0.2" velocity="1" effort="1"/></joint>
+      <joint name="wheel" type="continuous"><parent link="a"/><child link="wheel"/>
+        <origin xyz="0 0.1 0"/><axis xyz="1 0 0"/><limit velocity="1" effort="1"/></joint>
+    </robot>"#;
+    let r = load(text, None, Some("a")).unwrap();
+    assert_eq!(r.links[1].carried, ["flap", "tab", "wheel"]);
+    for q in [0.0, 1.1, -2.5] {
+        let m = r.mass_matrix(&[q])[(0, 0)];
+        assert!((m - (0.11 + 0.081 + 0.011)).abs() < 1e-12, "q {q}: M = {m}");
+    }
+}

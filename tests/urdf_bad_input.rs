@@ -612,6 +612,86 @@ fn movable_joint_names_that_would_break_a_trace_column_are_refused() {
     assert_eq!(load(&text).unwrap().dof(), 1);
 }
 
+// 8. the links that hang off the chain
+
+#[test]
+fn links_off_the_chain_are_checked_now_that_their_mass_counts() {
+    // a hand on a prismatic grip below the arm, off the chain when the tip is the arm
+    let hanging = |hand: &str, grip: &str| {
+        let text = arm(&[]).replace(
+            "</robot>",
+            &format!(
+                r#"<link name="hand">{hand}</link>
+  <joint name="grip" type="prismatic"><parent link="arm"/><child link="hand"/>{grip}</joint>
+</robot>"#
+            ),
+        );
+        Robot::from_urdf_str(&text, FILE, None, Some("arm"))
+    };
+    let mass = |m: &str, ixx: &str| {
+        format!(
+            r#"<inertial><mass value="{m}"/>
+            <inertia ixx="{ixx}" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>"#
+        )
+    };
+    let limits = r#"<axis xyz="0 0 1"/><limit lower="0" upper="0.1" velocity="1" effort="1"/>"#;
+    let good = hanging(&mass("1", "0.01"), limits).unwrap();
+    assert_eq!(good.links[1].carried, ["hand"]);
+    assert!((good.links[1].inertial.mass - 3.0).abs() < 1e-12);
+    let e = hanging(&mass("-1", "0.01"), limits).unwrap_err();
+    assert!(
+        matches!(&e, RobotError::Mass { link, .. } if link == "hand"),
+        "{e:?}"
+    );
+    let e = hanging(&mass("1", "0.05"), limits).unwrap_err();
+    assert!(
+        matches!(&e, RobotError::Inertia { link, .. } if link == "hand"),
+        "{e:?}"
+    );
+    let e = hanging(
+        &mass("1", "0.01"),
+        &format!(r#"<origin xyz="0 NaN 0"/>{limits}"#),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(&e, RobotError::NonFiniteJoint { joint, .. } if joint == "grip"),
+        "{e:?}"
+    );
+    // held at its lower limit 0.05, so it needs an axis to slide along
+    let e = hanging(
+        &mass("1", "0.01"),
+        r#"<axis xyz="0 0 0"/><limit lower="0.05" upper="0.1" velocity="1" effort="1"/>"#,
+    )
+    .unwrap_err();
+    assert!(
+        matches!(&e, RobotError::Axis { joint, .. } if joint == "grip"),
+        "{e:?}"
+    );
+    // finite masses whose sum is not
+    let text = arm(&[("mass", "1e308")]).replace(
+        "</robot>",
+        &format!(
+            r#"<link name="hand">{}</link>
+  <joint name="grip" type="fixed"><parent link="arm"/><child link="hand"/></joint>
+</robot>"#,
+            mass("1e308", "0.01")
+        ),
+    );
+    let e = Robot::from_urdf_str(&text, FILE, None, Some("arm")).unwrap_err();
+    assert!(
+        matches!(&e, RobotError::NonFiniteLink { link, .. } if link == "arm"),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string().contains("merged with the links it carries"),
+        "{e}"
+    );
+    // its collision shapes are not the chain's, so they are not even read
+    let mesh = r#"<collision><geometry><mesh filename="nowhere.stl"/></geometry></collision>"#;
+    let r = hanging(&format!("{}{mesh}", mass("1", "0.01")), limits).unwrap();
+    assert_eq!(r.links[1].shapes.len(), 1, "the arm's own capsule");
+}
+
 // property: random mutations of the bundled PA10
 
 const PA10: &str = include_str!("../urdf/pa10.urdf");

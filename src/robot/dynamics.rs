@@ -1,5 +1,5 @@
-//! The joint-space inertia of the chain, M(θ) = Σᵢ mᵢ Jvᵢᵀ Jvᵢ + Jωᵢᵀ Rᵢ Iᵢ Rᵢᵀ Jωᵢ, from
-//! each link's URDF mass properties: what an actuator's effort limit has to accelerate.
+//! The joint-space inertia of the chain, M(θ) = Σᵢ mᵢ Jvᵢᵀ Jvᵢ + Jωᵢᵀ Rᵢ Iᵢ Rᵢᵀ Jωᵢ, from each
+//! link's [`super::Link::inertial`] (off-chain links merged in): what an effort must accelerate.
 
 use super::Robot;
 use nalgebra::{DMatrix, Matrix3xX};

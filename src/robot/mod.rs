@@ -6,6 +6,7 @@
 mod dynamics;
 mod error;
 mod kinematics;
+mod mass;
 mod mesh;
 mod urdf;
 
@@ -134,9 +135,20 @@ pub struct Inertial {
 pub struct Link {
     /// The URDF link name.
     pub name: String,
-    /// Mass properties (zero mass when the URDF gives none).
+    /// Mass properties of the link and of every link in [`Link::carried`], as one rigid
+    /// body (zero mass when none of them has any): what the mass matrix and the simulated
+    /// body move. The URDF's own `<inertial>` when the link carries nothing with mass.
     pub inertial: Inertial,
-    /// Collision shapes.
+    /// The links outside the chain that hang off this one through joints that are not
+    /// in the chain (depth first, each link's joints in URDF order). Each is held where
+    /// its joints put it at position 0, clamped into a revolute or prismatic joint's
+    /// `<limit>` (continuous, floating, planar and spherical joints at their `<origin>`; a
+    /// `<mimic>` there is not followed): the Panda's fingers closed, at 0 of [0, 0.04] m.
+    /// Their mass properties are merged into [`Link::inertial`]; their collision shapes
+    /// are not (a URDF whose off-chain links should collide gives their shapes to the
+    /// chain link, as `robots/panda/panda.urdf` does for the fingers).
+    pub carried: Vec<String>,
+    /// Collision shapes (the link's own; see [`Link::carried`]).
     pub shapes: Vec<LinkShape>,
 }
 

@@ -200,6 +200,16 @@ fn too_deep(text: &str, max: usize) -> Option<usize> {
     None
 }
 
+/// The link tree as [`Loader::chain`] indexed it, and which links are on the chain.
+struct Tree<'m, 'u> {
+    /// Every link by name.
+    links: &'m HashMap<&'u str, &'u urdf_rs::Link>,
+    /// The joints whose parent is each link, in URDF order.
+    children: &'m HashMap<&'u str, Vec<&'u urdf_rs::Joint>>,
+    /// The chain's links.
+    on_chain: &'m HashSet<&'u str>,
+}
+
 struct Loader<'a> {
     file: PathBuf,
     urdf: &'a urdf_rs::Robot,
@@ -419,11 +429,19 @@ impl Loader<'_> {
             }
         }
         path.reverse();
-        let mut chain_links = vec![self.link(links[base])?];
+        let on_chain: HashSet<&str> = std::iter::once(base)
+            .chain(path.iter().map(|j| j.child.link.as_str()))
+            .collect();
+        let tree = Tree {
+            links: &links,
+            children: &children,
+            on_chain: &on_chain,
+        };
+        let mut chain_links = vec![self.link(links[base], &tree)?];
         let mut joints = Vec::with_capacity(path.len());
         for j in path {
             joints.push(self.joint(j)?);
-            chain_links.push(self.link(links[j.child.link.as_str()])?);
+            chain_links.push(self.link(links[j.child.link.as_str()], &tree)?);
         }
         let robot = Robot::new(self.urdf.name.clone(), file.clone(), chain_links, joints);
         if robot.dof() == 0 {
@@ -666,8 +684,105 @@ impl Loader<'_> {
         mesh::read(&path, scale, origin).map_err(problem)
     }
 
-    fn link(&self, l: &urdf_rs::Link) -> Result<Link, RobotError> {
-        let inertial = self.inertial(l)?;
+    /// The links below chain link `at` reached through joints outside the chain (depth
+    /// first, each link's joints in URDF order), each with its mass properties in `at`'s
+    /// frame, every joint on the way held as `held` says. Their inertials are checked as
+    /// the chain's are; their collision shapes are not read.
+    fn carried<'u>(
+        &self,
+        at: &str,
+        tree: &Tree<'_, 'u>,
+    ) -> Result<Vec<(&'u str, Inertial)>, RobotError> {
+        let off_chain = |link: &str| -> Vec<&'u urdf_rs::Joint> {
+            tree.children.get(link).map_or(Vec::new(), |js| {
+                js.iter()
+                    .rev()
+                    .filter(|j| !tree.on_chain.contains(j.child.link.as_str()))
+                    .copied()
+                    .collect()
+            })
+        };
+        let mut found = Vec::new();
+        let mut stack: Vec<(&'u urdf_rs::Joint, Isometry3<f64>)> = off_chain(at)
+            .into_iter()
+            .map(|j| (j, Isometry3::identity()))
+            .collect();
+        while let Some((j, above)) = stack.pop() {
+            let here = above * self.held(j)?;
+            let child = tree.links[j.child.link.as_str()];
+            found.push((child.name.as_str(), self.inertial(child)?.seen_from(&here)));
+            stack.extend(off_chain(&child.name).into_iter().map(|j| (j, here)));
+        }
+        Ok(found)
+    }
+
+    /// Pose of a joint's child in its parent's frame with the joint held at position 0,
+    /// clamped into `[lower, upper]` for a revolute or prismatic joint (its `<limit>`;
+    /// non-finite bounds are not clamped to); any other joint at its `<origin>`. For
+    /// joints outside the chain, whose positions nothing sets (a `<mimic>` is not
+    /// followed: the joint it names is held too, or is in the chain).
+    fn held(&self, j: &urdf_rs::Joint) -> Result<Isometry3<f64>, RobotError> {
+        use urdf_rs::JointType as T;
+        if let Some((name, got)) = non_finite_origin(&j.origin) {
+            return Err(RobotError::NonFiniteJoint {
+                file: self.file.clone(),
+                joint: j.name.clone(),
+                field: format!("<origin {name}>"),
+                got,
+            });
+        }
+        let origin = pose(&j.origin);
+        let (lower, upper) = (j.limit.lower, j.limit.upper);
+        let position = match j.joint_type {
+            T::Revolute | T::Prismatic if lower.is_finite() && lower > 0.0 => lower,
+            T::Revolute | T::Prismatic if upper.is_finite() && upper < 0.0 => upper,
+            _ => return Ok(origin),
+        };
+        let axis = unit_axis(Vector3::from(j.axis.xyz.0)).ok_or_else(|| RobotError::Axis {
+            file: self.file.clone(),
+            joint: j.name.clone(),
+            got: vector(&j.axis.xyz.0),
+        })?;
+        let motion = if j.joint_type == T::Revolute {
+            Isometry3::from_parts(
+                Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&axis, position),
+            )
+        } else {
+            Isometry3::from_parts(
+                Translation3::from(axis.into_inner() * position),
+                UnitQuaternion::identity(),
+            )
+        };
+        Ok(origin * motion)
+    }
+
+    fn link(&self, l: &urdf_rs::Link, tree: &Tree<'_, '_>) -> Result<Link, RobotError> {
+        let own = self.inertial(l)?;
+        let carried = self.carried(&l.name, tree)?;
+        // the URDF's own numbers, bit for bit, unless something carried has mass
+        let massive = carried.iter().any(|(_, c)| c.mass > 0.0);
+        let mut parts = vec![own];
+        parts.extend(carried.iter().map(|(_, c)| *c));
+        let inertial = if massive && let Some(m) = Inertial::merged(&parts) {
+            let numbers = [m.mass].into_iter().chain(m.com.iter().copied());
+            if !numbers.chain(m.inertia.iter().copied()).all(f64::is_finite) {
+                return Err(RobotError::NonFiniteLink {
+                    file: self.file.clone(),
+                    link: l.name.clone(),
+                    field: "mass properties merged with the links it carries".into(),
+                    got: format!(
+                        "mass {}, centre {}, inertia {:?}",
+                        m.mass,
+                        vector(m.com.coords.as_slice()),
+                        m.inertia.as_slice()
+                    ),
+                });
+            }
+            m
+        } else {
+            own
+        };
         let mut shapes = Vec::new();
         for c in &l.collision {
             let bad = |shape: &str, problem: String| RobotError::BadShape {
@@ -773,6 +888,7 @@ impl Loader<'_> {
         Ok(Link {
             name: l.name.clone(),
             inertial,
+            carried: carried.iter().map(|(name, _)| name.to_string()).collect(),
             shapes,
         })
     }
