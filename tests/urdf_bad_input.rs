@@ -612,7 +612,63 @@ fn movable_joint_names_that_would_break_a_trace_column_are_refused() {
     assert_eq!(load(&text).unwrap().dof(), 1);
 }
 
-// 8. the links that hang off the chain
+// 8. <mimic> joints, and the links that hang off the chain
+
+/// [`ARM`] with a hand on a second revolute joint, `wrist`, holding `tag`.
+fn with_wrist(tag: &str) -> String {
+    arm(&[]).replace(
+        "</robot>",
+        &format!(
+            r#"<link name="hand"/>
+  <joint name="wrist" type="revolute"><parent link="arm"/><child link="hand"/>
+    <axis xyz="0 1 0"/><limit lower="-1" upper="1" velocity="1" effort="1"/>{tag}</joint>
+</robot>"#
+        ),
+    )
+}
+
+#[test]
+fn a_chain_through_a_mimic_joint_is_refused_with_both_joints_named() {
+    let text = with_wrist(r#"<mimic joint="shoulder" multiplier="2" offset="0.1"/>"#);
+    let e = refused(
+        &text,
+        None,
+        &[
+            "joint 'wrist'",
+            "mimics joint 'shoulder'",
+            "<mimic>",
+            "coupled joints are not supported",
+        ],
+    );
+    assert!(
+        matches!(&e, RobotError::Mimic { joint, mimics, .. } if joint == "wrist" && mimics == "shoulder"),
+        "{e:?}"
+    );
+    // a chain that ends before it: the hand hangs off the arm, held at 0
+    let r = Robot::from_urdf_str(&text, FILE, None, Some("arm")).unwrap();
+    assert_eq!(r.dof(), 1);
+    assert_eq!(r.links[1].carried, ["hand"]);
+    // without the <mimic> the same chain has two joints
+    assert_eq!(load(&with_wrist("")).unwrap().dof(), 2);
+}
+
+#[test]
+fn the_bundled_panda_loads_with_its_mimic_finger_joint_outside_the_chain() {
+    let panda = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/panda/panda.urdf");
+    let r = Robot::from_urdf_file(panda, None, Some("panda_hand_tcp")).unwrap();
+    assert_eq!(r.dof(), 7);
+    // to the left finger the chain runs through panda_finger_joint1, which mimics nothing
+    let r = Robot::from_urdf_file(panda, None, Some("panda_leftfinger")).unwrap();
+    assert_eq!(r.dof(), 8);
+    // the right finger's joint mimics the left finger's
+    let e = Robot::from_urdf_file(panda, None, Some("panda_rightfinger")).unwrap_err();
+    assert!(
+        matches!(&e, RobotError::Mimic { joint, mimics, .. }
+            if joint == "panda_finger_joint2" && mimics == "panda_finger_joint1"),
+        "{e:?}"
+    );
+    assert!(e.to_string().starts_with(panda), "{e}");
+}
 
 #[test]
 fn links_off_the_chain_are_checked_now_that_their_mass_counts() {

@@ -86,6 +86,16 @@ pub enum RobotError {
         joint: String,
         kind: String,
     },
+    /// A movable joint of the chain whose position follows another joint's (`<mimic>`):
+    /// the chain has one independent position per movable joint. A `<mimic>` joint
+    /// outside the chain is held at 0 like any joint there (see
+    /// [`crate::robot::Link::carried`]); on a fixed joint it couples nothing and is ignored.
+    #[error("{}: joint '{joint}' in the chain mimics joint '{mimics}' (<mimic>); coupled joints are not supported: expected a base and tip whose chain runs through no <mimic> joint", file.display())]
+    Mimic {
+        file: PathBuf,
+        joint: String,
+        mimics: String,
+    },
     /// A movable joint's name cannot head a trace.csv column (`q[NAME]`): empty, with
     /// a comma, quote, bracket or control character, or with surrounding whitespace.
     #[error("{}: joint name {joint:?} becomes a trace.csv column; expected a non-empty name without ',', '\"', '[', ']', control characters or surrounding spaces", file.display())]

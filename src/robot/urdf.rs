@@ -505,6 +505,17 @@ impl Loader<'_> {
                 });
             }
         };
+        // one independent position per movable joint: a coupled one (urdf-rs reads
+        // <mimic>) cannot be in the chain; on a fixed joint it couples nothing
+        if kind.is_movable()
+            && let Some(m) = &j.mimic
+        {
+            return Err(RobotError::Mimic {
+                file: self.file.clone(),
+                joint: j.name.clone(),
+                mimics: m.joint.clone(),
+            });
+        }
         let bad = |c: char| matches!(c, ',' | '"' | '[' | ']') || c.is_control();
         if kind.is_movable()
             && (j.name.is_empty() || j.name.trim() != j.name || j.name.contains(bad))
