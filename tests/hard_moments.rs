@@ -392,3 +392,147 @@ fn the_damper_scheme_runs_everywhere_a_scheme_does() {
     assert_eq!(k.hard_moments.rate_error_rms, 0.0);
     assert!(k.hard_moments.row_switches > 0);
 }
+
+#[test]
+fn with_auto_acceleration_bounds_the_paper_world_at_1_khz_never_locks() {
+    // The paper's start has O2 8.1 mm from the upper arm, inside the smooth rows' stop
+    // distance (10 mm): the row asks for an escape the first 1 ms window cannot deliver
+    // from rest. The relaxed QP moves toward it at the motors' pace; before it, every
+    // one of the 10 000 steps held (400 mm off the circle).
+    for engine in ["rapier", "kinematic"] {
+        let s = summary(
+            "paper_circle",
+            &[
+                "sim.dt=0.001",
+                "controller.activation=smooth",
+                "controller.max_joint_acceleration=\"auto\"",
+                &format!("sim.engine={engine}"),
+            ],
+        );
+        assert!(s.collision_free, "{engine}: {:?}", s.first_contact);
+        assert!(
+            s.max_tracking_error <= 1e-4,
+            "{engine}: {}",
+            s.max_tracking_error
+        );
+        assert_eq!(s.hold_steps, 0, "{engine}");
+        assert!(
+            s.relax_steps >= 1,
+            "{engine}: the start needs the relaxed QP"
+        );
+        assert!(
+            s.relax_steps + s.track_steps + s.avoid_steps <= 10,
+            "{engine}: {} steps off the main QP",
+            s.relax_steps + s.track_steps + s.avoid_steps
+        );
+    }
+}
+
+#[test]
+fn every_bundled_world_passes_its_expectations_with_auto_acceleration_bounds() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds");
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| {
+            let p = e.unwrap().path();
+            (p.extension()? == "toml").then(|| p.file_stem().unwrap().to_string_lossy().into())
+        })
+        .collect();
+    names.sort();
+    for name in &names {
+        for engine in ["rapier", "kinematic"] {
+            let s = summary(
+                name,
+                &[
+                    "controller.max_joint_acceleration=\"auto\"",
+                    &format!("sim.engine={engine}"),
+                ],
+            );
+            assert!(s.passed(), "{name} on {engine}: {:?}", s.expectations);
+            assert!(
+                s.collision_free,
+                "{name} on {engine}: {:?}",
+                s.first_contact
+            );
+        }
+    }
+}
+
+#[test]
+fn a_joint_driven_to_its_limit_stops_within_a_dt_squared_over_8_of_it() {
+    // The PA10 leaning out at S1 = 3.0 rad (limit 3.0892) is told to carry its tool
+    // 0.4 rad further round the base in 2 s: S1 runs into its limit under acceleration
+    // bounds (a = 2 rad/s² at S1). In the twin the joint never passes the limit by more
+    // than a·dt²/8 (the discrete braking bound's promise), plus rounding.
+    let (a, dt) = (2.0, 0.005);
+    let w = world(
+        "paper_circle",
+        &[
+            "robot.initial_joints=[3.0, 0.6, 0.0, 0.8, 0.0, 0.5, 0.0]",
+            "task={ type = \"line\", to = [-0.767, -0.203, 0.747], duration = 2.0 }",
+            "sim.duration=3.0",
+            "controller.max_joint_acceleration=[2.0, 2.0, 4.0, 4.0, 20.0, 20.0, 20.0]",
+            "sim.engine=kinematic",
+            "obstacle=[]",
+            "expect={}",
+        ],
+    );
+    let upper = w.robot.limits()[0].upper;
+    let mut runner = clearance::Runner::new(&w);
+    let mut closest: f64 = f64::NEG_INFINITY;
+    while !runner.finished() {
+        runner.step();
+        closest = closest.max(runner.measurement().joint_positions[0] - upper);
+    }
+    assert!(
+        closest <= a * dt * dt / 8.0 + 1e-9,
+        "S1 past its limit by {closest}"
+    );
+    assert!(
+        closest > -1e-3,
+        "S1 reaches its limit ({closest} rad short)"
+    );
+}
+
+#[test]
+fn the_damper_rate_constant_is_capped_at_one_over_the_period() {
+    // d_a = 0.02, d_s = 0.004, ξ = 0.5: k = 0.5/0.016 = 31.25 1/s. Held for h = 0.05 s
+    // that is kh = 1.5625: the clearance would step from d to d_s − 0.5625(d − d_s).
+    // Capped at 1/h = 20: at d = 0.012 the row allows closing at 20·0.008 = 0.16 m/s,
+    // exactly what reaches d_s in one step (0.012 − 0.05·0.16 = 0.004).
+    let mut p = SchemeParams {
+        safety_margin: 0.02,
+        damper_gain: 0.5,
+        ..SchemeParams::default()
+    };
+    assert!((p.damper_rate(Scheme::Inequality, 0.012) + 31.25 * 0.008).abs() < 1e-12);
+    p.period = Some(0.05);
+    let rate = p.damper_rate(Scheme::Inequality, 0.012);
+    assert!((rate + 0.16).abs() < 1e-12, "{rate}");
+    assert!((0.012 + 0.05 * rate - 0.004).abs() < 1e-12);
+    // a short period leaves k alone
+    p.period = Some(0.005);
+    assert!((p.damper_rate(Scheme::Inequality, 0.012) + 31.25 * 0.008).abs() < 1e-12);
+}
+
+#[test]
+fn at_a_coarse_step_a_fast_ball_is_still_held_off_the_forearm() {
+    // crossing at safety_margin 0.02 (d_s 4 mm) and dt 0.05 s, the ball at 0.4 m/s
+    // (20 mm per step): with the continuous-time rate constant (kh = 1.56) this ball
+    // touched E2_link in the twin; capped at 1/dt it is held at the stop distance.
+    let s = summary(
+        "crossing",
+        &[
+            "sim.engine=kinematic",
+            "controller.safety_margin=0.02",
+            "sim.dt=0.05",
+            "obstacle.0.motion.velocity=[0.0, 0.4, 0.0]",
+        ],
+    );
+    assert!(s.collision_free, "{:?}", s.first_contact);
+    assert!(
+        s.min_clearance.overall > 0.003,
+        "{}",
+        s.min_clearance.overall
+    );
+}

@@ -125,13 +125,14 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
         s.max_iterations
     )?;
     outln!(
-        "  infeasible steps {}, not converged {} ({} rejected answers), not built {}, safe actions: track {}, avoid {}, hold {}",
+        "  infeasible steps {}, not converged {} ({} rejected answers), not built {}, safe actions: track {}, avoid {}, relax {}, hold {}",
         s.infeasible_steps,
         s.not_converged_steps,
         s.rejected_answers,
         s.not_built_steps,
         s.track_steps,
         s.avoid_steps,
+        s.relax_steps,
         s.hold_steps
     )?;
     for e in &s.expectations {

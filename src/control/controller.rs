@@ -5,6 +5,7 @@ use super::{ControllerSpec, Measurement, Proximity};
 use crate::robot::{JointLimits, Robot};
 use crate::scheme::{
     CriticalPoint, JointRateBounds, Partner, Scheme, StepInput, Tracking, build_qp,
+    build_relaxed_qp,
 };
 use crate::solver::{NetworkSettings, SolveReport, Solver, Status};
 use crate::trajectory::{Goal, rotation_error};
@@ -22,6 +23,12 @@ pub enum SafeAction {
     Track,
     /// Tracking dropped: the avoidance-only QP (obstacle rows and bounds) was solved.
     Avoid,
+    /// No rate the motors can reach this step keeps every obstacle row: the relaxed QP
+    /// (`scheme::build_relaxed_qp`) was solved — the rate bounds hard, every row kept
+    /// that can be, the others missed by as little as the window allows, tracking at
+    /// best effort — so the arm turns toward satisfying them at the motors' pace (with
+    /// acceleration bounds the window moves each step) instead of holding still.
+    Relax,
     /// Nothing was solvable: all joint rates zero (or braking toward zero as fast as the
     /// acceleration bounds allow).
     Hold,
@@ -29,10 +36,11 @@ pub enum SafeAction {
 
 impl SafeAction {
     /// All actions, from none to the last resort.
-    pub const ALL: [SafeAction; 4] = [
+    pub const ALL: [SafeAction; 5] = [
         SafeAction::None,
         SafeAction::Track,
         SafeAction::Avoid,
+        SafeAction::Relax,
         SafeAction::Hold,
     ];
 
@@ -42,6 +50,7 @@ impl SafeAction {
             SafeAction::None => "none",
             SafeAction::Track => "track",
             SafeAction::Avoid => "avoid",
+            SafeAction::Relax => "relax",
             SafeAction::Hold => "hold",
         }
     }
@@ -150,11 +159,14 @@ impl Controller {
             accelerate: spec.momentum,
             ..NetworkSettings::default()
         };
+        let mut spec = spec.clone();
+        // The rows are held for dt: their discrete-time form (SchemeParams::period).
+        spec.params.period = Some(dt);
         Controller {
-            spec: spec.clone(),
-            robot: robot.clone(),
             solver: spec.solver.build(settings),
             fallback: spec.solver.build(settings),
+            spec,
+            robot: robot.clone(),
             limits: robot.limits(),
             dt,
             prev: None,
@@ -165,7 +177,7 @@ impl Controller {
     /// capped at `max_task_speed`, and with an orientation goal ω = ω_d + K·log(R_d R_eᵀ)
     /// (m = 6, the feedback capped at `max_task_angular_speed`); the critical points are the measured pairs within the scheme's activation
     /// distance on the checked links. Safe actions, in order: best-effort tracking,
-    /// avoidance only, hold.
+    /// avoidance only, the relaxed QP, hold.
     pub fn step(&mut self, m: &Measurement, goal: &Goal) -> Command {
         let robot = &self.robot;
         let q = &m.joint_positions;
@@ -296,12 +308,36 @@ impl Controller {
                         Err(_) => last = not_built(),
                     }
                 }
+                if chosen.is_none() {
+                    let damping = self.spec.best_effort_damping;
+                    match build_relaxed_qp(scheme, &input, params, damping) {
+                        Ok(Some(qp)) => {
+                            let s = self.fallback.solve(&qp);
+                            rejected += usize::from(s.report.rejected());
+                            if s.report.status == Status::Solved {
+                                let rates = s.x.rows(0, n).into_owned();
+                                chosen = Some((rates, SafeAction::Relax, Some(s.report)));
+                            } else {
+                                last = s.report;
+                            }
+                        }
+                        Ok(None) => {}
+                        Err(_) => last = not_built(),
+                    }
+                }
                 chosen.unwrap_or((self.hold(), SafeAction::Hold, Some(last)))
             }
         };
+        // The check accepts an answer up to its tolerance outside a row; the rate
+        // bounds are what the motors can deliver, so the command is put inside them.
         let rates: Vec<f64> = rates
             .iter()
-            .map(|v| if v.is_finite() { *v } else { 0.0 })
+            .enumerate()
+            .map(|(j, v)| {
+                let v = if v.is_finite() { *v } else { 0.0 };
+                let (lo, hi) = (bounds.lower[j], bounds.upper[j]);
+                if lo <= hi { v.clamp(lo, hi) } else { v }
+            })
             .collect();
         self.prev = Some(rates.clone());
         let objective = 0.5 * rates.iter().map(|v| v * v).sum::<f64>();

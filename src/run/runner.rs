@@ -175,6 +175,7 @@ impl<'w> Runner<'w> {
                 rejected_answers: 0,
                 track_steps: 0,
                 avoid_steps: 0,
+                relax_steps: 0,
                 hold_steps: 0,
                 max_objective: 0.0,
                 mean_objective: 0.0,
@@ -262,6 +263,7 @@ impl<'w> Runner<'w> {
             SafeAction::None => {}
             SafeAction::Track => s.track_steps += 1,
             SafeAction::Avoid => s.avoid_steps += 1,
+            SafeAction::Relax => s.relax_steps += 1,
             SafeAction::Hold => s.hold_steps += 1,
         }
         if let Some(f) = &command.fallback {

@@ -164,6 +164,8 @@ pub struct Summary {
     pub track_steps: usize,
     /// Steps that fell back to avoidance only.
     pub avoid_steps: usize,
+    /// Steps that took the relaxed QP (every obstacle row soft, the rate bounds hard).
+    pub relax_steps: usize,
     /// Steps that held still.
     pub hold_steps: usize,
     /// Largest ½‖θ̇‖² commanded.

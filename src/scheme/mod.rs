@@ -14,7 +14,7 @@ mod params;
 mod sign;
 
 pub use bounds::{JointRateBounds, braking_rate};
-pub use build::{StepInput, Tracking, build_qp};
+pub use build::{RELAX_WEIGHT, StepInput, Tracking, build_qp, build_relaxed_qp};
 pub use critical_point::{CriticalPoint, Partner};
 pub use kind::Scheme;
 pub use params::{Activation, SchemeParams};

@@ -67,6 +67,10 @@ pub struct SchemeParams {
     pub stop_distance: Option<f64>,
     /// d_i of the damper [m]: clearance below which its row acts; `None`: the safety margin.
     pub influence_distance: Option<f64>,
+    /// The control period the rows are held for [s] (the controller sets its dt): the
+    /// damper's rate constant ξ/(d_a − d_s) is capped at 1/period, the discrete-time form
+    /// ([`SchemeParams::damper_rate`]). `None`: no cap (continuous time).
+    pub period: Option<f64>,
 }
 
 impl Default for SchemeParams {
@@ -80,6 +84,7 @@ impl Default for SchemeParams {
             damper_gain: 0.5,
             stop_distance: None,
             influence_distance: None,
+            period: None,
         }
     }
 }
@@ -113,14 +118,27 @@ impl SchemeParams {
             .max(self.activation_distance(Scheme::Damper))
     }
 
-    /// −ξ (d − d_s)/(d_a − d_s): the least rate of change of the clearance [m/s] the
-    /// damper form allows at clearance `d`, with d_a `scheme`'s activation distance.
+    /// −k (d − d_s), k = ξ/(d_a − d_s): the least rate of change of the clearance [m/s]
+    /// the damper form allows at clearance `d`, with d_a `scheme`'s activation distance.
+    ///
+    /// In discrete time, with the rate held for a period h, the clearance the row lets
+    /// through one step is d' ≈ d − h·k(d − d_s), i.e. d' − d_s ≈ (1 − kh)(d − d_s):
+    /// below d_s for kh > 1 (at `safety_margin` 0.02 and dt 0.05 s, kh = 1.56). So k is
+    /// capped at 1/h ([`SchemeParams::period`]): the row's promise, no closing below d_s
+    /// once active, then holds (to first order in h) for any ξ and h; at kh = 1 a point
+    /// may reach d_s in one step, never pass it.
     pub fn damper_rate(&self, scheme: Scheme, d: f64) -> f64 {
         let (da, ds) = (
             self.activation_distance(scheme),
             self.stop_distance_for(scheme),
         );
-        -self.damper_gain * (d - ds) / (da - ds)
+        let mut k = self.damper_gain / (da - ds);
+        if let Some(h) = self.period
+            && h > 0.0
+        {
+            k = k.min(1.0 / h);
+        }
+        -k * (d - ds)
     }
 
     /// vO as the rows see it: the obstacle point's velocity, or zero when the rows

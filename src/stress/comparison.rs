@@ -251,12 +251,12 @@ impl Comparison {
         };
         let share = |r: &Row, a: &str| 100.0 * r.safe_action_share.get(a).copied().unwrap_or(0.0);
         let mut s = String::from(
-            "| variant | runs | collision rate (95 % CI) | self-collisions | min clearance p5 / p50 [mm] | max tracking error p50 / p95 [mm] | row switches / run | saturated steps / run | time in track / avoid / hold [%] | rejected answers | control step p50 / p99 [µs] |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+            "| variant | runs | collision rate (95 % CI) | self-collisions | min clearance p5 / p50 [mm] | max tracking error p50 / p95 [mm] | row switches / run | saturated steps / run | time in track / avoid / relax / hold [%] | rejected answers | control step p50 / p99 [µs] |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
         );
         for v in &self.variants {
             let r = &v.overall;
             s += &format!(
-                "| {} | {} | {:.3} ({:.3}–{:.3}) | {} | {} / {} | {} / {} | {:.1} | {:.1} | {:.2} / {:.2} / {:.2} | {} | {:.1} / {:.1} |\n",
+                "| {} | {} | {:.3} ({:.3}–{:.3}) | {} | {} / {} | {} / {} | {:.1} | {:.1} | {:.2} / {:.2} / {:.2} / {:.2} | {} | {:.1} / {:.1} |\n",
                 v.name,
                 r.runs,
                 r.collision_rate,
@@ -271,6 +271,7 @@ impl Comparison {
                 r.mean_saturated_steps,
                 share(r, "track"),
                 share(r, "avoid"),
+                share(r, "relax"),
                 share(r, "hold"),
                 r.rejected_answers,
                 r.control_time_p50_us,
