@@ -1,29 +1,19 @@
 //! The broad-phase distance measurement against brute force: on seeded random scenes
 //! (PA10 capsules and cylinders, Panda mesh hulls; 1–200 obstacles of every shape kind
 //! at random poses), every pair within the range and every obstacle's clearance equal
-//! what parry's `contact` gives on every link-shape/obstacle pair.
+//! what the exact query ([`proximity`]) gives on every link-shape/obstacle pair.
 
 use clearance::control::{FAR, Measurement};
-use clearance::physics::{Body, Obstacle, ObstacleShape, SceneShapes, clearances, measure_pairs};
+use clearance::physics::{
+    Body, Obstacle, ObstacleShape, SceneShapes, clearances, measure_pairs, proximity,
+};
 use clearance::world::World;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rapier3d_f64::math::{Pose, Rotation, Vector};
-use rapier3d_f64::parry::query;
 
 fn world(name: &str) -> World {
     World::load(format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"))).unwrap()
-}
-
-/// nalgebra → parry, written out here so the reference shares no code with the crate.
-fn pose(iso: &Isometry3<f64>) -> Pose {
-    let q = iso.rotation.quaternion();
-    let t = iso.translation.vector;
-    Pose::from_parts(
-        Vector::new(t.x, t.y, t.z),
-        Rotation::from_xyzw(q.i, q.j, q.k, q.w),
-    )
 }
 
 fn random_shape(rng: &mut ChaCha8Rng) -> ObstacleShape {
@@ -105,19 +95,11 @@ fn check_scene(w: &World, seed: u64, count: usize, stats: &mut [usize; 2]) {
     for (j, (op, ob)) in poses.iter().zip(&shapes.obstacles).enumerate() {
         let mut min = FAR;
         for (li, lp) in links.iter().enumerate() {
-            // Brute force: every shape of the link, parry directly.
+            // Brute force: every shape of the link, the exact query on each.
             let mut pair = f64::INFINITY;
             for s in &shapes.links[li] {
-                let c = query::contact(
-                    &pose(&(lp * s.local)),
-                    s.shape.as_ref(),
-                    &pose(op),
-                    ob.shape.as_ref(),
-                    FAR,
-                )
-                .unwrap();
-                if let Some(c) = c {
-                    pair = pair.min(c.dist);
+                if let Some(c) = proximity(&(lp * s.local), &s.shape, op, &ob.shape, FAR) {
+                    pair = pair.min(c.distance);
                 }
             }
             min = min.min(pair);
@@ -197,16 +179,8 @@ fn a_run_reports_the_exact_clearance_of_obstacles_beyond_the_range() {
             let mut min = FAR;
             for (lp, link) in m.link_poses.iter().zip(&shapes.links) {
                 for s in link {
-                    let c = query::contact(
-                        &pose(&(lp * s.local)),
-                        s.shape.as_ref(),
-                        &pose(op),
-                        ob.shape.as_ref(),
-                        FAR,
-                    )
-                    .unwrap()
-                    .unwrap();
-                    min = min.min(c.dist);
+                    let c = proximity(&(lp * s.local), &s.shape, op, &ob.shape, FAR).unwrap();
+                    min = min.min(c.distance);
                 }
             }
             assert!(min > range && min < FAR, "obstacle {j} at {min}");

@@ -4,15 +4,17 @@
 
 use super::SceneShapes;
 use super::broad_phase::LinkBounds;
-use super::convert::{from_vec, to_pose};
+use super::exact_distance::{exact_proximity, needs_exact, parry_contact};
 use crate::control::{FAR, Measurement, PairDistance, Proximity, Touch};
 use nalgebra::{Isometry3, Point3, Vector3};
-use rapier3d_f64::parry::query;
 use rapier3d_f64::parry::shape::SharedShape;
 
-/// parry's `contact` query: signed distance (valid also when penetrating), witness
-/// points, and the unit normal from shape 2 toward shape 1. `None` when farther than
-/// `max_distance`.
+/// Signed distance between two of the scene's shapes [m] (valid also when penetrating),
+/// witness points on each surface (world), and the unit normal from shape 2 toward
+/// shape 1; `None` when farther than `max_distance` [m]. A capsule or cylinder against
+/// anything but a ball is measured by [`exact_proximity`] (parry's query over-estimates
+/// those separations by up to ~20 µm); every other pair by parry's `contact` query,
+/// exact there.
 pub fn proximity(
     pose1: &Isometry3<f64>,
     s1: &SharedShape,
@@ -20,21 +22,12 @@ pub fn proximity(
     s2: &SharedShape,
     max_distance: f64,
 ) -> Option<Proximity> {
-    let c = query::contact(
-        &to_pose(pose1),
-        s1.as_ref(),
-        &to_pose(pose2),
-        s2.as_ref(),
-        max_distance,
-    )
-    .ok()??;
-    let n1 = from_vec(c.normal1);
-    Some(Proximity {
-        distance: c.dist,
-        point1: Point3::from(from_vec(c.point1)),
-        point2: Point3::from(from_vec(c.point2)),
-        normal: -n1,
-    })
+    let (s1, s2) = (s1.as_ref(), s2.as_ref());
+    if needs_exact(s1, s2) {
+        exact_proximity(pose1, s1, pose2, s2, max_distance)
+    } else {
+        parry_contact(pose1, s1, pose2, s2, max_distance)
+    }
 }
 
 /// Signed distances between links and obstacles (closest shape per pair) for every

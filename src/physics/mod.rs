@@ -5,6 +5,7 @@ mod broad_phase;
 mod convert;
 mod distance;
 mod engine;
+mod exact_distance;
 mod kinematic;
 mod obstacle;
 mod rapier;
