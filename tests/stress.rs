@@ -14,6 +14,7 @@ fn key(r: &RunRecord) -> String {
     let mut r = r.clone();
     r.wall_time = 0.0;
     r.control_time_us = Default::default();
+    r.measure_time_us = Default::default();
     serde_json::to_string(&r).unwrap()
 }
 

@@ -74,6 +74,7 @@ pub struct Runner<'w> {
     sensed: VecDeque<Measurement>,
     noise: ChaCha8Rng,
     control_times: Vec<f64>,
+    measure_times: Vec<f64>,
     per_obstacle: Vec<f64>,
     sum_sq: f64,
     fallback_iterations: usize,
@@ -134,6 +135,7 @@ impl<'w> Runner<'w> {
             sensed,
             noise,
             control_times: Vec::with_capacity(steps),
+            measure_times: Vec::with_capacity(steps),
             per_obstacle,
             sum_sq: 0.0,
             fallback_iterations: 0,
@@ -186,6 +188,7 @@ impl<'w> Runner<'w> {
                 fallback_mean_iterations: 0.0,
                 hard_moments: Default::default(),
                 control_time_us: ControlTime::default(),
+                measure_time_us: ControlTime::default(),
                 wall_time: 0.0,
                 realtime_factor: 0.0,
                 expectations: Vec::new(),
@@ -232,7 +235,9 @@ impl<'w> Runner<'w> {
         let (w, robot) = (self.world, &self.world.robot);
         self.engine.set_joint_rate_targets(&command.rates);
         self.engine.advance();
+        let t = Instant::now();
         let measured = self.engine.measure(w.controller.params.measuring_range());
+        self.measure_times.push(t.elapsed().as_secs_f64());
         if let Some(what) = measured.non_finite() {
             // The run stops here; the step is not counted, and nothing non-finite
             // enters the figures (the record repeats the last finite state).
@@ -426,13 +431,8 @@ impl<'w> Runner<'w> {
         s.wall_time = self.start.elapsed().as_secs_f64();
         s.realtime_factor = s.duration / s.wall_time.max(1e-9);
         s.hard_moments = self.tally.finish(s.duration);
-        let mut times = self.control_times;
-        times.sort_unstable_by(f64::total_cmp);
-        let at = |q: f64| 1e6 * quantile(&times, q).unwrap_or(0.0);
-        s.control_time_us = ControlTime {
-            p50: at(0.5),
-            p99: at(0.99),
-        };
+        s.control_time_us = ControlTime::of(self.control_times);
+        s.measure_time_us = ControlTime::of(self.measure_times);
         s.min_self_clearance = (self.min_self_clearance < FAR).then_some(self.min_self_clearance);
         s.max_orientation_error =
             (self.world.orientation != Orientation::Free).then_some(self.max_orientation_error);

@@ -47,14 +47,26 @@ pub struct SelfContact {
     pub depth: f64,
 }
 
-/// Wall-clock time of one control step (measurement to command: critical points, QP,
-/// solve, fallbacks) over the run's steps [µs].
+/// Median and 99th percentile of a per-step wall-clock time over the run's steps [µs]:
+/// the control step's (`control_time_us`) or the measurement's (`measure_time_us`).
 #[derive(Debug, Clone, Copy, Default, Serialize, serde::Deserialize, PartialEq)]
 pub struct ControlTime {
     /// Median.
     pub p50: f64,
     /// 99th percentile.
     pub p99: f64,
+}
+
+impl ControlTime {
+    /// The percentiles of per-step `times` [s], in µs (0 without steps).
+    pub(super) fn of(mut times: Vec<f64>) -> Self {
+        times.sort_unstable_by(f64::total_cmp);
+        let at = |q: f64| 1e6 * super::quantile(&times, q).unwrap_or(0.0);
+        ControlTime {
+            p50: at(0.5),
+            p99: at(0.99),
+        }
+    }
 }
 
 /// Smallest clearance overall and per obstacle [m].
@@ -185,8 +197,13 @@ pub struct Summary {
     /// Row switches, command jumps, saturation, rate error, time off the task.
     #[serde(flatten)]
     pub hard_moments: HardMoments,
-    /// Per-step control compute time [µs].
+    /// The controller's step [µs]: from the sensed measurement and the goal to the
+    /// command — Jacobians, critical points, the QP, its solve and check, the fallbacks.
+    /// The distance queries are not in it: they run in the engine's measurement.
     pub control_time_us: ControlTime,
+    /// The engine's measurement after each step [µs]: link and obstacle poses, the
+    /// broad phase and every exact link–obstacle and self distance query, touches.
+    pub measure_time_us: ControlTime,
     /// Wall-clock time of the run [s].
     pub wall_time: f64,
     /// Simulated time / wall time.

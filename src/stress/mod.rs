@@ -96,6 +96,9 @@ pub struct RunRecord {
     /// Per-step control compute time, median and 99th percentile over the run [µs].
     #[serde(default)]
     pub control_time_us: ControlTime,
+    /// Per-step measurement time (the distance queries), median and 99th percentile [µs].
+    #[serde(default)]
+    pub measure_time_us: ControlTime,
     /// Wall time of the run [s].
     pub wall_time: f64,
 }
@@ -131,6 +134,7 @@ impl RunRecord {
             final_tracking_error: Some(s.final_tracking_error),
             max_orientation_error: s.max_orientation_error,
             control_time_us: s.control_time_us,
+            measure_time_us: s.measure_time_us,
             wall_time: wall,
         }
     }
@@ -159,6 +163,7 @@ impl RunRecord {
             final_tracking_error: None,
             max_orientation_error: None,
             control_time_us: ControlTime::default(),
+            measure_time_us: ControlTime::default(),
             wall_time: wall,
         }
     }
