@@ -81,22 +81,26 @@ pub fn measure_self(
     pairs: &[(usize, usize)],
     range: f64,
 ) -> Vec<SelfDistance> {
+    // Each shape's world pose and bounding-sphere centre, once.
+    let world: Vec<Vec<(Isometry3<f64>, nalgebra::Point3<f64>)>> = links
+        .iter()
+        .zip(poses)
+        .map(|(shapes, pose)| {
+            shapes
+                .iter()
+                .map(|s| (pose * s.local, pose * s.bound.0))
+                .collect()
+        })
+        .collect();
     let mut out = Vec::new();
     for &(a, b) in pairs {
-        for (si, sa) in links[a].iter().enumerate() {
-            let ca = poses[a] * sa.bound.0;
-            for (oi, sb) in links[b].iter().enumerate() {
-                let lb = (ca - poses[b] * sb.bound.0).norm() - sa.bound.1 - sb.bound.1;
+        for (si, (sa, (pa, ca))) in links[a].iter().zip(&world[a]).enumerate() {
+            for (oi, (sb, (pb, cb))) in links[b].iter().zip(&world[b]).enumerate() {
+                let lb = (ca - cb).norm() - sa.bound.1 - sb.bound.1;
                 if lb >= range {
                     continue;
                 }
-                if let Some(p) = proximity(
-                    &(poses[a] * sa.local),
-                    &sa.shape,
-                    &(poses[b] * sb.local),
-                    &sb.shape,
-                    FAR,
-                ) {
+                if let Some(p) = proximity(pa, &sa.shape, pb, &sb.shape, FAR) {
                     out.push(SelfDistance {
                         link: a,
                         shape: si,

@@ -85,6 +85,23 @@ pub fn check_solution(
     }
 }
 
+/// λ minimizing ‖Aᵀλ − g‖: by the normal equations A Aᵀ λ = A g where A Aᵀ is well
+/// conditioned (‖(AAᵀ)⁻¹‖_F‖AAᵀ‖_F ≤ 1e8, so rounding costs at most ~1e-8 of ‖g‖),
+/// otherwise by a QR of Aᵀ.
+fn least_squares(a: &nalgebra::DMatrix<f64>, g: &DVector<f64>) -> DVector<f64> {
+    let gram = a * a.transpose();
+    if let Some(c) = gram.clone().cholesky()
+        && c.inverse().norm() * gram.norm() <= 1e8
+    {
+        return c.solve(&(a * g));
+    }
+    let qr = a.transpose().qr();
+    let rhs = qr.q().tr_mul(g);
+    qr.r()
+        .solve_upper_triangular(&rhs)
+        .unwrap_or_else(|| DVector::zeros(a.nrows()))
+}
+
 /// The relative KKT residual of x with inequality multipliers μ (see [`check_solution`]).
 fn kkt_residual(qp: &Qp, x: &DVector<f64>, mu: &DVector<f64>) -> f64 {
     if mu.len() != qp.p() || x.len() != qp.n() || !mu.iter().all(|v| v.is_finite()) {
@@ -107,10 +124,7 @@ fn kkt_residual(qp: &Qp, x: &DVector<f64>, mu: &DVector<f64>) -> f64 {
     let stationarity = if qp.m() == 0 {
         g.amax()
     } else {
-        let qr = qp.a.transpose().qr();
-        let q = qr.q();
-        let projected = &q * (q.transpose() * &g);
-        (g - projected).amax()
+        (&g - qp.a.tr_mul(&least_squares(&qp.a, &g))).amax()
     };
     let mut worst = stationarity / scale;
     let xscale = 1.0 + x.amax();

@@ -151,15 +151,34 @@ fn at_most(what: &'static str, got: usize, limit: usize) -> Result<(), QpError> 
     }
 }
 
-fn shape(what: &'static str, expected: String, got: String) -> Result<(), QpError> {
+/// `got` must equal `expected` (a count of `unit`s); the message is only formatted on
+/// a mismatch (this runs on every control step's QP).
+fn shape(what: &'static str, unit: &str, expected: usize, got: usize) -> Result<(), QpError> {
     if expected == got {
         Ok(())
     } else {
         Err(QpError::Shape {
             what,
-            expected,
-            got,
+            expected: format!("{expected} {unit}"),
+            got: format!("{got} {unit}"),
         })
+    }
+}
+
+/// A A ᵀ (m×m) is certainly well conditioned: λmin ≥ 1/‖(AAᵀ)⁻¹‖_F and λmax ≤ ‖AAᵀ‖_F
+/// put σmin/σmax of A at least 1e-4, far above the 1e-10 the rank check asks (and far
+/// above where rounding in AAᵀ matters); `false` means "look closer" (the SVD), not
+/// "rank deficient".
+fn clearly_full_rank(a: &DMatrix<f64>) -> bool {
+    let g = a * a.transpose();
+    let norm = g.norm();
+    match g.cholesky() {
+        Some(c) => {
+            let inv = c.inverse();
+            let bound = inv.norm() * norm;
+            bound.is_finite() && bound <= 1e8
+        }
+        None => false,
     }
 }
 
@@ -219,27 +238,11 @@ impl Qp {
         at_most("variables", n, MAX_VARIABLES)?;
         at_most("rows of A", m, MAX_ROWS)?;
         at_most("rows of F", self.f.nrows(), MAX_ROWS)?;
-        shape(
-            "b",
-            format!("{m} entries"),
-            format!("{} entries", self.b.len()),
-        )?;
-        shape(
-            "F",
-            format!("{n} columns"),
-            format!("{} columns", self.f.ncols()),
-        )?;
+        shape("b", "entries", m, self.b.len())?;
+        shape("F", "columns", n, self.f.ncols())?;
         let p = self.f.nrows();
-        shape(
-            "lower",
-            format!("{p} entries"),
-            format!("{} entries", self.lower.len()),
-        )?;
-        shape(
-            "upper",
-            format!("{p} entries"),
-            format!("{} entries", self.upper.len()),
-        )?;
+        shape("lower", "entries", p, self.lower.len())?;
+        shape("upper", "entries", p, self.upper.len())?;
         in_range("A", self.a.transpose().iter().copied(), false)?;
         in_range("b", self.b.iter().copied(), false)?;
         in_range("F", self.f.transpose().iter().copied(), false)?;
@@ -252,11 +255,13 @@ impl Qp {
         in_range("lower", self.lower.iter().copied(), true)?;
         in_range("upper", self.upper.iter().copied(), true)?;
         if let Some(q) = &self.cost {
-            shape(
-                "Q",
-                format!("{n}×{n}"),
-                format!("{}×{}", q.nrows(), q.ncols()),
-            )?;
+            if q.nrows() != n || q.ncols() != n {
+                return Err(QpError::Shape {
+                    what: "Q",
+                    expected: format!("{n}×{n}"),
+                    got: format!("{}×{}", q.nrows(), q.ncols()),
+                });
+            }
             in_range("Q", q.transpose().iter().copied(), false)?;
             let asym = (q - q.transpose()).abs().max();
             if asym > 1e-12 * q.abs().max().max(1.0) || q.clone().cholesky().is_none() {
@@ -264,15 +269,16 @@ impl Qp {
             }
         }
         if let Some(q) = &self.linear {
-            shape("q", format!("{n} entries"), format!("{} entries", q.len()))?;
+            shape("q", "entries", n, q.len())?;
             in_range("q", q.iter().copied(), false)?;
         }
         if m > 0 {
-            let rank_ok = m <= n && {
-                let sv = self.a.singular_values();
-                let max = sv.max();
-                max > 0.0 && sv.min() > 1e-10 * max
-            };
+            let rank_ok = m <= n
+                && (clearly_full_rank(&self.a) || {
+                    let sv = self.a.singular_values();
+                    let max = sv.max();
+                    max > 0.0 && sv.min() > 1e-10 * max
+                });
             if !rank_ok {
                 return Err(QpError::RankDeficient { rows: m, cols: n });
             }

@@ -9,6 +9,7 @@ mod dnn;
 mod json;
 mod kind;
 mod network;
+mod null_space;
 pub mod samples;
 mod sdnn;
 mod solution;

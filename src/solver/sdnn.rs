@@ -3,6 +3,7 @@
 //! F = [L; I]: n + p states for p obstacle rows. Integrated by explicit Euler.
 
 use super::network::{Network, NetworkSettings, conclude};
+use super::null_space::null_space;
 use super::span;
 use super::{Solution, Solver, Status};
 use crate::qp::{Multipliers, Qp, certify, equality_fit};
@@ -19,7 +20,7 @@ pub struct Sdnn {
 /// M and s of eq. (8) in the general form, M = Q⁻¹ − Q⁻¹Aᵀ(AQ⁻¹Aᵀ)⁻¹AQ⁻¹ and
 /// s = Q⁻¹Aᵀ(AQ⁻¹Aᵀ)⁻¹b − Mq, kept as M = N Nᵀ: with Q = L Lᵀ and Ã = A L⁻ᵀ, the columns
 /// of N = L⁻ᵀ Ñ are an orthonormal basis Ñ of Ã's null space (a Householder QR of
-/// [Ãᵀ | I]) mapped back. A row f in the span of A then has ‖Nᵀf‖ at rounding level
+/// Ãᵀ, `null_space.rs`) mapped back. A row f in the span of A then has ‖Nᵀf‖ at rounding level
 /// (≈ 1e-16·cond(A)), where forming I − Aᵀ(AAᵀ)⁻¹A leaves ≈ 1e-16·cond(A)² in f M fᵀ
 /// (4.8e-12 in an eq. (2) QP with cond(A) = 500, against a threshold of 1e-14).
 pub(crate) struct Projection {
@@ -52,21 +53,9 @@ pub(crate) fn projection(qp: &Qp) -> Option<Projection> {
             Some(c) => c.l().solve_lower_triangular(&qp.a.transpose())?,
             None => qp.a.transpose(),
         };
-        let mut stacked = DMatrix::zeros(n, m + n);
-        stacked.columns_mut(0, m).copy_from(&at);
-        stacked.columns_mut(m, n).fill_with_identity();
-        let qr = stacked.qr();
-        let q = qr.q(); // n×n
-        let r = qr.r();
-        let r1 = r.view((0, 0), (m, m)).into_owned();
-        // Least-norm ỹ with Ã ỹ = b: ỹ = Q₁ R₁⁻ᵀ b.
-        let w = r1.transpose().solve_lower_triangular(&qp.b)?;
-        let y = q.columns(0, m) * w;
-        let x = l_inv_t(DMatrix::from_column_slice(n, 1, y.as_slice()));
-        (
-            l_inv_t(q.columns(m, n - m).into_owned()),
-            DVector::from_column_slice(x.as_slice()),
-        )
+        let ns = null_space(&at, &qp.b)?;
+        let x = l_inv_t(DMatrix::from_column_slice(n, 1, ns.least_norm.as_slice()));
+        (l_inv_t(ns.basis), DVector::from_column_slice(x.as_slice()))
     };
     if !basis.iter().chain(s.iter()).all(|v| v.is_finite()) {
         return None;
