@@ -18,10 +18,11 @@ macro_rules! outln {
 }
 
 mod compare_cmd;
+mod explain_cmd;
 mod plot_cmd;
 mod qp_cmd;
 mod robot_cmd;
-mod run_cmd;
+pub(crate) mod run_cmd;
 mod stress_cmd;
 mod view_cmd;
 
@@ -80,6 +81,10 @@ enum Command {
     Plot(plot_cmd::PlotArgs),
     /// Write a self-contained HTML page that plays a run back in 3D.
     View(view_cmd::ViewArgs),
+    /// Print a run's story (events.jsonl): margins entered and left, unsolved stretches,
+    /// safe actions, contacts, limits, the task lost and regained; or re-run one seed of
+    /// a sweep and print its story.
+    Explain(explain_cmd::ExplainArgs),
     /// Run one world under several schemes; overlay figures and a markdown table.
     Compare(compare_cmd::CompareArgs),
     /// Run many seeded scenarios of a world's [stress] table in parallel.
@@ -106,6 +111,7 @@ pub(crate) fn main() -> ExitCode {
         Command::Run(a) => run_cmd::run(a),
         Command::Check(a) => run_cmd::check(a),
         Command::Plot(a) => plot_cmd::run(a),
+        Command::Explain(a) => explain_cmd::run(a),
         Command::Compare(a) => compare_cmd::run(a),
         Command::View(a) => view_cmd::run(a),
         Command::Stress(a) => stress_cmd::stress(a),

@@ -48,7 +48,7 @@ pub(crate) fn check(a: CheckArgs) -> Result<ExitCode> {
 pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
     let w = World::load_with(&a.world, &a.sets)?;
     let out = a.out.unwrap_or_else(|| PathBuf::from("out").join(&w.name));
-    let s = clearance::run::run_to_dir(&w, &out)
+    let (s, log) = clearance::run::run_to_dir_with_events(&w, &out)
         .into_diagnostic()
         .wrap_err_with(|| format!("while writing {}", out.display()))?;
     outln!(
@@ -65,6 +65,7 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
         s.wall_time,
         s.realtime_factor
     )?;
+    outln!("  {}", verdict_line(&s))?;
     if let Some(d) = &s.divergence {
         outln!(
             "  DIVERGED at t = {:.3} s: {} is not finite; the run stopped there (not collision free)",
@@ -145,8 +146,15 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
             e.actual
         )?;
     }
+    if !log.events.is_empty() {
+        outln!("  the story ({} events):", log.events.len())?;
+        for line in clearance::run::story(&log.events, 20) {
+            outln!("  {line}")?;
+        }
+    }
     outln!(
-        "  wrote {}/summary.json, trace.csv and playback.json",
+        "  wrote {}/summary.json, trace.csv, playback.json and events.jsonl (clearance explain {} for the whole story)",
+        out.display(),
         out.display()
     )?;
     Ok(if s.passed() {
@@ -154,4 +162,42 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// The run's lead line: the collision verdict beside the task verdict, and the outcome
+/// class ("collision free, task kept — avoided").
+pub(crate) fn verdict_line(s: &clearance::run::Summary) -> String {
+    let collision = if s.divergence.is_some() {
+        "DIVERGED".to_string()
+    } else if !s.collision_free {
+        "COLLIDED".to_string()
+    } else if !s.self_collision_free {
+        "collision free, but SELF-COLLIDED".to_string()
+    } else {
+        "collision free".to_string()
+    };
+    let t = &s.task;
+    let within = match t.orientation_tolerance {
+        Some(o) => format!("{:.1} mm and {:.3} rad", 1e3 * t.tolerance, o),
+        None => format!("{:.1} mm", 1e3 * t.tolerance),
+    };
+    let task = if t.kept {
+        format!("task kept (within {within})")
+    } else if let Some(first) = t.first_off {
+        let mut worst = format!("worst {:.1} mm", 1e3 * t.worst_position_error);
+        if let Some(o) = t.worst_orientation_error {
+            worst.push_str(&format!(", {o:.3} rad"));
+        }
+        format!(
+            "task ABANDONED for {:.3} s from t = {:.3} s (longest stretch {:.3} s), {worst} (tolerance {within})",
+            t.time_off, first, t.longest_off
+        )
+    } else {
+        "task not kept (the run diverged)".to_string()
+    };
+    let engaged = match s.first_engaged {
+        Some(at) => format!("engaged from t = {at:.3} s"),
+        None => "never engaged: no guarded pair came within the engaged distance".to_string(),
+    };
+    format!("{collision}, {task} — {} ({engaged})", s.outcome)
 }

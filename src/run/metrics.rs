@@ -27,7 +27,7 @@ pub struct StepMetrics {
 }
 
 /// The run's figures of the hard moments.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct HardMoments {
     /// Steps at which the set of active avoidance rows (obstacle and self) changed.
     pub row_switches: usize,

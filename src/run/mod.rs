@@ -1,20 +1,28 @@
 //! A whole scenario: the control loop over an engine, judged on the simulated bodies.
 //! Produces a [`Summary`], and optionally the per-step trace and the 3D playback.
 
+mod events;
 mod files;
 mod metrics;
+mod observer;
 mod outputs;
 mod playback;
 mod quantile;
 mod runner;
 mod summary;
 pub mod trace;
+mod verdict;
 
+pub use events::{Event, EventLog, JOINT_LIMIT_BAND, What, describe, story};
 pub use files::{AtomicFile, named as named_io, write_atomic};
 pub use metrics::{HardMoments, SATURATION_RATE_ERROR, StepMetrics};
-pub use outputs::{run, run_recorded, run_to_dir};
+pub use observer::{Moment, Observer, run_observed};
+pub use outputs::{
+    PlaybackRecorder, TraceWriter, run, run_recorded, run_to_dir, run_to_dir_with_events,
+};
 pub use playback::{BodyView, Frame, PackedPose, Playback, ShapeView};
 pub use quantile::quantile;
 pub use runner::{Runner, StepRecord};
 pub use summary::{Clearance, Contact, ControlTime, Divergence, Expectation, SelfContact, Summary};
 pub use trace::{Trace, TraceError};
+pub use verdict::{Outcome, TaskVerdict};

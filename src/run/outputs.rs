@@ -1,10 +1,74 @@
-//! A whole run and its files: trace.csv, summary.json and playback.json.
+//! A whole run and its files: trace.csv, playback.json, events.jsonl and summary.json,
+//! each an [`Observer`] of the run.
 
+use super::events::EventLog;
 use super::files::{AtomicFile, named, write_atomic};
-use super::{Playback, Runner, Summary, trace};
+use super::observer::{Moment, Observer, run_observed};
+use super::{Playback, Summary, trace};
 use crate::world::World;
 use std::io::Write;
 use std::path::Path;
+
+/// Writes trace.csv: the header and the t = 0 row at the start, one row per step.
+pub struct TraceWriter<'a> {
+    out: &'a mut dyn Write,
+    line: String,
+}
+
+impl std::fmt::Debug for TraceWriter<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TraceWriter").finish_non_exhaustive()
+    }
+}
+
+impl<'a> TraceWriter<'a> {
+    /// A trace written to `out`.
+    pub fn new(out: &'a mut dyn Write) -> Self {
+        TraceWriter {
+            out,
+            line: String::new(),
+        }
+    }
+}
+
+impl Observer for TraceWriter<'_> {
+    fn start(&mut self, at: &Moment) -> std::io::Result<()> {
+        writeln!(self.out, "{}", trace::header(at.world))?;
+        trace::start_row(&mut self.line, at.world, at.record, at.measurement);
+        writeln!(self.out, "{}", self.line)
+    }
+
+    fn step(&mut self, at: &Moment) -> std::io::Result<()> {
+        trace::row(&mut self.line, at.world, at.record, at.measurement);
+        writeln!(self.out, "{}", self.line)
+    }
+}
+
+/// Records the playback (playback.json's content) from the start on.
+#[derive(Debug, Default)]
+pub struct PlaybackRecorder {
+    /// The playback so far (`None` before the start).
+    pub playback: Option<Playback>,
+}
+
+impl Observer for PlaybackRecorder {
+    fn start(&mut self, at: &Moment) -> std::io::Result<()> {
+        self.playback = Some(Playback::starting(
+            at.world,
+            at.shapes,
+            at.measurement,
+            at.record,
+        ));
+        Ok(())
+    }
+
+    fn step(&mut self, at: &Moment) -> std::io::Result<()> {
+        if let Some(p) = self.playback.as_mut() {
+            p.record(at.measurement, at.record);
+        }
+        Ok(())
+    }
+}
 
 /// Runs the world; writes the t = 0 row and one CSV row per step to `trace` when given.
 pub fn run(w: &World, trace: Option<&mut dyn Write>) -> std::io::Result<Summary> {
@@ -14,47 +78,45 @@ pub fn run(w: &World, trace: Option<&mut dyn Write>) -> std::io::Result<Summary>
 /// Runs the world, writing the trace when given, and recording the playback when asked.
 pub fn run_recorded(
     w: &World,
-    mut trace: Option<&mut dyn Write>,
+    trace: Option<&mut dyn Write>,
     record: bool,
 ) -> std::io::Result<(Summary, Option<Playback>)> {
-    let mut runner = Runner::new(w);
-    let mut line = String::new();
-    let start = runner.start_record();
-    if let Some(t) = trace.as_mut() {
-        writeln!(t, "{}", trace::header(w))?;
-        trace::start_row(&mut line, w, &start, runner.measurement());
-        writeln!(t, "{line}")?;
+    let mut writer = trace.map(TraceWriter::new);
+    let mut recorder = PlaybackRecorder::default();
+    let mut observers: Vec<&mut dyn Observer> = Vec::new();
+    if let Some(t) = writer.as_mut() {
+        observers.push(t);
     }
-    let mut playback = record
-        .then(|| Playback::starting(w, runner.engine().shapes(), runner.measurement(), &start));
-    while !runner.finished() {
-        let r = runner.step();
-        if runner.diverged() {
-            break;
-        }
-        if let Some(tr) = trace.as_mut() {
-            trace::row(&mut line, w, &r, runner.measurement());
-            writeln!(tr, "{line}")?;
-        }
-        if let Some(p) = playback.as_mut() {
-            p.record(runner.measurement(), &r);
-        }
+    if record {
+        observers.push(&mut recorder);
     }
-    Ok((runner.finish(), playback))
+    let s = run_observed(w, &mut observers)?;
+    Ok((s, recorder.playback))
 }
 
-/// Runs the world and writes `dir/trace.csv`, `dir/summary.json` and
-/// `dir/playback.json` (creating `dir`), each whole or not at all.
+/// Runs the world and writes `dir/trace.csv`, `dir/playback.json`, `dir/events.jsonl`
+/// and `dir/summary.json` (creating `dir`), each whole or not at all.
 pub fn run_to_dir(w: &World, dir: &Path) -> std::io::Result<Summary> {
+    Ok(run_to_dir_with_events(w, dir)?.0)
+}
+
+/// As [`run_to_dir`], also returning the run's events.
+pub fn run_to_dir_with_events(w: &World, dir: &Path) -> std::io::Result<(Summary, EventLog)> {
     std::fs::create_dir_all(dir).map_err(|e| named(e, dir))?;
     let trace_path = dir.join("trace.csv");
     let mut trace = AtomicFile::create(&trace_path)?;
-    let (s, playback) =
-        run_recorded(w, Some(&mut trace), true).map_err(|e| named(e, &trace_path))?;
+    let mut recorder = PlaybackRecorder::default();
+    let mut events = EventLog::default();
+    let s = {
+        let mut writer = TraceWriter::new(&mut trace);
+        run_observed(w, &mut [&mut writer, &mut recorder, &mut events])
+            .map_err(|e| named(e, &trace_path))?
+    };
     trace.commit()?;
-    let json = serde_json::to_string(&playback).map_err(std::io::Error::other)?;
+    let json = serde_json::to_string(&recorder.playback).map_err(std::io::Error::other)?;
     write_atomic(&dir.join("playback.json"), json)?;
+    write_atomic(&dir.join("events.jsonl"), events.jsonl())?;
     let json = serde_json::to_string_pretty(&s).map_err(std::io::Error::other)?;
     write_atomic(&dir.join("summary.json"), json + "\n")?;
-    Ok(s)
+    Ok((s, events))
 }

@@ -7,6 +7,7 @@ use super::summary::{
     COMPLETED, Clearance, Contact, ControlTime, DIVERGED, Divergence, SelfContact, Summary,
     expectations,
 };
+use super::verdict::{Outcome, VerdictTally};
 use crate::control::{Command, Controller, FAR, Measurement, SafeAction};
 use crate::physics::{Engine, build_engine, clearances, shape_label};
 use crate::solver::{SolveReport, Status};
@@ -31,6 +32,8 @@ pub struct StepRecord {
     pub actual: Point3<f64>,
     /// |desired − actual| [m].
     pub tracking_error: f64,
+    /// Angle of R_d R_eᵀ on the simulated tool [rad]; 0 for a free orientation.
+    pub orientation_error: f64,
     /// Clearance per obstacle at `time` [m] (capped at [`FAR`]).
     pub clearance: Vec<f64>,
     /// Touching (link, obstacle) index pairs at `time`.
@@ -80,6 +83,7 @@ pub struct Runner<'w> {
     fallback_iterations: usize,
     iterations: Vec<usize>,
     tally: Tally,
+    verdict: VerdictTally,
     done: usize,
     start: Instant,
     s: Summary,
@@ -124,6 +128,14 @@ impl<'w> Runner<'w> {
         // The run's minima start at the start state, the t = 0 row of the trace.
         let per_obstacle = clearances(engine.shapes(), &last);
         let min_self_clearance = last.self_clearance();
+        let judge = w.judge;
+        let mut verdict = VerdictTally::new(
+            judge.engaged_within(w.controller.params.safety_margin),
+            judge,
+            w.orientation != Orientation::Free,
+            w.sim.dt,
+        );
+        verdict.engaged(0.0, guarded_closest(w, &per_obstacle, &last));
         Runner {
             world: w,
             engine,
@@ -141,6 +153,7 @@ impl<'w> Runner<'w> {
             fallback_iterations: 0,
             iterations: Vec::with_capacity(steps),
             tally,
+            verdict: verdict.clone(),
             done: 0,
             start,
             s: Summary {
@@ -163,6 +176,10 @@ impl<'w> Runner<'w> {
                 rms_tracking_error: 0.0,
                 final_tracking_error: 0.0,
                 max_orientation_error: None,
+                task: verdict.finish(false),
+                engaged: false,
+                first_engaged: None,
+                outcome: Outcome::Untested,
                 min_clearance: Clearance {
                     overall: FAR,
                     per_obstacle: BTreeMap::new(),
@@ -285,9 +302,11 @@ impl<'w> Runner<'w> {
         let actual = m.tool_position(robot);
         let desired = goal.position;
         let err = (desired - actual).norm();
+        let mut orientation_error = 0.0;
         if let Some((rd, _)) = goal.orientation {
             let e = rotation_error(&rd, &m.link_poses[robot.tip()].rotation).norm();
             self.max_orientation_error = self.max_orientation_error.max(e);
+            orientation_error = e;
         }
         s.max_tracking_error = s.max_tracking_error.max(err);
         s.final_tracking_error = err;
@@ -326,6 +345,8 @@ impl<'w> Runner<'w> {
         for (lo, c) in self.per_obstacle.iter_mut().zip(&clear) {
             *lo = lo.min(*c);
         }
+        let closest = guarded_closest(w, &clear, m);
+        self.verdict.step(time, err, orientation_error, closest);
         let metrics = self.tally.step(&command, m);
         StepRecord {
             time,
@@ -333,6 +354,7 @@ impl<'w> Runner<'w> {
             desired,
             actual,
             tracking_error: err,
+            orientation_error,
             clearance: clear,
             contacts,
             metrics,
@@ -375,6 +397,7 @@ impl<'w> Runner<'w> {
             desired,
             actual,
             tracking_error: (desired - actual).norm(),
+            orientation_error: 0.0,
             clearance: clearances(self.engine.shapes(), m),
             contacts,
             metrics: StepMetrics {
@@ -436,8 +459,30 @@ impl<'w> Runner<'w> {
         s.min_self_clearance = (self.min_self_clearance < FAR).then_some(self.min_self_clearance);
         s.max_orientation_error =
             (self.world.orientation != Orientation::Free).then_some(self.max_orientation_error);
+        let diverged = s.divergence.is_some();
+        s.task = self.verdict.finish(diverged);
+        s.first_engaged = self.verdict.first_engaged;
+        s.engaged = s.first_engaged.is_some();
+        s.outcome = Outcome::of(
+            diverged,
+            s.collision_free,
+            s.self_collision_free,
+            s.engaged,
+            s.task.kept,
+        );
         s.expectations = expectations(&self.world.expect, &s);
         s
+    }
+}
+
+/// The closest guarded pair's clearance [m] in `m`: the closest obstacle (`clear`, one
+/// per obstacle), and the closest self pair when self-collision is guarded.
+fn guarded_closest(w: &World, clear: &[f64], m: &Measurement) -> f64 {
+    let obstacles = clear.iter().copied().fold(FAR, f64::min);
+    if w.controller.self_collision {
+        obstacles.min(m.self_clearance())
+    } else {
+        obstacles
     }
 }
 

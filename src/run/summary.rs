@@ -2,6 +2,7 @@
 //! checked against it.
 
 use super::HardMoments;
+use super::verdict::{Outcome, TaskVerdict};
 use crate::world::Expect;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -70,7 +71,7 @@ impl ControlTime {
 }
 
 /// Smallest clearance overall and per obstacle [m].
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
 pub struct Clearance {
     /// Over all obstacles.
     pub overall: f64,
@@ -79,7 +80,7 @@ pub struct Clearance {
 }
 
 /// One `[expect]` entry and whether it held.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
 pub struct Expectation {
     /// Which expectation.
     pub name: String,
@@ -103,7 +104,7 @@ pub struct Divergence {
 }
 
 /// What a run showed, measured on the simulated bodies.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct Summary {
     /// World name.
     pub world: String,
@@ -147,6 +148,17 @@ pub struct Summary {
     /// orientation is free.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub max_orientation_error: Option<f64>,
+    /// Whether the task was kept within its tolerance, and what leaving it cost.
+    pub task: TaskVerdict,
+    /// Some guarded pair came within the engaged distance (`[judge] engaged_distance`,
+    /// default the safety margin): the run tested the avoidance at all.
+    pub engaged: bool,
+    /// Time the run first came within the engaged distance [s].
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub first_engaged: Option<f64>,
+    /// The run in one word: untested, avoided, avoided_off_task, collided,
+    /// self_collided or diverged ([`Outcome::of`]).
+    pub outcome: Outcome,
     /// Smallest clearances [m].
     pub min_clearance: Clearance,
     /// No contact in a self-collision pair (links more than one movable joint apart,
@@ -278,6 +290,9 @@ pub(super) fn expectations(e: &Expect, s: &Summary) -> Vec<Expectation> {
     if let Some(m) = e.max_orientation_error {
         let actual = s.max_orientation_error.unwrap_or(f64::INFINITY);
         out.push(Expectation::bound("max_orientation_error", true, m, actual));
+    }
+    if let Some(k) = e.task_kept {
+        out.push(Expectation::flag("task_kept", k, s.task.kept));
     }
     if let Some(m) = e.min_clearance {
         out.push(Expectation::bound(

@@ -2,9 +2,9 @@
 //! interval per variant and obstacle-speed band, paired differences against the first
 //! variant with an exact McNemar test, and the hard-moment and compute-time figures.
 
-use super::RunRecord;
 use super::summary::{Percentiles, percentiles, wilson};
-use crate::run::quantile;
+use super::{Outcomes, RunRecord};
+use crate::run::{Outcome, quantile};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -34,9 +34,10 @@ pub struct Row {
     pub runs: usize,
     /// Mean of the runs' fastest obstacle speed [m/s].
     pub mean_max_speed: f64,
-    /// Runs with a contact (diverged runs count).
+    /// Runs with a contact of any kind: an obstacle, the arm with itself, or a diverged
+    /// run ([`RunRecord::contact`]).
     pub collisions: usize,
-    /// Runs in which the arm touched itself (not counted in `collisions`).
+    /// Of those, runs in which the arm touched itself.
     pub self_collisions: usize,
     /// collisions / runs.
     pub collision_rate: f64,
@@ -58,6 +59,8 @@ pub struct Row {
     pub control_time_p50_us: f64,
     /// Median over runs of each run's 99th-percentile control-step time [µs].
     pub control_time_p99_us: f64,
+    /// The runs' outcome classes, and the contact rate over the engaged runs.
+    pub outcomes: Outcomes,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -67,7 +70,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 fn row(label: &str, runs: &[&RunRecord]) -> Row {
     let n = runs.len();
-    let collisions = runs.iter().filter(|r| !r.collision_free).count();
+    let collisions = runs.iter().filter(|r| r.contact()).count();
     let mean = |f: fn(&RunRecord) -> f64| {
         if n == 0 {
             0.0
@@ -105,6 +108,7 @@ fn row(label: &str, runs: &[&RunRecord]) -> Row {
         safe_action_share: time,
         control_time_p50_us: median(runs.iter().map(|r| r.control_time_us.p50).collect()),
         control_time_p99_us: median(runs.iter().map(|r| r.control_time_us.p99).collect()),
+        outcomes: Outcomes::of(runs),
     }
 }
 
@@ -213,7 +217,7 @@ pub fn compare(variants: &[(String, Vec<String>, Vec<RunRecord>)]) -> Comparison
             for (seed, rb) in base {
                 let Some(rv) = other.get(seed) else { continue };
                 seeds += 1;
-                match (!rb.collision_free, !rv.collision_free) {
+                match (rb.contact(), rv.contact()) {
                     (true, true) => both += 1,
                     (true, false) => only_b += 1,
                     (false, true) => only_v += 1,
@@ -251,17 +255,21 @@ impl Comparison {
         };
         let share = |r: &Row, a: &str| 100.0 * r.safe_action_share.get(a).copied().unwrap_or(0.0);
         let mut s = String::from(
-            "| variant | runs | collision rate (95 % CI) | self-collisions | min clearance p5 / p50 [mm] | max tracking error p50 / p95 [mm] | row switches / run | saturated steps / run | time in track / avoid / relax / hold [%] | rejected answers | control step p50 / p99 [µs] |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+            "| variant | runs | engaged | contact rate, all runs (95 % CI) | contact rate, engaged runs (95 % CI) | self-collisions | min clearance p5 / p50 [mm] | max tracking error p50 / p95 [mm] | row switches / run | saturated steps / run | time in track / avoid / relax / hold [%] | rejected answers | control step p50 / p99 [µs] |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         );
         for v in &self.variants {
             let r = &v.overall;
             s += &format!(
-                "| {} | {} | {:.3} ({:.3}–{:.3}) | {} | {} / {} | {} / {} | {:.1} | {:.1} | {:.2} / {:.2} / {:.2} / {:.2} | {} | {:.1} / {:.1} |\n",
+                "| {} | {} | {} | {:.3} ({:.3}–{:.3}) | {:.3} ({:.3}–{:.3}) | {} | {} / {} | {} / {} | {:.1} | {:.1} | {:.2} / {:.2} / {:.2} / {:.2} | {} | {:.1} / {:.1} |\n",
                 v.name,
                 r.runs,
+                r.outcomes.engaged,
                 r.collision_rate,
                 r.collision_ci95.0,
                 r.collision_ci95.1,
+                r.outcomes.engaged_contact.rate,
+                r.outcomes.engaged_contact.ci95.0,
+                r.outcomes.engaged_contact.ci95.1,
                 r.self_collisions,
                 mm(&r.min_clearance, |p| p.p5),
                 mm(&r.min_clearance, |p| p.p50),
@@ -278,7 +286,25 @@ impl Comparison {
                 r.control_time_p99_us,
             );
         }
-        s += "\nCollision rate (95 % CI) by the fastest obstacle's speed:\n\n| variant |";
+        s += "\nOutcome classes: runs (share, 95 % CI). A run is engaged when some guarded pair came within the engaged distance; contacts include self-contacts and diverged runs.\n\n| variant |";
+        for o in Outcome::ALL {
+            s += &format!(" {o} |");
+        }
+        s += "\n|---|";
+        s += &"---|".repeat(Outcome::ALL.len());
+        s += "\n";
+        for v in &self.variants {
+            s += &format!("| {} |", v.name);
+            for o in Outcome::ALL {
+                let c = v.overall.outcomes.classes[o.name()];
+                s += &format!(
+                    " {} ({:.3}, {:.3}–{:.3}) |",
+                    c.runs, c.rate, c.ci95.0, c.ci95.1
+                );
+            }
+            s += "\n";
+        }
+        s += "\nContact rate (95 % CI) by the fastest obstacle's speed, over all runs:\n\n| variant |";
         for (label, _, _) in SPEED_BANDS {
             s += &format!(" {label} |");
         }

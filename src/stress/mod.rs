@@ -5,6 +5,7 @@ mod comparison;
 mod comparison_plot;
 mod emit;
 mod generate;
+mod outcomes;
 mod shard;
 mod summary;
 mod variants;
@@ -13,11 +14,12 @@ pub use comparison::{
     Comparison, Paired, Row, SPEED_BANDS, VariantFigures, band_of, compare, mcnemar_exact,
 };
 pub use generate::{Scenario, ScenarioParams, scenario};
+pub use outcomes::{Outcomes, Share};
 pub use shard::{SHARD_COUNT_VAR, shard_from_env};
 pub use summary::{Bin, Percentiles, StressSummary, summarize, wilson};
 pub use variants::{MAX_VARIANTS, Variant, variants};
 
-use crate::run::{Contact, ControlTime, Summary, run};
+use crate::run::{Contact, ControlTime, Outcome, Summary, run};
 use crate::world::World;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -56,6 +58,19 @@ pub struct RunRecord {
     /// The engine's state stopped being finite: the run stopped there.
     #[serde(default)]
     pub diverged: bool,
+    /// The run's class (`Summary::outcome`); absent for a failed run and in records
+    /// written before classes existed (then derived by [`RunRecord::outcome`]).
+    #[serde(default)]
+    pub outcome: Option<Outcome>,
+    /// The task kept within its tolerance (`Summary::task`).
+    #[serde(default = "yes")]
+    pub task_kept: bool,
+    /// Simulated time off the task, beyond its tolerance [s].
+    #[serde(default)]
+    pub time_off_task: f64,
+    /// Largest deviation from the task [m] while off it (0 when it was kept).
+    #[serde(default)]
+    pub worst_task_deviation: f64,
     /// The first contact.
     pub first_contact: Option<Contact>,
     /// Smallest clearance [m] (None for a failed run).
@@ -114,6 +129,14 @@ impl RunRecord {
             collision_free: s.collision_free,
             self_collision_free: s.self_collision_free,
             diverged: s.divergence.is_some(),
+            outcome: Some(s.outcome),
+            task_kept: s.task.kept,
+            time_off_task: s.task.time_off,
+            worst_task_deviation: if s.task.kept {
+                0.0
+            } else {
+                s.task.worst_position_error
+            },
             first_contact: s.first_contact.clone(),
             min_clearance: Some(s.min_clearance.overall),
             max_tracking_error: Some(s.max_tracking_error),
@@ -148,6 +171,10 @@ impl RunRecord {
             collision_free: false,
             self_collision_free: false,
             diverged: false,
+            outcome: None,
+            task_kept: false,
+            time_off_task: 0.0,
+            worst_task_deviation: 0.0,
             first_contact: None,
             min_clearance: None,
             max_tracking_error: None,
@@ -166,6 +193,27 @@ impl RunRecord {
             measure_time_us: ControlTime::default(),
             wall_time: wall,
         }
+    }
+}
+
+impl RunRecord {
+    /// The run's class: as recorded, or (a record written before classes existed)
+    /// derived from its contact flags, counting it engaged.
+    pub fn outcome(&self) -> Outcome {
+        self.outcome.unwrap_or_else(|| {
+            Outcome::of(
+                self.diverged,
+                self.collision_free,
+                self.self_collision_free,
+                true,
+                self.task_kept,
+            )
+        })
+    }
+
+    /// A contact of any kind: with an obstacle, of the arm with itself, or a diverged run.
+    pub fn contact(&self) -> bool {
+        !self.collision_free || !self.self_collision_free || self.diverged
     }
 }
 

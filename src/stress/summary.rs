@@ -1,7 +1,7 @@
 //! The capability envelope of a sweep: collision rate with a confidence interval,
 //! infeasibility, clearance and tracking percentiles, by speed and count bins.
 
-use super::RunRecord;
+use super::{Outcomes, RunRecord, SPEED_BANDS, band_of};
 use crate::run::quantile;
 use serde::Serialize;
 
@@ -55,8 +55,11 @@ pub struct Bin {
     pub label: String,
     /// Runs that finished.
     pub runs: usize,
-    /// Runs with a contact.
+    /// Runs with a contact of any kind: an obstacle, the arm with itself, or a diverged
+    /// run ([`RunRecord::contact`]).
     pub collisions: usize,
+    /// Of those, runs in which the arm touched itself.
+    pub self_collisions: usize,
     /// collisions / runs.
     pub collision_rate: f64,
     /// 95 % Wilson interval of the collision rate.
@@ -70,16 +73,19 @@ pub struct Bin {
     pub min_clearance: Option<Percentiles>,
     /// Max tracking error per run [m].
     pub max_tracking_error: Option<Percentiles>,
+    /// The runs' outcome classes, and the contact rate over the engaged runs.
+    pub outcomes: Outcomes,
 }
 
 fn bin(label: String, runs: &[&RunRecord]) -> Bin {
     let n = runs.len();
-    let collisions = runs.iter().filter(|r| !r.collision_free).count();
+    let collisions = runs.iter().filter(|r| r.contact()).count();
     let infeasible = runs.iter().filter(|r| r.infeasible_steps > 0).count();
     Bin {
         label,
         runs: n,
         collisions,
+        self_collisions: runs.iter().filter(|r| !r.self_collision_free).count(),
         collision_rate: if n > 0 {
             collisions as f64 / n as f64
         } else {
@@ -94,6 +100,7 @@ fn bin(label: String, runs: &[&RunRecord]) -> Bin {
         rejected_answers: runs.iter().map(|r| r.rejected_answers).sum(),
         min_clearance: percentiles(runs.iter().filter_map(|r| r.min_clearance).collect()),
         max_tracking_error: percentiles(runs.iter().filter_map(|r| r.max_tracking_error).collect()),
+        outcomes: Outcomes::of(runs),
     }
 }
 
@@ -108,7 +115,8 @@ pub struct StressSummary {
     pub diverged: Vec<u64>,
     /// All finished runs.
     pub overall: Bin,
-    /// By the fastest obstacle's speed (four equal-width bins over the observed range).
+    /// By the fastest obstacle's speed, in the bands every report uses ([`SPEED_BANDS`];
+    /// bands without runs left out).
     pub by_speed: Vec<Bin>,
     /// By obstacle count.
     pub by_count: Vec<Bin>,
@@ -129,28 +137,18 @@ pub fn summarize(records: &[RunRecord]) -> StressSummary {
         .collect();
     let speed = |r: &RunRecord| r.params.as_ref().map_or(0.0, |p| p.max_speed);
     let count = |r: &RunRecord| r.params.as_ref().map_or(0, |p| p.obstacles);
-    let (lo, hi) = ok
+    let by_speed = SPEED_BANDS
         .iter()
-        .map(|r| speed(r))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    let mut by_speed = Vec::new();
-    if lo.is_finite() {
-        let w = ((hi - lo) / 4.0).max(1e-12);
-        for b in 0..4 {
-            let (a, z) = (lo + w * b as f64, lo + w * (b + 1) as f64);
+        .enumerate()
+        .filter_map(|(b, (label, _, _))| {
             let members: Vec<&RunRecord> = ok
                 .iter()
                 .copied()
-                .filter(|r| {
-                    let s = speed(r);
-                    s >= a && (s < z || (b == 3 && s <= hi))
-                })
+                .filter(|r| band_of(speed(r)) == b)
                 .collect();
-            by_speed.push(bin(format!("speed {a:.3}–{z:.3} m/s"), &members));
-        }
-    }
+            (!members.is_empty()).then(|| bin(format!("speed {label}"), &members))
+        })
+        .collect();
     let counts: std::collections::BTreeSet<usize> = ok.iter().map(|r| count(r)).collect();
     let by_count = counts
         .into_iter()
@@ -180,8 +178,16 @@ impl std::fmt::Display for StressSummary {
         )?;
         writeln!(
             f,
-            "{:<26} {:>6} {:>6} {:>18} {:>11} {:>13} {:>13}",
-            "bin", "runs", "coll.", "rate (95% CI)", "infeasible", "clear. p5 mm", "track p95 mm"
+            "{:<22} {:>5} {:>7} {:>8} {:>20} {:>20} {:>10} {:>12} {:>12}",
+            "bin",
+            "runs",
+            "engaged",
+            "contacts",
+            "rate, all (95% CI)",
+            "rate, engaged",
+            "infeasible",
+            "clear. p5 mm",
+            "track p95 mm"
         )?;
         for b in std::iter::once(&self.overall)
             .chain(&self.by_speed)
@@ -191,20 +197,35 @@ impl std::fmt::Display for StressSummary {
                 p.as_ref()
                     .map_or("-".to_string(), |p| format!("{:.2}", 1e3 * pick(p)))
             };
+            let e = &b.outcomes.engaged_contact;
             writeln!(
                 f,
-                "{:<26} {:>6} {:>6} {:>6.3} ({:.3}–{:.3}) {:>10.1}% {:>13} {:>13}",
+                "{:<22} {:>5} {:>7} {:>8} {:>6.3} ({:.3}–{:.3}) {:>6.3} ({:.3}–{:.3}) {:>9.1}% {:>12} {:>12}",
                 b.label,
                 b.runs,
+                b.outcomes.engaged,
                 b.collisions,
                 b.collision_rate,
                 b.collision_ci95.0,
                 b.collision_ci95.1,
+                e.rate,
+                e.ci95.0,
+                e.ci95.1,
                 100.0 * b.infeasible_rate,
                 mm(&b.min_clearance, |p| p.p5),
                 mm(&b.max_tracking_error, |p| p.p95),
             )?;
         }
+        let classes: Vec<String> = crate::run::Outcome::ALL
+            .iter()
+            .map(|o| format!("{o} {}", self.overall.outcomes.count(*o)))
+            .collect();
+        writeln!(
+            f,
+            "outcomes: {} (runs with a self-contact: {}, counted as contacts)",
+            classes.join(", "),
+            self.overall.self_collisions
+        )?;
         for (seed, e) in &self.failed {
             writeln!(f, "failed seed {seed}: {e}")?;
         }

@@ -3,7 +3,7 @@
 
 use super::ctx::MAX_MAGNITUDE;
 use super::tables::MAX_STEPS;
-use super::{Expect, World, WorldError, start};
+use super::{Expect, Judge, World, WorldError, start};
 use crate::control::{ControllerSpec, Sensing};
 use crate::physics::{Body, Obstacle, ObstacleShape, SimSpec, convexify_meshes};
 use crate::robot::Robot;
@@ -63,6 +63,7 @@ impl World {
             sensing: Sensing::default(),
             obstacles: Vec::new(),
             expect: Expect::default(),
+            judge: Judge::default(),
             stress: None,
             source: String::new(),
         })

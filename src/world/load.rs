@@ -6,7 +6,9 @@ use super::error::in_world_words;
 use super::obstacles::build_obstacle;
 use super::overrides::{apply_overrides, blame};
 use super::raw::RawWorld;
-use super::tables::{build_controller, build_orientation, build_sensing, build_sim, build_task};
+use super::tables::{
+    build_controller, build_judge, build_orientation, build_sensing, build_sim, build_task,
+};
 use super::{Expect, World, WorldError, start, stress};
 use crate::physics::{Obstacle, convexify_meshes};
 use crate::robot::{PackagePaths, Robot, UrdfOptions};
@@ -161,8 +163,10 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
                 .map(|v| ctx.non_negative(v, "expect.max_orientation_error [rad]"))
                 .transpose()?,
             self_collision_free: e.self_collision_free,
+            task_kept: e.task_kept,
         },
     };
+    let judge = build_judge(ctx, &raw)?;
     if let (Some(e), Orientation::Free) = (&raw.expect, &orientation)
         && let Some(v) = &e.max_orientation_error
     {
@@ -187,6 +191,7 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
         sensing,
         obstacles,
         expect,
+        judge,
         stress: raw
             .stress
             .as_ref()

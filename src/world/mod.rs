@@ -18,4 +18,4 @@ mod types;
 
 pub use error::WorldError;
 pub use stress::{StressMotion, StressShape, StressSpec};
-pub use types::{Expect, World};
+pub use types::{DEFAULT_ORIENTATION_TOLERANCE, DEFAULT_TASK_TOLERANCE, Expect, Judge, World};

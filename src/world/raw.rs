@@ -26,7 +26,7 @@ impl<'de, const N: usize> Deserialize<'de> for Numbers<N> {
 #[derive(Debug, Deserialize)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a world file: tables [robot], [task] and optional [controller], [sim], [[obstacle]], [expect], [stress]"
+    expecting = "a world file: tables [robot], [task] and optional [controller], [sim], [[obstacle]], [expect], [judge], [stress]"
 )]
 pub(super) struct RawWorld {
     pub name: S<String>,
@@ -44,6 +44,8 @@ pub(super) struct RawWorld {
     pub expect: Option<RawExpect>,
     #[serde(default)]
     pub stress: Option<S<RawStress>>,
+    #[serde(default)]
+    pub judge: Option<RawJudge>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -96,6 +98,8 @@ pub(super) struct RawTask {
     pub points: Option<S<Vec<Numbers<4>>>>,
     /// "free", "hold", or one [roll, pitch, yaw] per waypoint.
     pub orientation: Option<S<toml::Value>>,
+    pub tolerance: Option<S<f64>>,
+    pub orientation_tolerance: Option<S<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -192,4 +196,11 @@ pub(super) struct RawExpect {
     pub min_clearance: Option<S<f64>>,
     pub max_orientation_error: Option<S<f64>>,
     pub self_collision_free: Option<bool>,
+    pub task_kept: Option<bool>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, expecting = "a [judge] table")]
+pub(super) struct RawJudge {
+    pub engaged_distance: Option<S<f64>>,
 }

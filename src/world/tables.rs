@@ -1,8 +1,8 @@
 //! The `[task]`, `[controller]` and `[sim]` tables.
 
-use super::WorldError;
 use super::ctx::Ctx;
 use super::raw::{RawTask, RawWorld, S};
+use super::{Judge, WorldError};
 use crate::control::{ControllerSpec, Sensing};
 use crate::physics::SimSpec;
 use crate::robot::Robot;
@@ -395,3 +395,22 @@ pub(super) fn build_sim(ctx: &Ctx, raw: &RawWorld, task: &Task) -> Result<SimSpe
 const MAX_GRAVITY: f64 = 100.0;
 /// Most steps a run may take: a bound on its time and on the size of its trace.
 pub(crate) const MAX_STEPS: usize = 1_000_000;
+
+/// The judging keys: `[task] tolerance` [m] and `orientation_tolerance` [rad] (> 0),
+/// `[judge] engaged_distance` [m] (≥ 0).
+pub(super) fn build_judge(ctx: &Ctx, raw: &RawWorld) -> Result<Judge, WorldError> {
+    let mut out = Judge::default();
+    let t = raw.task.get_ref();
+    if let Some(v) = &t.tolerance {
+        out.tolerance = ctx.positive(v, "task.tolerance [m]")?;
+    }
+    if let Some(v) = &t.orientation_tolerance {
+        out.orientation_tolerance = ctx.positive(v, "task.orientation_tolerance [rad]")?;
+    }
+    if let Some(j) = &raw.judge
+        && let Some(v) = &j.engaged_distance
+    {
+        out.engaged_distance = Some(ctx.non_negative(v, "judge.engaged_distance [m]")?);
+    }
+    Ok(out)
+}

@@ -20,6 +20,48 @@ pub struct Expect {
     pub max_orientation_error: Option<f64>,
     /// No contact between two links of the arm.
     pub self_collision_free: Option<bool>,
+    /// The task kept within its tolerance at every step.
+    pub task_kept: Option<bool>,
+}
+
+/// The task tolerance's default [m]: a run whose tool stays within 10 mm of its goal
+/// kept its task.
+pub const DEFAULT_TASK_TOLERANCE: f64 = 0.01;
+
+/// The orientation tolerance's default [rad] (about 2.9°).
+pub const DEFAULT_ORIENTATION_TOLERANCE: f64 = 0.05;
+
+/// How a run is judged beyond contact: when the task counts as kept (`[task] tolerance`,
+/// `[task] orientation_tolerance`) and when the run counts as engaged (`[judge]
+/// engaged_distance`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Judge {
+    /// Largest tool position error that keeps the task [m].
+    pub tolerance: f64,
+    /// Largest tool orientation error that keeps the task [rad] (tasks with an
+    /// orientation only).
+    pub orientation_tolerance: f64,
+    /// A run is engaged (tested) once a guarded pair — a link and an obstacle, or two
+    /// links when self-collision is guarded — comes closer than this [m]; `None`: the
+    /// controller's safety margin.
+    pub engaged_distance: Option<f64>,
+}
+
+impl Default for Judge {
+    fn default() -> Self {
+        Judge {
+            tolerance: DEFAULT_TASK_TOLERANCE,
+            orientation_tolerance: DEFAULT_ORIENTATION_TOLERANCE,
+            engaged_distance: None,
+        }
+    }
+}
+
+impl Judge {
+    /// The engaged distance for a controller with safety margin `margin` [m].
+    pub fn engaged_within(&self, margin: f64) -> f64 {
+        self.engaged_distance.unwrap_or(margin)
+    }
 }
 
 /// A validated scenario.
@@ -49,6 +91,8 @@ pub struct World {
     pub obstacles: Vec<Obstacle>,
     /// Expectations.
     pub expect: Expect,
+    /// How the run is judged beyond contact: task tolerance, engagement.
+    pub judge: Judge,
     /// The `[stress]` table, if any, for stress runs.
     pub stress: Option<StressSpec>,
     /// The world's TOML text after `--set` overrides (stress scenarios extend it).

@@ -55,6 +55,9 @@ pub struct Series {
     pub dashed: bool,
     /// Drawn half transparent, so a dashed line over it stays visible where they meet.
     pub pale: bool,
+    /// Vertical interval bars (x, low, high) in the series' colour, e.g. a rate's 95 %
+    /// confidence interval at each point; empty for none.
+    pub intervals: Vec<(f64, f64, f64)>,
 }
 
 /// Dash and gap lengths of a dashed series [px].
@@ -104,6 +107,12 @@ fn bounds(chart: &Chart) -> ((f64, f64), (f64, f64)) {
             if a.is_finite() && b.is_finite() {
                 x = (x.0.min(a), x.1.max(a));
                 y = (y.0.min(b), y.1.max(b));
+            }
+        }
+        for &(a, lo, hi) in &s.intervals {
+            if a.is_finite() && lo.is_finite() && hi.is_finite() {
+                x = (x.0.min(a), x.1.max(a));
+                y = (y.0.min(lo), y.1.max(hi));
             }
         }
     }
@@ -190,6 +199,20 @@ fn draw<'a, DB: DrawingBackend + 'a>(
         if !s.label.is_empty() {
             drawn.label(s.label.clone()).legend(key(c, s.dashed));
         }
+        // interval bars with caps 1 % of the x range wide
+        let cap = 0.01 * (x.1 - x.0);
+        let bars = s
+            .intervals
+            .iter()
+            .filter(|(a, lo, hi)| a.is_finite() && lo.is_finite() && hi.is_finite())
+            .flat_map(|&(a, lo, hi)| {
+                [
+                    PathElement::new(vec![(a, lo), (a, hi)], stroke),
+                    PathElement::new(vec![(a - cap, lo), (a + cap, lo)], stroke),
+                    PathElement::new(vec![(a - cap, hi), (a + cap, hi)], stroke),
+                ]
+            });
+        ctx.draw_series(bars).map_err(|e| e.to_string())?;
     }
     for (text, dashed) in &chart.keys {
         // an empty series: a legend entry only

@@ -12,6 +12,7 @@ fn series(label: &str, points: Vec<(f64, f64)>, color: usize, dashed: bool) -> S
         color,
         dashed,
         pale: false,
+        intervals: Vec::new(),
     }
 }
 

@@ -1,0 +1,668 @@
+//! The run's story (events.jsonl): when a pair entered and left the safety margin, when
+//! the main QP stopped being solved and why, each change of safe action, each contact
+//! with its peak depth and force, joints at their limits, motors saturated, and the task
+//! lost and regained — all judged on the engine's measurement, one line per event.
+
+use super::observer::{Moment, Observer};
+use super::{StepRecord, Summary};
+use crate::control::{Measurement, SafeAction};
+use crate::physics::shape_label;
+use crate::solver::Status;
+use crate::world::World;
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// A joint counts as at its limit within this of it [rad or m].
+pub const JOINT_LIMIT_BAND: f64 = 1e-3;
+
+/// One moment of the story.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// Simulated time [s] (0: the start state).
+    pub time: f64,
+    /// What happened.
+    #[serde(flatten)]
+    pub what: What,
+}
+
+/// What happened, with its names (links and shapes as reports name them).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum What {
+    /// A link shape–obstacle pair came within the safety margin [m].
+    MarginEnter {
+        /// Link name.
+        link: String,
+        /// The link's shape (index and kind).
+        shape: String,
+        /// Obstacle name.
+        obstacle: String,
+        /// Clearance at that step [m].
+        clearance: f64,
+    },
+    /// The pair left the margin again.
+    MarginLeave {
+        /// Link name.
+        link: String,
+        /// The link's shape.
+        shape: String,
+        /// Obstacle name.
+        obstacle: String,
+        /// Clearance at that step [m].
+        clearance: f64,
+    },
+    /// Two links' shapes came within the safety margin (self-collision guarded).
+    SelfMarginEnter {
+        /// One link.
+        link: String,
+        /// Its shape.
+        shape: String,
+        /// The other link.
+        other: String,
+        /// Its shape.
+        other_shape: String,
+        /// Distance at that step [m].
+        clearance: f64,
+    },
+    /// They left it.
+    SelfMarginLeave {
+        /// One link.
+        link: String,
+        /// Its shape.
+        shape: String,
+        /// The other link.
+        other: String,
+        /// Its shape.
+        other_shape: String,
+        /// Distance at that step [m].
+        clearance: f64,
+    },
+    /// The first step of a stretch whose main QP was not solved.
+    Unsolved {
+        /// infeasible, not_converged or not_built.
+        status: String,
+        /// Answers the independent check rejected in that step.
+        rejected: usize,
+    },
+    /// The main QP solved again after a stretch.
+    Solved {
+        /// Steps the stretch lasted.
+        steps: usize,
+    },
+    /// The safe action changed (`none`: the main QP's answer went to the motors).
+    SafeAction {
+        /// The previous action.
+        from: String,
+        /// The new one.
+        to: String,
+    },
+    /// A link shape began touching an obstacle.
+    ContactBegin {
+        /// Link name.
+        link: String,
+        /// The link's shape.
+        shape: String,
+        /// Obstacle name.
+        obstacle: String,
+        /// Penetration depth [m].
+        depth: f64,
+        /// Contact force [N] (0 when only the signed distance showed it).
+        force: f64,
+    },
+    /// It stopped touching.
+    ContactEnd {
+        /// Link name.
+        link: String,
+        /// The link's shape.
+        shape: String,
+        /// Obstacle name.
+        obstacle: String,
+        /// Deepest penetration over the contact [m].
+        peak_depth: f64,
+        /// Largest force over the contact [N].
+        peak_force: f64,
+        /// Steps in contact.
+        steps: usize,
+    },
+    /// Two links began touching.
+    SelfContactBegin {
+        /// One link.
+        link: String,
+        /// Its shape.
+        shape: String,
+        /// The other link.
+        other: String,
+        /// Its shape.
+        other_shape: String,
+        /// Penetration depth [m].
+        depth: f64,
+    },
+    /// They stopped touching.
+    SelfContactEnd {
+        /// One link.
+        link: String,
+        /// Its shape.
+        shape: String,
+        /// The other link.
+        other: String,
+        /// Its shape.
+        other_shape: String,
+        /// Deepest penetration over the contact [m].
+        peak_depth: f64,
+        /// Steps in contact.
+        steps: usize,
+    },
+    /// A joint came within [`JOINT_LIMIT_BAND`] of a URDF position limit.
+    JointLimitBegin {
+        /// Joint name.
+        joint: String,
+        /// `lower` or `upper`.
+        side: String,
+    },
+    /// It left the band.
+    JointLimitEnd {
+        /// Joint name.
+        joint: String,
+        /// Steps at the limit.
+        steps: usize,
+    },
+    /// Some motor stopped following its command (`SATURATION_RATE_ERROR`).
+    SaturationBegin,
+    /// Every motor followed again.
+    SaturationEnd {
+        /// Steps saturated.
+        steps: usize,
+    },
+    /// The tool left its task's tolerance.
+    TaskLost {
+        /// Position error at that step [m].
+        error: f64,
+    },
+    /// The tool came back within the tolerance.
+    TaskRegained {
+        /// How long it was off [s].
+        after: f64,
+        /// Worst position error while off [m].
+        worst: f64,
+    },
+    /// The engine's state stopped being finite: the run stopped.
+    Diverged,
+}
+
+type PairKey = (usize, usize, usize);
+type SelfKey = (usize, usize, usize, usize);
+
+/// Builds the story as the run goes ([`Observer`]); `events` holds it.
+#[derive(Debug, Default)]
+pub struct EventLog {
+    /// The events, in time order.
+    pub events: Vec<Event>,
+    in_margin: BTreeSet<PairKey>,
+    self_in_margin: BTreeSet<SelfKey>,
+    unsolved: usize,
+    action: Option<SafeAction>,
+    touching: BTreeMap<PairKey, (f64, f64, usize)>,
+    self_touching: BTreeMap<SelfKey, (f64, usize)>,
+    at_limit: BTreeMap<usize, usize>,
+    saturated: usize,
+    off_since: Option<(f64, f64)>,
+}
+
+impl EventLog {
+    /// The events as JSON Lines (events.jsonl).
+    pub fn jsonl(&self) -> String {
+        let mut s = String::new();
+        for e in &self.events {
+            s += &serde_json::to_string(e).expect("events serialize");
+            s.push('\n');
+        }
+        s
+    }
+
+    /// Reads events.jsonl text; `Err` names the first bad line (1-based).
+    pub fn parse(text: &str) -> Result<Vec<Event>, (usize, String)> {
+        text.lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty())
+            .map(|(i, l)| serde_json::from_str(l).map_err(|e| (i + 1, e.to_string())))
+            .collect()
+    }
+
+    fn push(&mut self, time: f64, what: What) {
+        self.events.push(Event { time, what });
+    }
+
+    fn observe(&mut self, w: &World, m: &Measurement, r: Option<&StepRecord>) {
+        let t = m.time;
+        let robot = &w.robot;
+        let margin = w.controller.params.safety_margin;
+        let label = |l: usize, s: usize| shape_label(robot, l, s);
+        // pairs in the margin
+        let now: BTreeMap<PairKey, f64> = m
+            .pairs
+            .iter()
+            .filter(|p| p.proximity.distance < margin)
+            .map(|p| ((p.link, p.shape, p.obstacle), p.proximity.distance))
+            .collect();
+        for (&(l, s, o), &d) in &now {
+            if self.in_margin.insert((l, s, o)) {
+                self.push(
+                    t,
+                    What::MarginEnter {
+                        link: robot.links[l].name.clone(),
+                        shape: label(l, s),
+                        obstacle: w.obstacles[o].name.clone(),
+                        clearance: d,
+                    },
+                );
+            }
+        }
+        let left: Vec<PairKey> = self
+            .in_margin
+            .iter()
+            .filter(|k| !now.contains_key(k))
+            .copied()
+            .collect();
+        for (l, s, o) in left {
+            self.in_margin.remove(&(l, s, o));
+            let d = m
+                .pairs
+                .iter()
+                .find(|p| (p.link, p.shape, p.obstacle) == (l, s, o))
+                .map_or(margin, |p| p.proximity.distance);
+            self.push(
+                t,
+                What::MarginLeave {
+                    link: robot.links[l].name.clone(),
+                    shape: label(l, s),
+                    obstacle: w.obstacles[o].name.clone(),
+                    clearance: d,
+                },
+            );
+        }
+        if w.controller.self_collision {
+            let now: BTreeMap<SelfKey, f64> = m
+                .self_pairs
+                .iter()
+                .filter(|p| p.proximity.distance < margin)
+                .map(|p| {
+                    (
+                        (p.link, p.shape, p.other, p.other_shape),
+                        p.proximity.distance,
+                    )
+                })
+                .collect();
+            for (&(l, s, o, os), &d) in &now {
+                if self.self_in_margin.insert((l, s, o, os)) {
+                    self.push(
+                        t,
+                        What::SelfMarginEnter {
+                            link: robot.links[l].name.clone(),
+                            shape: label(l, s),
+                            other: robot.links[o].name.clone(),
+                            other_shape: label(o, os),
+                            clearance: d,
+                        },
+                    );
+                }
+            }
+            let left: Vec<SelfKey> = self
+                .self_in_margin
+                .iter()
+                .filter(|k| !now.contains_key(k))
+                .copied()
+                .collect();
+            for (l, s, o, os) in left {
+                self.self_in_margin.remove(&(l, s, o, os));
+                let d = m
+                    .self_pairs
+                    .iter()
+                    .find(|p| (p.link, p.shape, p.other, p.other_shape) == (l, s, o, os))
+                    .map_or(margin, |p| p.proximity.distance);
+                self.push(
+                    t,
+                    What::SelfMarginLeave {
+                        link: robot.links[l].name.clone(),
+                        shape: label(l, s),
+                        other: robot.links[o].name.clone(),
+                        other_shape: label(o, os),
+                        clearance: d,
+                    },
+                );
+            }
+        }
+        // contacts
+        let mut touching: BTreeMap<PairKey, (f64, f64)> = BTreeMap::new();
+        for c in &m.touches {
+            let e = touching.entry((c.link, c.shape, c.obstacle)).or_default();
+            *e = (e.0.max(c.depth), e.1.max(c.force));
+        }
+        for (&(l, s, o), &(depth, force)) in &touching {
+            match self.touching.get_mut(&(l, s, o)) {
+                Some(p) => *p = (p.0.max(depth), p.1.max(force), p.2 + 1),
+                None => {
+                    self.touching.insert((l, s, o), (depth, force, 1));
+                    self.push(
+                        t,
+                        What::ContactBegin {
+                            link: robot.links[l].name.clone(),
+                            shape: label(l, s),
+                            obstacle: w.obstacles[o].name.clone(),
+                            depth,
+                            force,
+                        },
+                    );
+                }
+            }
+        }
+        let ended: Vec<PairKey> = self
+            .touching
+            .keys()
+            .filter(|k| !touching.contains_key(k))
+            .copied()
+            .collect();
+        for k in ended {
+            let (peak_depth, peak_force, steps) = self.touching.remove(&k).expect("present");
+            self.push(
+                t,
+                What::ContactEnd {
+                    link: robot.links[k.0].name.clone(),
+                    shape: label(k.0, k.1),
+                    obstacle: w.obstacles[k.2].name.clone(),
+                    peak_depth,
+                    peak_force,
+                    steps,
+                },
+            );
+        }
+        let mut self_touching: BTreeMap<SelfKey, f64> = BTreeMap::new();
+        for c in &m.self_touches {
+            let e = self_touching
+                .entry((c.link, c.shape, c.other, c.other_shape))
+                .or_default();
+            *e = e.max(c.depth);
+        }
+        for (&k, &depth) in &self_touching {
+            match self.self_touching.get_mut(&k) {
+                Some(p) => *p = (p.0.max(depth), p.1 + 1),
+                None => {
+                    self.self_touching.insert(k, (depth, 1));
+                    self.push(
+                        t,
+                        What::SelfContactBegin {
+                            link: robot.links[k.0].name.clone(),
+                            shape: label(k.0, k.1),
+                            other: robot.links[k.2].name.clone(),
+                            other_shape: label(k.2, k.3),
+                            depth,
+                        },
+                    );
+                }
+            }
+        }
+        let ended: Vec<SelfKey> = self
+            .self_touching
+            .keys()
+            .filter(|k| !self_touching.contains_key(k))
+            .copied()
+            .collect();
+        for k in ended {
+            let (peak_depth, steps) = self.self_touching.remove(&k).expect("present");
+            self.push(
+                t,
+                What::SelfContactEnd {
+                    link: robot.links[k.0].name.clone(),
+                    shape: label(k.0, k.1),
+                    other: robot.links[k.2].name.clone(),
+                    other_shape: label(k.2, k.3),
+                    peak_depth,
+                    steps,
+                },
+            );
+        }
+        // joints at their limits
+        for (j, (joint, q)) in robot.movable_joints().zip(&m.joint_positions).enumerate() {
+            let Some(lim) = joint.limits else { continue };
+            let side = if lim.lower.is_finite() && *q <= lim.lower + JOINT_LIMIT_BAND {
+                Some("lower")
+            } else if lim.upper.is_finite() && *q >= lim.upper - JOINT_LIMIT_BAND {
+                Some("upper")
+            } else {
+                None
+            };
+            match (side, self.at_limit.get_mut(&j)) {
+                (Some(_), Some(n)) => *n += 1,
+                (Some(side), None) => {
+                    self.at_limit.insert(j, 1);
+                    self.push(
+                        t,
+                        What::JointLimitBegin {
+                            joint: joint.name.clone(),
+                            side: side.into(),
+                        },
+                    );
+                }
+                (None, Some(_)) => {
+                    let steps = self.at_limit.remove(&j).expect("present");
+                    self.push(
+                        t,
+                        What::JointLimitEnd {
+                            joint: joint.name.clone(),
+                            steps,
+                        },
+                    );
+                }
+                (None, None) => {}
+            }
+        }
+        let Some(r) = r else { return };
+        // the main QP's status stretches
+        let status = r.command.report.status;
+        if status == Status::Solved {
+            if self.unsolved > 0 {
+                let steps = std::mem::take(&mut self.unsolved);
+                self.push(t, What::Solved { steps });
+            }
+        } else {
+            if self.unsolved == 0 {
+                self.push(
+                    t,
+                    What::Unsolved {
+                        status: status.to_string(),
+                        rejected: r.command.rejected,
+                    },
+                );
+            }
+            self.unsolved += 1;
+        }
+        let action = r.command.safe_action;
+        if self.action.is_some_and(|a| a != action)
+            || (self.action.is_none() && action != SafeAction::None)
+        {
+            self.push(
+                t,
+                What::SafeAction {
+                    from: self.action.unwrap_or(SafeAction::None).name().into(),
+                    to: action.name().into(),
+                },
+            );
+        }
+        self.action = Some(action);
+        // saturation
+        if r.metrics.saturated {
+            if self.saturated == 0 {
+                self.push(t, What::SaturationBegin);
+            }
+            self.saturated += 1;
+        } else if self.saturated > 0 {
+            let steps = std::mem::take(&mut self.saturated);
+            self.push(t, What::SaturationEnd { steps });
+        }
+        // the task
+        let off = r.tracking_error > w.judge.tolerance
+            || r.orientation_error > w.judge.orientation_tolerance;
+        match (off, self.off_since) {
+            (true, None) => {
+                self.off_since = Some((t, r.tracking_error));
+                self.push(
+                    t,
+                    What::TaskLost {
+                        error: r.tracking_error,
+                    },
+                );
+            }
+            (true, Some((since, worst))) => {
+                self.off_since = Some((since, worst.max(r.tracking_error)));
+            }
+            (false, Some((since, worst))) => {
+                self.off_since = None;
+                self.push(
+                    t,
+                    What::TaskRegained {
+                        after: t - since,
+                        worst,
+                    },
+                );
+            }
+            (false, None) => {}
+        }
+    }
+}
+
+impl Observer for EventLog {
+    fn start(&mut self, at: &Moment) -> std::io::Result<()> {
+        self.observe(at.world, at.measurement, None);
+        Ok(())
+    }
+
+    fn step(&mut self, at: &Moment) -> std::io::Result<()> {
+        self.observe(at.world, at.measurement, Some(at.record));
+        Ok(())
+    }
+
+    fn finish(&mut self, s: &Summary) -> std::io::Result<()> {
+        if let Some(d) = &s.divergence {
+            self.push(d.time, What::Diverged);
+        }
+        Ok(())
+    }
+}
+
+/// One event as a line of the printed story.
+pub fn describe(e: &Event) -> String {
+    let mm = |v: f64| format!("{:.1} mm", 1e3 * v);
+    let what = match &e.what {
+        What::MarginEnter {
+            link,
+            shape,
+            obstacle,
+            clearance,
+        } => format!(
+            "{obstacle} enters the margin of {link} {shape} ({})",
+            mm(*clearance)
+        ),
+        What::MarginLeave {
+            link,
+            shape,
+            obstacle,
+            clearance,
+        } => format!(
+            "{obstacle} leaves the margin of {link} {shape} ({})",
+            mm(*clearance)
+        ),
+        What::SelfMarginEnter {
+            link,
+            shape,
+            other,
+            other_shape,
+            clearance,
+        } => format!(
+            "{link} {shape} and {other} {other_shape} come within the margin ({})",
+            mm(*clearance)
+        ),
+        What::SelfMarginLeave {
+            link,
+            shape,
+            other,
+            other_shape,
+            clearance,
+        } => format!(
+            "{link} {shape} and {other} {other_shape} leave the margin ({})",
+            mm(*clearance)
+        ),
+        What::Unsolved { status, rejected } => {
+            if *rejected > 0 {
+                format!("main QP {status} ({rejected} answers rejected by the check)")
+            } else {
+                format!("main QP {status}")
+            }
+        }
+        What::Solved { steps } => format!("main QP solved again after {steps} steps"),
+        What::SafeAction { from, to } => format!("safe action {from} → {to}"),
+        What::ContactBegin {
+            link,
+            shape,
+            obstacle,
+            depth,
+            force,
+        } => format!(
+            "CONTACT {link} {shape} – {obstacle} (depth {}, force {force:.1} N)",
+            mm(*depth)
+        ),
+        What::ContactEnd {
+            link,
+            shape,
+            obstacle,
+            peak_depth,
+            peak_force,
+            steps,
+        } => format!(
+            "contact {link} {shape} – {obstacle} ends after {steps} steps (peak depth {}, peak force {peak_force:.1} N)",
+            mm(*peak_depth)
+        ),
+        What::SelfContactBegin {
+            link,
+            shape,
+            other,
+            other_shape,
+            depth,
+        } => format!(
+            "SELF-CONTACT {link} {shape} – {other} {other_shape} (depth {})",
+            mm(*depth)
+        ),
+        What::SelfContactEnd {
+            link,
+            other,
+            peak_depth,
+            steps,
+            ..
+        } => format!(
+            "self-contact {link} – {other} ends after {steps} steps (peak depth {})",
+            mm(*peak_depth)
+        ),
+        What::JointLimitBegin { joint, side } => format!("joint {joint} at its {side} limit"),
+        What::JointLimitEnd { joint, steps } => {
+            format!("joint {joint} leaves its limit after {steps} steps")
+        }
+        What::SaturationBegin => "motors saturated".to_string(),
+        What::SaturationEnd { steps } => format!("motors follow again after {steps} steps"),
+        What::TaskLost { error } => format!("task lost ({} off)", mm(*error)),
+        What::TaskRegained { after, worst } => {
+            format!("task regained after {after:.3} s (worst {})", mm(*worst))
+        }
+        What::Diverged => "DIVERGED: the run stopped".to_string(),
+    };
+    format!("{:>8.3} s  {what}", e.time)
+}
+
+/// The story in at most `max` lines: the first events, then how many more.
+pub fn story(events: &[Event], max: usize) -> Vec<String> {
+    let mut lines: Vec<String> = events.iter().take(max).map(describe).collect();
+    if events.len() > max {
+        lines.push(format!(
+            "    … and {} more events (events.jsonl)",
+            events.len() - max
+        ));
+    }
+    lines
+}
