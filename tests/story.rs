@@ -19,8 +19,7 @@ fn clearance(args: &[&str]) -> (i32, String) {
         .unwrap();
     (
         out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned()
-            + &String::from_utf8_lossy(&out.stderr),
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr),
     )
 }
 
@@ -98,7 +97,10 @@ fn explain_on_a_collided_stress_seed_tells_margin_safe_actions_and_contact_in_tr
         rec[0].min_clearance.unwrap(),
         summary["min_clearance"]["overall"].as_f64().unwrap()
     );
-    assert_eq!(rec[0].outcome.unwrap().name(), summary["outcome"].as_str().unwrap());
+    assert_eq!(
+        rec[0].outcome.unwrap().name(),
+        summary["outcome"].as_str().unwrap()
+    );
     let margin = 0.05;
     // the first margin entry: the first trace row with an obstacle inside the margin
     let first_in = rows.iter().find(|r| r.closest < margin).unwrap().time;
@@ -106,7 +108,11 @@ fn explain_on_a_collided_stress_seed_tells_margin_safe_actions_and_contact_in_tr
         .iter()
         .find(|e| matches!(e.what, What::MarginEnter { .. }))
         .unwrap();
-    assert!((first_enter.time - first_in).abs() < 1e-9, "{} vs {first_in}", first_enter.time);
+    assert!(
+        (first_enter.time - first_in).abs() < 1e-9,
+        "{} vs {first_in}",
+        first_enter.time
+    );
     // every safe-action change of the trace, in order, and no other
     let mut changes = Vec::new();
     let mut prev = "none".to_string();
@@ -126,10 +132,16 @@ fn explain_on_a_collided_stress_seed_tells_margin_safe_actions_and_contact_in_tr
     assert!(!changes.is_empty(), "seed 5000 takes safe actions");
     assert_eq!(told.len(), changes.len());
     for (a, b) in told.iter().zip(&changes) {
-        assert!((a.0 - b.0).abs() < 1e-9 && a.1 == b.1 && a.2 == b.2, "{a:?} vs {b:?}");
+        assert!(
+            (a.0 - b.0).abs() < 1e-9 && a.1 == b.1 && a.2 == b.2,
+            "{a:?} vs {b:?}"
+        );
     }
     // the first contact: the first trace row with one, same link and obstacle
-    let touch = rows.iter().find(|r| !r.contacts.is_empty()).expect("seed 5000 collides");
+    let touch = rows
+        .iter()
+        .find(|r| !r.contacts.is_empty())
+        .expect("seed 5000 collides");
     let begin = events
         .iter()
         .find(|e| matches!(e.what, What::ContactBegin { .. }))
@@ -137,13 +149,17 @@ fn explain_on_a_collided_stress_seed_tells_margin_safe_actions_and_contact_in_tr
     assert!((begin.time - touch.time).abs() < 1e-9);
     if let What::ContactBegin { link, obstacle, .. } = &begin.what {
         assert!(
-            touch.contacts.starts_with(&format!("{link}/")) && touch.contacts.contains(&format!(":{obstacle}")),
+            touch.contacts.starts_with(&format!("{link}/"))
+                && touch.contacts.contains(&format!(":{obstacle}")),
             "{} vs {link} {obstacle}",
             touch.contacts
         );
     }
     // the printed story names them in that order
-    let pos = |needle: &str| text.find(needle).unwrap_or_else(|| panic!("'{needle}' in {text}"));
+    let pos = |needle: &str| {
+        text.find(needle)
+            .unwrap_or_else(|| panic!("'{needle}' in {text}"))
+    };
     assert!(pos("enters the margin") < pos("safe action none →"));
     assert!(pos("safe action none →") < pos("CONTACT"));
     assert!(text.contains("COLLIDED"), "{text}");
@@ -160,7 +176,11 @@ fn explain_reads_a_finished_run_and_names_a_missing_or_bad_file() {
     assert_eq!(code, 0, "{text}");
     assert!(text.contains("collision free, task kept"), "{text}");
     assert!(text.contains("crosser enters the margin"), "{text}");
-    std::fs::write(out.join("events.jsonl"), "{\"time\": 1.0, \"kind\": \"nonsense\"}\n").unwrap();
+    std::fs::write(
+        out.join("events.jsonl"),
+        "{\"time\": 1.0, \"kind\": \"nonsense\"}\n",
+    )
+    .unwrap();
     let (code, text) = clearance(&["explain", out.to_str().unwrap()]);
     assert_eq!(code, 2, "{text}");
     assert!(text.contains("events.jsonl:1"), "{text}");

@@ -77,15 +77,15 @@ impl Comparison {
     pub fn markdown(&self) -> String {
         let mut s = format!(
             "World `{}`, solver `{}`; figures from each engine's simulated bodies.\n\n\
-             | scheme | engine | collision free | min clearance [mm] | max tracking error [mm] | RMS tracking error [mm] | mean ½‖θ̇‖² | max ½‖θ̇‖² | main QP unsolved: infeasible / not converged / not built | rejected answers | solver iterations mean / max | row switches [1/s] | max joint acceleration [rad/s²] | saturated steps | rate error RMS [rad/s] | longest off task [s] |\n\
-             |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+             | scheme | engine | collision free | task | outcome | min clearance [mm] | max tracking error [mm] | RMS tracking error [mm] | mean ½‖θ̇‖² | max ½‖θ̇‖² | main QP unsolved: infeasible / not converged / not built | rejected answers | solver iterations mean / max | row switches [1/s] | max joint acceleration [rad/s²] | saturated steps | rate error RMS [rad/s] | longest safe-action stretch [s] |\n\
+             |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
             self.world, self.solver
         );
         for r in &self.rows {
             let m = &r.summary;
             let h = &m.hard_moments;
             s += &format!(
-                "| {} | {} | {} | {:.2} | {:.3} | {:.3} | {:.4} | {:.3} | {} / {} / {} of {} | {} | {:.1} / {} | {:.1} | {:.0} | {} | {:.1e} | {:.2} |\n",
+                "| {} | {} | {} | {} | {} | {:.2} | {:.3} | {:.3} | {:.4} | {:.3} | {} / {} / {} of {} | {} | {:.1} / {} | {:.1} | {:.0} | {} | {:.1e} | {:.2} |\n",
                 r.scheme,
                 r.engine,
                 if m.divergence.is_some() {
@@ -95,6 +95,17 @@ impl Comparison {
                 } else {
                     "**no**"
                 },
+                if m.task.kept {
+                    format!("kept (≤ {:.1} mm)", 1e3 * m.task.tolerance)
+                } else {
+                    format!(
+                        "**abandoned** {:.2} s, worst {:.1} mm (tolerance {:.1} mm)",
+                        m.task.time_off,
+                        1e3 * m.task.worst_position_error,
+                        1e3 * m.task.tolerance
+                    )
+                },
+                m.outcome,
                 1e3 * m.min_clearance.overall,
                 1e3 * m.max_tracking_error,
                 1e3 * m.rms_tracking_error,
