@@ -5,7 +5,9 @@
 //! The modules are layers; each imports only those above it in this list:
 //! [`robot`] and [`trajectory`] and [`qp`] → [`scheme`] and [`solver`] → [`control`]
 //! (one step from a [`Measurement`]) → [`physics`] (the engines) → [`world`] (world
-//! files) → [`run`] (the loop, judging, outputs) → [`report`] → [`stress`].
+//! files) → [`run`] (the loop, judging, outputs) → [`report`] → [`stress`]. Beneath them
+//! all, [`input`] holds the bounds every input file is read within (the physical range
+//! of numbers, each kind of file's size cap) and the one guarded reader.
 //!
 //! Run the paper's world in Rapier and in the kinematic twin, and check both verdicts:
 //!
@@ -25,6 +27,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod control;
+pub mod input;
 pub mod physics;
 pub mod qp;
 pub mod report;

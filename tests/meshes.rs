@@ -338,7 +338,11 @@ fn unreadable_and_flat_meshes_are_refused_with_their_path() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("r.urdf");
     let cases: [(&str, Vec<u8>, &str); 4] = [
-        ("junk.stl", b"this is not a mesh".to_vec(), "not a mesh"),
+        (
+            "junk.stl",
+            b"this is not a mesh".to_vec(),
+            "not a valid STL file",
+        ),
         (
             "shape.ply",
             b"ply\nformat ascii 1.0\n".to_vec(),

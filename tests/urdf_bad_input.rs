@@ -329,7 +329,11 @@ fn non_finite_numbers_are_refused_where_they_are() {
             "lower",
             "NaN",
             limit,
-            &["joint 'shoulder'", "lower = NaN", "finite lower < upper"],
+            &[
+                "joint 'shoulder'",
+                "lower = NaN",
+                "lower < upper, both finite",
+            ],
         ),
         (
             "lower",
@@ -421,7 +425,8 @@ fn non_finite_numbers_are_refused_where_they_are() {
         &["joint 'shoulder'", "velocity"],
     );
     assert!(limit(&e), "{e:?}");
-    // huge but finite values inside the tensor that overflow once rotated
+    // huge but finite values inside the tensor that would overflow once rotated:
+    // refused by the 1e6 rule before that
     let e = refused(
         &arm(&[
             ("mass", "0"),
@@ -434,9 +439,12 @@ fn non_finite_numbers_are_refused_where_they_are() {
             ("inertial_rpy", "0.7 0.7 0.7"),
         ]),
         None,
-        &["link 'arm'", "<inertia>"],
+        &["link 'arm'", "<inertia ixx>", "≤ 1e6", "1.7e308"],
     );
-    assert!(link(&e), "{e:?}");
+    assert!(
+        matches!(&e, RobotError::LinkOutOfRange { link, max, .. } if link == "arm" && *max == 1e6),
+        "{e:?}"
+    );
 }
 
 #[test]
@@ -516,8 +524,8 @@ fn inertia_must_be_positive_definite_and_obey_the_triangle_inequality() {
         &[("ixx", "0.0833"), ("iyy", "0.0833"), ("izz", "0.1667")],
         // a valid tensor given in rotated axes, off-diagonal terms and all
         &[("ixx", "2"), ("iyy", "2"), ("izz", "1"), ("ixy", "0.5")],
-        // huge and tiny but consistent
-        &[("ixx", "1e300"), ("iyy", "1e300"), ("izz", "1e300")],
+        // large (within the 1e6 rule) and tiny but consistent
+        &[("ixx", "1e6"), ("iyy", "1e6"), ("izz", "1e6")],
         &[("ixx", "1e-300"), ("iyy", "1e-300"), ("izz", "1e-300")],
     ];
     for overrides in good {
@@ -644,10 +652,19 @@ fn a_chain_through_a_mimic_joint_is_refused_with_both_joints_named() {
         matches!(&e, RobotError::Mimic { joint, mimics, .. } if joint == "wrist" && mimics == "shoulder"),
         "{e:?}"
     );
-    // a chain that ends before it: the hand hangs off the arm, held at 0
-    let r = Robot::from_urdf_str(&text, FILE, None, Some("arm")).unwrap();
-    assert_eq!(r.dof(), 1);
-    assert_eq!(r.links[1].carried, ["hand"]);
+    // a chain that ends before it: the hand hangs off the arm but would move with the
+    // shoulder, which a carried link cannot: refused, both joints named
+    let e = Robot::from_urdf_str(&text, FILE, None, Some("arm")).unwrap_err();
+    assert!(
+        matches!(&e, RobotError::MimicOfChain { joint, mimics, .. } if joint == "wrist" && mimics == "shoulder"),
+        "{e:?}"
+    );
+    for part in [
+        "joint 'wrist' outside the chain",
+        "mimics joint 'shoulder' in the chain",
+    ] {
+        assert!(e.to_string().contains(part), "{part} not in {e}");
+    }
     // without the <mimic> the same chain has two joints
     assert_eq!(load(&with_wrist("")).unwrap().dof(), 2);
 }
@@ -657,9 +674,15 @@ fn the_bundled_panda_loads_with_its_mimic_finger_joint_outside_the_chain() {
     let panda = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/panda/panda.urdf");
     let r = Robot::from_urdf_file(panda, None, Some("panda_hand_tcp")).unwrap();
     assert_eq!(r.dof(), 7);
-    // to the left finger the chain runs through panda_finger_joint1, which mimics nothing
-    let r = Robot::from_urdf_file(panda, None, Some("panda_leftfinger")).unwrap();
-    assert_eq!(r.dof(), 8);
+    // to the left finger the chain runs through panda_finger_joint1, which mimics
+    // nothing, but the right finger (off the chain) mimics it: it would move with the
+    // chain, and links off the chain are held still, so the chain is refused
+    let e = Robot::from_urdf_file(panda, None, Some("panda_leftfinger")).unwrap_err();
+    assert!(
+        matches!(&e, RobotError::MimicOfChain { joint, mimics, .. }
+            if joint == "panda_finger_joint2" && mimics == "panda_finger_joint1"),
+        "{e:?}"
+    );
     // the right finger's joint mimics the left finger's
     let e = Robot::from_urdf_file(panda, None, Some("panda_rightfinger")).unwrap_err();
     assert!(
@@ -723,7 +746,7 @@ fn links_off_the_chain_are_checked_now_that_their_mass_counts() {
         matches!(&e, RobotError::Axis { joint, .. } if joint == "grip"),
         "{e:?}"
     );
-    // finite masses whose sum is not
+    // masses beyond the 1e6 rule (whose sum would not even be finite)
     let text = arm(&[("mass", "1e308")]).replace(
         "</robot>",
         &format!(
@@ -735,13 +758,10 @@ fn links_off_the_chain_are_checked_now_that_their_mass_counts() {
     );
     let e = Robot::from_urdf_str(&text, FILE, None, Some("arm")).unwrap_err();
     assert!(
-        matches!(&e, RobotError::NonFiniteLink { link, .. } if link == "arm"),
+        matches!(&e, RobotError::Mass { link, .. } if link == "arm"),
         "{e:?}"
     );
-    assert!(
-        e.to_string().contains("merged with the links it carries"),
-        "{e}"
-    );
+    assert!(e.to_string().contains("≤ 1e6 kg"), "{e}");
     // its collision shapes are not the chain's, so they are not even read
     let mesh = r#"<collision><geometry><mesh filename="nowhere.stl"/></geometry></collision>"#;
     let r = hanging(&format!("{}{mesh}", mass("1", "0.01")), limits).unwrap();

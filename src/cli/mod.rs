@@ -1,6 +1,9 @@
 //! Argument parsing and the exit-code contract: 0 ok, 1 an expectation failed, 2 bad input.
 //! Standard output goes through [`out!`] / [`outln!`]: a reader that closes the pipe
 //! early (`clearance run … | head`) ends the output, never the command or its exit code.
+//! Standard error goes through [`write_stderr`]: `eprintln!` is redefined below, before
+//! any subcommand's module, so that a failed write to stderr (`2>/dev/full`, a closed
+//! pipe) is dropped instead of panicking — there is nowhere left to report it.
 
 /// `print!` to standard output through [`write_stdout`]: a closed pipe stops the output
 /// quietly; evaluates to `miette::Result<()>` (another write error is an error).
@@ -14,6 +17,14 @@ macro_rules! out {
 macro_rules! outln {
     ($($arg:tt)*) => {
         $crate::cli::write_stdout(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `eprintln!` through [`write_stderr`]: shadows the standard macro in this module and
+/// every module declared after it, so no write to standard error can panic.
+macro_rules! eprintln {
+    ($($arg:tt)*) => {
+        $crate::cli::write_stderr(format_args!("{}\n", format_args!($($arg)*)))
     };
 }
 
@@ -50,6 +61,12 @@ pub(crate) fn write_stdout(args: fmt::Arguments<'_>) -> miette::Result<()> {
         }
         Err(e) => Err(miette::miette!("cannot write to standard output: {e}")),
     }
+}
+
+/// Writes to standard error, dropping a failed write: a warning or an error message that
+/// cannot be written has nowhere else to go, and the exit status still tells.
+pub(crate) fn write_stderr(args: fmt::Arguments<'_>) {
+    let _ = std::io::stderr().lock().write_fmt(args);
 }
 
 /// Whether standard output has been closed by its reader (see [`write_stdout`]).

@@ -21,7 +21,7 @@ pub(crate) struct Args {
     /// Solve every line from a zero state instead of warm-starting from the previous line.
     #[arg(long)]
     cold: bool,
-    /// JSON Lines file of problems (default: standard input).
+    /// JSON Lines file of problems, a regular file (default: standard input, for streams).
     file: Option<PathBuf>,
 }
 
@@ -128,10 +128,17 @@ pub(crate) fn run(a: Args) -> Result<ExitCode> {
     let (name, mut input): (String, Box<dyn BufRead>) = match &a.file {
         Some(p) => (
             p.display().to_string(),
+            // a regular file only (a FIFO could block the open forever, a device never
+            // end); a stream comes on standard input. Memory is bounded per line.
             Box::new(BufReader::new(
-                std::fs::File::open(p)
+                clearance::input::open_regular(p, u64::MAX)
                     .into_diagnostic()
-                    .wrap_err_with(|| format!("cannot open {}", p.display()))?,
+                    .wrap_err_with(|| {
+                        format!(
+                            "cannot read {} (a stream goes to standard input: clearance qp < FILE)",
+                            p.display()
+                        )
+                    })?,
             )),
         ),
         None => ("<stdin>".into(), Box::new(BufReader::new(std::io::stdin()))),

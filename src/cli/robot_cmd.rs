@@ -65,7 +65,7 @@ pub(crate) fn run(a: Args) -> Result<ExitCode> {
         .filter(|s| matches!(s.geometry, clearance::robot::Geometry::Mesh { .. }))
         .count();
     if meshes > 0 {
-        println!("{meshes} collision meshes (collided with as convex hulls)");
+        outln!("{meshes} collision meshes (collided with as convex hulls)")?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -131,7 +131,7 @@ fn differing<'a>(
 
 fn read_identity(dir: &Path) -> Result<serde_json::Value> {
     let path = dir.join("sweep.json");
-    let text = std::fs::read_to_string(&path)
+    let text = clearance::input::read_text(&path, clearance::input::MAX_SUMMARY_BYTES)
         .into_diagnostic()
         .wrap_err_with(|| {
             format!(

@@ -16,12 +16,13 @@ pub(crate) struct ViewArgs {
 
 pub(crate) fn run(a: ViewArgs) -> Result<ExitCode> {
     let path = a.dir.join("playback.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| {
-        miette!(
-            "{}: cannot read ({e}); expected the outputs of `clearance run`",
-            path.display()
-        )
-    })?;
+    let text =
+        clearance::input::read_text(&path, clearance::input::MAX_PLAYBACK_BYTES).map_err(|e| {
+            miette!(
+                "{}: cannot read ({e}); expected the outputs of `clearance run`",
+                path.display()
+            )
+        })?;
     let playback: Playback = serde_json::from_str(&text).map_err(|e| {
         miette!(
             "{}:{}:{}: {e}; expected the playback.json of `clearance run`",

@@ -17,17 +17,38 @@ pub fn self_collision_pairs(
     q_ref: &[f64],
 ) -> Vec<(usize, usize)> {
     let poses = robot.forward(q_ref).links;
+    // movable[i]: movable joints among joints[..i], so the count between links a < b
+    // is movable[b] - movable[a] (O(1) per pair: O(n²) in all, not O(n³))
+    let mut movable = Vec::with_capacity(robot.joints.len() + 1);
+    movable.push(0usize);
+    for j in &robot.joints {
+        movable.push(movable[movable.len() - 1] + usize::from(j.kind.is_movable()));
+    }
+    // each link's shapes' bounding spheres at the reference pose
+    let spheres: Vec<Vec<(nalgebra::Point3<f64>, f64)>> = links
+        .iter()
+        .zip(&poses)
+        .map(|(shapes, pose)| {
+            shapes
+                .iter()
+                .map(|s| (pose * s.bound.0, s.bound.1))
+                .collect()
+        })
+        .collect();
     let mut out = Vec::new();
     for a in 0..links.len() {
         for b in a + 1..links.len() {
-            let joints_between = robot.joints[a..b]
-                .iter()
-                .filter(|j| j.kind.is_movable())
-                .count();
-            if links[a].is_empty() || links[b].is_empty() || joints_between <= 1 {
+            if links[a].is_empty() || links[b].is_empty() || movable[b] - movable[a] <= 1 {
                 continue;
             }
-            let apart = closest(links, &poses, a, b).is_none_or(|(p, _)| p.distance > 0.0);
+            // bounding spheres apart: the shapes are apart, no exact query needed
+            let may_touch = spheres[a].iter().any(|(ca, ra)| {
+                spheres[b]
+                    .iter()
+                    .any(|(cb, rb)| (ca - cb).norm() <= ra + rb)
+            });
+            let apart =
+                !may_touch || closest(links, &poses, a, b).is_none_or(|(p, _)| p.distance > 0.0);
             if apart {
                 out.push((a, b));
             }

@@ -1,5 +1,6 @@
 //! Errors met while loading a chain or using it.
 
+use super::MeshError;
 use std::path::PathBuf;
 
 /// What went wrong with a URDF or a joint vector. Fields are named for what they hold;
@@ -23,6 +24,31 @@ pub enum RobotError {
         file: PathBuf,
         line: usize,
         max: usize,
+    },
+    /// More elements or attributes than any robot description has, counted before
+    /// parsing so that the parser's memory stays bounded.
+    #[error("{}: more than {max} XML {what} (the limit is passed at line {line}); expected at most {max}", file.display())]
+    TooManyElements {
+        file: PathBuf,
+        line: usize,
+        what: String,
+        max: usize,
+    },
+    /// The root element is not `<robot>`: an SDFormat `<sdf>` or `<model>`, an MJCF
+    /// `<mujoco>`, or other XML given where a URDF was expected.
+    #[error("{}: not a URDF: the root element (line {line}) is <{root}>, as in {looks_like}; expected <robot> (a URDF)", file.display())]
+    NotUrdf {
+        file: PathBuf,
+        line: usize,
+        root: String,
+        looks_like: String,
+    },
+    /// A xacro template (`<xacro:…>` elements) given where a URDF was expected.
+    #[error("{}: a xacro template, not a URDF: <{element}> at line {line}; expected the URDF it expands to (xacro FILE > robot.urdf)", file.display())]
+    Xacro {
+        file: PathBuf,
+        line: usize,
+        element: String,
     },
     /// The XML or URDF structure is malformed.
     #[error("{}: not a valid URDF: {message}", file.display())]
@@ -65,6 +91,15 @@ pub enum RobotError {
     /// The link graph has no single root.
     #[error("{}: expected exactly one root link, found {found}", file.display())]
     Roots { file: PathBuf, found: String },
+    /// More joints between base and tip than [`crate::robot::MAX_CHAIN_JOINTS`].
+    #[error("{}: the chain from '{base}' to '{tip}' has {joints} joints; expected at most {max} (the controller's QP takes one variable per movable joint)", file.display())]
+    ChainTooLong {
+        file: PathBuf,
+        base: String,
+        tip: String,
+        joints: usize,
+        max: usize,
+    },
     /// The tip is not below the base.
     #[error("{}: link '{tip}' is not below link '{base}'", file.display())]
     NotBelow {
@@ -88,10 +123,25 @@ pub enum RobotError {
     },
     /// A movable joint of the chain whose position follows another joint's (`<mimic>`):
     /// the chain has one independent position per movable joint. A `<mimic>` joint
-    /// outside the chain is held at 0 like any joint there (see
+    /// outside the chain is held at rest following the joint it mimics at rest (see
     /// [`crate::robot::Link::carried`]); on a fixed joint it couples nothing and is ignored.
     #[error("{}: joint '{joint}' in the chain mimics joint '{mimics}' (<mimic>); coupled joints are not supported: expected a base and tip whose chain runs through no <mimic> joint", file.display())]
     Mimic {
+        file: PathBuf,
+        joint: String,
+        mimics: String,
+    },
+    /// A `<mimic>` joint outside the chain naming a joint that does not exist (or itself).
+    #[error("{}: joint '{joint}' mimics joint '{mimics}' (<mimic joint>), which is not another joint of the URDF", file.display())]
+    MimicTarget {
+        file: PathBuf,
+        joint: String,
+        mimics: String,
+    },
+    /// A `<mimic>` joint outside the chain that follows a movable joint in the chain: its
+    /// links would move with the chain, which links carried off the chain cannot.
+    #[error("{}: joint '{joint}' outside the chain mimics joint '{mimics}' in the chain (<mimic>); the links below it would move with '{mimics}', but links off the chain are held still: expected a chain whose tip is below '{joint}', or no <mimic> on a chain joint", file.display())]
+    MimicOfChain {
         file: PathBuf,
         joint: String,
         mimics: String,
@@ -122,6 +172,25 @@ pub enum RobotError {
         field: String,
         got: String,
     },
+    /// A finite number in a joint's `<origin>` beyond [`crate::input::MAX_MAGNITUDE`].
+    #[error("{}: joint '{joint}': {field} must be of magnitude ≤ {max:e} (the rule for every length and angle read), got {got}", file.display())]
+    JointOutOfRange {
+        file: PathBuf,
+        joint: String,
+        field: String,
+        got: String,
+        max: f64,
+    },
+    /// A finite number in a link (inertial or collision origin, inertia entry) beyond
+    /// [`crate::input::MAX_MAGNITUDE`].
+    #[error("{}: link '{link}': {field} must be of magnitude ≤ {max:e} (the rule for every length, angle, mass and inertia read), got {got}", file.display())]
+    LinkOutOfRange {
+        file: PathBuf,
+        link: String,
+        field: String,
+        got: String,
+        max: f64,
+    },
     /// A NaN or infinite number in a link (inertial or collision origin, inertia entry).
     #[error("{}: link '{link}': {field} must be finite, got {got}", file.display())]
     NonFiniteLink {
@@ -131,7 +200,7 @@ pub enum RobotError {
         got: String,
     },
     /// A negative or non-finite link mass.
-    #[error("{}: link '{link}': <mass value> must be finite and ≥ 0 (0 means massless), got {got}", file.display())]
+    #[error("{}: link '{link}': <mass value> must be finite, ≥ 0 (0 means massless) and ≤ {:e} kg, got {got}", file.display(), crate::input::MAX_MAGNITUDE)]
     Mass {
         file: PathBuf,
         link: String,
@@ -152,14 +221,15 @@ pub enum RobotError {
         filename: String,
         looked: String,
     },
-    /// A collision mesh file that exists but cannot be read or used.
-    #[error("{}: link '{link}': cannot use collision mesh '{filename}' ({}): {message}", file.display(), path.display())]
+    /// A collision mesh file that exists but cannot be read or used: `problem` says what
+    /// and where in the mesh file.
+    #[error("{}: link '{link}': cannot use collision mesh '{filename}' ({}): {problem}", file.display(), path.display())]
     MeshRead {
         file: PathBuf,
         link: String,
         filename: String,
         path: PathBuf,
-        message: String,
+        problem: Box<MeshError>,
     },
     /// A shape with non-positive or non-finite size.
     #[error("{}: link '{link}': collision {shape} has an invalid size: {problem}", file.display())]

@@ -9,11 +9,14 @@ mod kinematics;
 mod mass;
 mod mesh;
 mod urdf;
+mod xml_scan;
 
+pub use crate::input::{MAX_MESH_BYTES, MAX_URDF_BYTES};
 pub use error::RobotError;
 pub use kinematics::Frames;
-pub use mesh::{MAX_MESH_BYTES, PackagePaths};
-pub use urdf::{MAX_URDF_BYTES, MAX_XML_DEPTH};
+pub use mesh::{MAX_MESH_TRIANGLES, MAX_MESH_VERTICES, MeshError, MeshPlace, PackagePaths};
+pub use urdf::MAX_CHAIN_JOINTS;
+pub use xml_scan::{MAX_XML_ATTRIBUTES, MAX_XML_DEPTH, MAX_XML_ELEMENTS};
 
 use nalgebra::{Isometry3, Matrix3, Point3, Unit, Vector3};
 use std::path::PathBuf;
@@ -142,8 +145,10 @@ pub struct Link {
     /// The links outside the chain that hang off this one through joints that are not
     /// in the chain (depth first, each link's joints in URDF order). Each is held where
     /// its joints put it at position 0, clamped into a revolute or prismatic joint's
-    /// `<limit>` (continuous, floating, planar and spherical joints at their `<origin>`; a
-    /// `<mimic>` there is not followed): the Panda's fingers closed, at 0 of [0, 0.04] m.
+    /// `<limit>` (continuous, floating, planar and spherical joints at their `<origin>`),
+    /// a `<mimic>` joint at `offset + multiplier ×` the rest position of the joint it
+    /// mimics, which must be off the chain too: the Panda's fingers closed, at 0 of
+    /// [0, 0.04] m.
     /// Their mass properties are merged into [`Link::inertial`]; their collision shapes
     /// are not (a URDF whose off-chain links should collide gives their shapes to the
     /// chain link, as `robots/panda/panda.urdf` does for the fingers).

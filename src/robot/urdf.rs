@@ -2,112 +2,44 @@
 //! everything the controller and the simulator rely on.
 
 use super::mesh::{self, MeshProblem, PackagePaths};
+use super::xml_scan::{self, MAX_XML_DEPTH, XmlLimit};
 use super::{
     Geometry, Inertial, Joint, JointKind, JointLimits, Link, LinkShape, Robot, RobotError,
     UrdfOptions,
 };
+use crate::input::{MAX_MAGNITUDE, MAX_URDF_BYTES, ReadError, read_text, show as number};
 use nalgebra::{Isometry3, Matrix3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::{HashMap, HashSet};
-use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Largest URDF file read [bytes]: far above any real robot description, and a bound
-/// on the memory a wrong path (a log, a disk image) can take.
-pub const MAX_URDF_BYTES: u64 = 64 << 20;
-
-/// Deepest element nesting accepted. The XML parser and urdf-rs recurse once per level,
-/// so a pathological file could overflow the stack; real URDFs are under 10 deep.
-pub const MAX_XML_DEPTH: usize = 256;
+/// Most joints (fixed and movable) a chain from base to tip may have: the controller's
+/// QP has one variable per movable joint (at most [`crate::qp::MAX_VARIABLES`], also
+/// 1000), and self-collision checks up to n²/2 link pairs (about 500 000 here). Real
+/// arms have under 50.
+pub const MAX_CHAIN_JOINTS: usize = 1000;
 
 /// Relative slack on the triangle inequality of principal moments, so a flat plate whose
 /// moments were rounded when written down (e.g. 0.0833 + 0.0833 vs 0.1667) still loads.
 const TRIANGLE_TOLERANCE: f64 = 1e-3;
 
 pub(super) fn load_file(file: PathBuf, options: &UrdfOptions) -> Result<Robot, RobotError> {
-    let bytes = read_capped(&file, MAX_URDF_BYTES).map_err(|e| match e {
-        ReadError::Io(message) => RobotError::Io {
-            file: file.clone(),
-            message,
-        },
+    let text = read_text(&file, MAX_URDF_BYTES).map_err(|e| match e {
         ReadError::NotAFile(kind) => RobotError::NotAFile {
             file: file.clone(),
             kind: kind.into(),
         },
-        ReadError::TooLarge(size) => RobotError::TooLarge {
+        ReadError::TooLarge { size, max } => RobotError::TooLarge {
             file: file.clone(),
             size,
-            max: MAX_URDF_BYTES,
+            max,
+        },
+        other => RobotError::Io {
+            file: file.clone(),
+            message: other.to_string(),
         },
     })?;
-    let text = String::from_utf8(bytes).map_err(|e| RobotError::Io {
-        file: file.clone(),
-        message: format!("not UTF-8 text: {e}"),
-    })?;
     load_str(&text, file, options)
-}
-
-/// Why a file could not be read whole.
-#[derive(Debug)]
-pub(super) enum ReadError {
-    /// The operating system's message.
-    Io(String),
-    /// What the path is instead of a regular file.
-    NotAFile(&'static str),
-    /// Its size in bytes, over the cap.
-    TooLarge(u64),
-}
-
-/// Reads a regular file of at most `max` bytes. Directories, devices (`/dev/zero` never
-/// ends) and FIFOs (opening one blocks) are refused from their metadata, unopened.
-pub(super) fn read_capped(file: &Path, max: u64) -> Result<Vec<u8>, ReadError> {
-    let io = |e: std::io::Error| ReadError::Io(e.to_string());
-    let regular = |meta: &std::fs::Metadata| -> Result<(), ReadError> {
-        if !meta.is_file() {
-            return Err(ReadError::NotAFile(file_kind(&meta.file_type())));
-        }
-        if meta.len() > max {
-            return Err(ReadError::TooLarge(meta.len()));
-        }
-        Ok(())
-    };
-    regular(&std::fs::metadata(file).map_err(io)?)?;
-    let handle = std::fs::File::open(file).map_err(io)?;
-    // The path may have been replaced since the check: check what was opened, and
-    // never read past the cap even if the file grows meanwhile.
-    let meta = handle.metadata().map_err(io)?;
-    regular(&meta)?;
-    let mut bytes = Vec::with_capacity(meta.len() as usize);
-    handle.take(max + 1).read_to_end(&mut bytes).map_err(io)?;
-    if bytes.len() as u64 > max {
-        return Err(ReadError::TooLarge(bytes.len() as u64));
-    }
-    Ok(bytes)
-}
-
-/// What a non-regular file is, for the error message.
-fn file_kind(t: &std::fs::FileType) -> &'static str {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileTypeExt;
-        if t.is_fifo() {
-            return "a FIFO";
-        }
-        if t.is_char_device() {
-            return "a character device";
-        }
-        if t.is_block_device() {
-            return "a block device";
-        }
-        if t.is_socket() {
-            return "a socket";
-        }
-    }
-    if t.is_dir() {
-        "a directory"
-    } else {
-        "not a plain file"
-    }
 }
 
 pub(super) fn load_str(
@@ -115,11 +47,39 @@ pub(super) fn load_str(
     file: PathBuf,
     options: &UrdfOptions,
 ) -> Result<Robot, RobotError> {
-    if let Some(line) = too_deep(text, MAX_XML_DEPTH) {
-        return Err(RobotError::TooDeep {
+    if let Err(limit) = xml_scan::check(text) {
+        return Err(match limit {
+            XmlLimit::Depth { line } => RobotError::TooDeep {
+                file,
+                line,
+                max: MAX_XML_DEPTH,
+            },
+            other => {
+                let (line, what, max) = other.parts();
+                RobotError::TooManyElements {
+                    file,
+                    line,
+                    what: what.into(),
+                    max,
+                }
+            }
+        });
+    }
+    if let Some((root, line)) = xml_scan::root(text)
+        && root != "robot"
+    {
+        return Err(RobotError::NotUrdf {
             file,
             line,
-            max: MAX_XML_DEPTH,
+            root: root.into(),
+            looks_like: looks_like(root).into(),
+        });
+    }
+    if let Some((element, line)) = xml_scan::first_with_prefix(text, "xacro:") {
+        return Err(RobotError::Xacro {
+            file,
+            line,
+            element: element.into(),
         });
     }
     let urdf = urdf_rs::read_from_string(text).map_err(|e| RobotError::Parse {
@@ -134,70 +94,16 @@ pub(super) fn load_str(
     .chain(options.base.as_deref(), options.tip.as_deref())
 }
 
-/// The line where element nesting first exceeds `max`, if it does: one linear pass
-/// over the raw text, before the recursive parser sees it. Comments, CDATA, processing
-/// instructions and declarations are skipped and quoted attribute values may hold `>`,
-/// so only real element nesting counts; malformed text is left to the parser.
-fn too_deep(text: &str, max: usize) -> Option<usize> {
-    let b = text.as_bytes();
-    let find = |from: usize, pat: &[u8]| -> Option<usize> {
-        b.get(from..)?
-            .windows(pat.len())
-            .position(|w| w == pat)
-            .map(|p| from + p + pat.len())
-    };
-    let mut depth = 0usize;
-    let mut i = 0;
-    while let Some(p) = b.get(i..).and_then(|r| r.iter().position(|&c| c == b'<')) {
-        let at = i + p;
-        let rest = &b[at..];
-        i = if rest.starts_with(b"<!--") {
-            find(at + 4, b"-->")?
-        } else if rest.starts_with(b"<![CDATA[") {
-            find(at + 9, b"]]>")?
-        } else if rest.starts_with(b"<?") {
-            find(at + 2, b"?>")?
-        } else if rest.starts_with(b"<!") {
-            // <!DOCTYPE …>, possibly with an internal subset in brackets
-            let mut brackets = 0usize;
-            let end = rest.iter().enumerate().position(|(k, &c)| match c {
-                b'[' => {
-                    brackets += 1;
-                    false
-                }
-                b']' => {
-                    brackets = brackets.saturating_sub(1);
-                    false
-                }
-                b'>' => brackets == 0 && k > 0,
-                _ => false,
-            })?;
-            at + end + 1
-        } else if rest.starts_with(b"</") {
-            depth = depth.saturating_sub(1);
-            find(at + 2, b">")?
-        } else {
-            // start tag: find its '>' outside quoted attribute values
-            let mut quote = None;
-            let end = rest.iter().enumerate().skip(1).position(|(_, &c)| {
-                match quote {
-                    Some(q) if c == q => quote = None,
-                    Some(_) => {}
-                    None if c == b'"' || c == b'\'' => quote = Some(c),
-                    None => return c == b'>',
-                }
-                false
-            })? + 1;
-            if rest[end - 1] != b'/' {
-                depth += 1;
-                if depth > max {
-                    return Some(1 + b[..at].iter().filter(|&&c| c == b'\n').count());
-                }
-            }
-            at + end + 1
-        };
+/// What a file whose root element is `root` (not `<robot>`) looks like, for the message.
+fn looks_like(root: &str) -> &'static str {
+    match root {
+        "sdf" | "model" | "world" => "an SDFormat (Gazebo) description",
+        "mujoco" => "an MJCF (MuJoCo) model",
+        "COLLADA" => "a COLLADA mesh",
+        "xacro" => "a xacro template",
+        "urdf" => "a misnamed URDF (the root element of a URDF is <robot>)",
+        _ => "some other XML",
     }
-    None
 }
 
 /// The link tree as [`Loader::chain`] indexed it, and which links are on the chain.
@@ -208,6 +114,8 @@ struct Tree<'m, 'u> {
     children: &'m HashMap<&'u str, Vec<&'u urdf_rs::Joint>>,
     /// The chain's links.
     on_chain: &'m HashSet<&'u str>,
+    /// Every joint by name (for `<mimic joint>`).
+    joints: &'m HashMap<&'u str, &'u urdf_rs::Joint>,
 }
 
 struct Loader<'a> {
@@ -226,17 +134,20 @@ fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
     )
 }
 
-/// The first of `<origin xyz>` and `<origin rpy>` holding a NaN or infinity.
-fn non_finite_origin(p: &urdf_rs::Pose) -> Option<(&'static str, String)> {
-    [("xyz", &p.xyz.0), ("rpy", &p.rpy.0)]
-        .into_iter()
-        .find(|(_, v)| !v.iter().all(|c| c.is_finite()))
-        .map(|(name, v)| (name, vector(v)))
+/// Whether a URDF number obeys the input rule: finite, of magnitude at most
+/// [`MAX_MAGNITUDE`] (m, rad, kg, kg·m², m/s or rad/s, N or N·m).
+fn in_range(v: f64) -> bool {
+    v.is_finite() && v.abs() <= MAX_MAGNITUDE
+}
+
+/// `<origin xyz>` and `<origin rpy>` by name.
+fn origin_parts(p: &urdf_rs::Pose) -> [(&'static str, &[f64]); 2] {
+    [("xyz", &p.xyz.0[..]), ("rpy", &p.rpy.0[..])]
 }
 
 /// `[x, y, z]` for messages.
 fn vector(v: &[f64]) -> String {
-    let parts: Vec<String> = v.iter().map(|c| c.to_string()).collect();
+    let parts: Vec<String> = v.iter().map(|c| number(*c)).collect();
     format!("[{}]", parts.join(" "))
 }
 
@@ -429,13 +340,29 @@ impl Loader<'_> {
             }
         }
         path.reverse();
+        if path.len() > MAX_CHAIN_JOINTS {
+            return Err(RobotError::ChainTooLong {
+                file: file.clone(),
+                base: base.into(),
+                tip: tip.into(),
+                joints: path.len(),
+                max: MAX_CHAIN_JOINTS,
+            });
+        }
         let on_chain: HashSet<&str> = std::iter::once(base)
             .chain(path.iter().map(|j| j.child.link.as_str()))
+            .collect();
+        let joints_by_name: HashMap<&str, &urdf_rs::Joint> = self
+            .urdf
+            .joints
+            .iter()
+            .map(|j| (j.name.as_str(), j))
             .collect();
         let tree = Tree {
             links: &links,
             children: &children,
             on_chain: &on_chain,
+            joints: &joints_by_name,
         };
         let mut chain_links = vec![self.link(links[base], &tree)?];
         let mut joints = Vec::with_capacity(path.len());
@@ -525,14 +452,7 @@ impl Loader<'_> {
                 joint: j.name.clone(),
             });
         }
-        if let Some((name, got)) = non_finite_origin(&j.origin) {
-            return Err(RobotError::NonFiniteJoint {
-                file: self.file.clone(),
-                joint: j.name.clone(),
-                field: format!("<origin {name}>"),
-                got,
-            });
-        }
+        self.joint_origin(j)?;
         let axis = if kind.is_movable() {
             unit_axis(Vector3::from(j.axis.xyz.0)).ok_or_else(|| RobotError::Axis {
                 file: self.file.clone(),
@@ -556,8 +476,77 @@ impl Loader<'_> {
         })
     }
 
-    /// Position limits finite with lower < upper (a continuous joint has none), and
-    /// finite positive velocity and effort.
+    /// The joint's `<origin>` within the input rule.
+    fn joint_origin(&self, j: &urdf_rs::Joint) -> Result<(), RobotError> {
+        for (name, v) in origin_parts(&j.origin) {
+            self.joint_numbers(j, format!("<origin {name}>"), v)?;
+        }
+        Ok(())
+    }
+
+    /// Numbers `v` of joint `j`'s `field` within the input rule.
+    fn joint_numbers(
+        &self,
+        j: &urdf_rs::Joint,
+        field: String,
+        v: &[f64],
+    ) -> Result<(), RobotError> {
+        if v.iter().all(|c| in_range(*c)) {
+            return Ok(());
+        }
+        let got = if v.len() == 1 {
+            number(v[0])
+        } else {
+            vector(v)
+        };
+        Err(if v.iter().all(|c| c.is_finite()) {
+            RobotError::JointOutOfRange {
+                file: self.file.clone(),
+                joint: j.name.clone(),
+                field,
+                got,
+                max: MAX_MAGNITUDE,
+            }
+        } else {
+            RobotError::NonFiniteJoint {
+                file: self.file.clone(),
+                joint: j.name.clone(),
+                field,
+                got,
+            }
+        })
+    }
+
+    /// Numbers `v` of link `link`'s `field` within the input rule.
+    fn link_numbers(&self, link: &str, field: String, v: &[f64]) -> Result<(), RobotError> {
+        if v.iter().all(|c| in_range(*c)) {
+            return Ok(());
+        }
+        let got = if v.len() == 1 {
+            number(v[0])
+        } else {
+            vector(v)
+        };
+        Err(if v.iter().all(|c| c.is_finite()) {
+            RobotError::LinkOutOfRange {
+                file: self.file.clone(),
+                link: link.into(),
+                field,
+                got,
+                max: MAX_MAGNITUDE,
+            }
+        } else {
+            RobotError::NonFiniteLink {
+                file: self.file.clone(),
+                link: link.into(),
+                field,
+                got,
+            }
+        })
+    }
+
+    /// Position limits with lower < upper (a continuous joint has none), velocity and
+    /// effort > 0, each finite and of magnitude at most [`MAX_MAGNITUDE`].
     fn limits(&self, j: &urdf_rs::Joint, kind: JointKind) -> Result<JointLimits, RobotError> {
         let l = &j.limit;
         let err = |problem: String| RobotError::Limit {
@@ -569,23 +558,23 @@ impl Loader<'_> {
             (f64::NEG_INFINITY, f64::INFINITY)
         } else {
             // strict: an empty range leaves nothing to sample or to move in
-            if !(l.lower.is_finite() && l.upper.is_finite() && l.lower < l.upper) {
+            if !(in_range(l.lower) && in_range(l.upper) && l.lower < l.upper) {
                 return Err(err(format!(
-                    "expected finite lower < upper, got lower = {}, upper = {}",
+                    "expected lower < upper, both finite and of magnitude ≤ {MAX_MAGNITUDE:e}, got lower = {}, upper = {}",
                     l.lower, l.upper
                 )));
             }
             (l.lower, l.upper)
         };
-        if !(l.velocity > 0.0 && l.velocity.is_finite()) {
+        if !(l.velocity > 0.0 && in_range(l.velocity)) {
             return Err(err(format!(
-                "expected a finite velocity > 0, got {}",
+                "expected a finite velocity > 0 and ≤ {MAX_MAGNITUDE:e}, got {}",
                 l.velocity
             )));
         }
-        if !(l.effort > 0.0 && l.effort.is_finite()) {
+        if !(l.effort > 0.0 && in_range(l.effort)) {
             return Err(err(format!(
-                "expected a finite effort > 0, got {}",
+                "expected a finite effort > 0 and ≤ {MAX_MAGNITUDE:e}, got {}",
                 l.effort
             )));
         }
@@ -597,9 +586,10 @@ impl Loader<'_> {
         })
     }
 
-    /// Mass properties: finite mass ≥ 0; finite origin and inertia entries; and, when the
-    /// link has mass, an inertia a rigid body can have. A massless link's tensor is unused
-    /// (the simulator gives it a small default mass), so only its finiteness is checked.
+    /// Mass properties: mass ≥ 0, origin and inertia entries, each finite and of magnitude
+    /// at most [`MAX_MAGNITUDE`]; and, when the link has mass, an inertia a rigid body can
+    /// have. A massless link's tensor is unused (the simulator gives it a small default
+    /// mass), so only its range is checked.
     fn inertial(&self, l: &urdf_rs::Link) -> Result<Inertial, RobotError> {
         let i = &l.inertial;
         let non_finite = |field: String, got: String| RobotError::NonFiniteLink {
@@ -609,15 +599,15 @@ impl Loader<'_> {
             got,
         };
         let mass = i.mass.value;
-        if !(mass.is_finite() && mass >= 0.0) {
+        if !(in_range(mass) && mass >= 0.0) {
             return Err(RobotError::Mass {
                 file: self.file.clone(),
                 link: l.name.clone(),
                 got: mass,
             });
         }
-        if let Some((name, got)) = non_finite_origin(&i.origin) {
-            return Err(non_finite(format!("<inertial><origin {name}>"), got));
+        for (name, v) in origin_parts(&i.origin) {
+            self.link_numbers(&l.name, format!("<inertial><origin {name}>"), v)?;
         }
         let t = &i.inertia;
         for (name, v) in [
@@ -628,9 +618,7 @@ impl Loader<'_> {
             ("iyz", t.iyz),
             ("izz", t.izz),
         ] {
-            if !v.is_finite() {
-                return Err(non_finite(format!("<inertia {name}>"), v.to_string()));
-            }
+            self.link_numbers(&l.name, format!("<inertia {name}>"), &[v])?;
         }
         let local = Matrix3::new(
             t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
@@ -683,12 +671,12 @@ impl Loader<'_> {
                 filename: filename.into(),
                 looked: looked.join("; "),
             },
-            MeshProblem::Unreadable { path, message } => RobotError::MeshRead {
+            MeshProblem::Unreadable { path, problem } => RobotError::MeshRead {
                 file: self.file.clone(),
                 link: l.name.clone(),
                 filename: filename.into(),
                 path,
-                message,
+                problem: Box::new(problem),
             },
         };
         let path = mesh::resolve(filename, self.urdf_dir(), self.packages).map_err(problem)?;
@@ -719,7 +707,7 @@ impl Loader<'_> {
             .map(|j| (j, Isometry3::identity()))
             .collect();
         while let Some((j, above)) = stack.pop() {
-            let here = above * self.held(j)?;
+            let here = above * self.held(j, tree)?;
             let child = tree.links[j.child.link.as_str()];
             found.push((child.name.as_str(), self.inertial(child)?.seen_from(&here)));
             stack.extend(off_chain(&child.name).into_iter().map(|j| (j, here)));
@@ -727,42 +715,73 @@ impl Loader<'_> {
         Ok(found)
     }
 
-    /// Pose of a joint's child in its parent's frame with the joint held at position 0,
-    /// clamped into `[lower, upper]` for a revolute or prismatic joint (its `<limit>`;
-    /// non-finite bounds are not clamped to); any other joint at its `<origin>`. For
-    /// joints outside the chain, whose positions nothing sets (a `<mimic>` is not
-    /// followed: the joint it names is held too, or is in the chain).
-    fn held(&self, j: &urdf_rs::Joint) -> Result<Isometry3<f64>, RobotError> {
+    /// Pose of a joint's child in its parent's frame with the joint held at rest, for
+    /// joints outside the chain, whose positions nothing sets: a revolute or prismatic
+    /// joint at position 0 clamped into its `<limit>` (non-finite bounds are not clamped
+    /// to); a `<mimic>` joint (revolute, prismatic or continuous) at `offset + multiplier
+    /// × rest` of the joint it mimics, clamped into its own `<limit>` (its target must
+    /// exist and be off the chain too: a link that moves with a chain joint cannot be
+    /// held); any other joint at its `<origin>`.
+    fn held(&self, j: &urdf_rs::Joint, tree: &Tree<'_, '_>) -> Result<Isometry3<f64>, RobotError> {
         use urdf_rs::JointType as T;
-        if let Some((name, got)) = non_finite_origin(&j.origin) {
-            return Err(RobotError::NonFiniteJoint {
-                file: self.file.clone(),
-                joint: j.name.clone(),
-                field: format!("<origin {name}>"),
-                got,
-            });
-        }
+        self.joint_origin(j)?;
         let origin = pose(&j.origin);
-        let (lower, upper) = (j.limit.lower, j.limit.upper);
-        let position = match j.joint_type {
-            T::Revolute | T::Prismatic if lower.is_finite() && lower > 0.0 => lower,
-            T::Revolute | T::Prismatic if upper.is_finite() && upper < 0.0 => upper,
-            _ => return Ok(origin),
+        let clamped = |t: &urdf_rs::Joint, mut p: f64| {
+            if matches!(t.joint_type, T::Revolute | T::Prismatic) {
+                if t.limit.lower.is_finite() && p < t.limit.lower {
+                    p = t.limit.lower;
+                }
+                if t.limit.upper.is_finite() && p > t.limit.upper {
+                    p = t.limit.upper;
+                }
+            }
+            p
         };
+        let mut position = clamped(j, 0.0);
+        if matches!(j.joint_type, T::Revolute | T::Prismatic | T::Continuous)
+            && let Some(m) = &j.mimic
+        {
+            let target = tree
+                .joints
+                .get(m.joint.as_str())
+                .copied()
+                .filter(|t| t.name != j.name)
+                .ok_or_else(|| RobotError::MimicTarget {
+                    file: self.file.clone(),
+                    joint: j.name.clone(),
+                    mimics: m.joint.clone(),
+                })?;
+            let target_on_chain = tree.on_chain.contains(target.child.link.as_str())
+                && tree.on_chain.contains(target.parent.link.as_str());
+            if target_on_chain && target.joint_type != T::Fixed {
+                return Err(RobotError::MimicOfChain {
+                    file: self.file.clone(),
+                    joint: j.name.clone(),
+                    mimics: target.name.clone(),
+                });
+            }
+            let (multiplier, offset) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
+            self.joint_numbers(j, "<mimic multiplier>".into(), &[multiplier])?;
+            self.joint_numbers(j, "<mimic offset>".into(), &[offset])?;
+            position = clamped(j, offset + multiplier * clamped(target, 0.0));
+        }
+        if position == 0.0 || !matches!(j.joint_type, T::Revolute | T::Prismatic | T::Continuous) {
+            return Ok(origin);
+        }
         let axis = unit_axis(Vector3::from(j.axis.xyz.0)).ok_or_else(|| RobotError::Axis {
             file: self.file.clone(),
             joint: j.name.clone(),
             got: vector(&j.axis.xyz.0),
         })?;
-        let motion = if j.joint_type == T::Revolute {
-            Isometry3::from_parts(
-                Translation3::identity(),
-                UnitQuaternion::from_axis_angle(&axis, position),
-            )
-        } else {
+        let motion = if j.joint_type == T::Prismatic {
             Isometry3::from_parts(
                 Translation3::from(axis.into_inner() * position),
                 UnitQuaternion::identity(),
+            )
+        } else {
+            Isometry3::from_parts(
+                Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&axis, position),
             )
         };
         Ok(origin * motion)
@@ -802,23 +821,18 @@ impl Loader<'_> {
                 shape: shape.into(),
                 problem,
             };
-            let positive = |v: f64| v.is_finite() && v > 0.0;
+            let positive = |v: f64| in_range(v) && v > 0.0;
             let geometry = match &c.geometry {
                 urdf_rs::Geometry::Mesh { filename, scale } => {
-                    if let Some((name, got)) = non_finite_origin(&c.origin) {
-                        return Err(RobotError::NonFiniteLink {
-                            file: self.file.clone(),
-                            link: l.name.clone(),
-                            field: format!("<collision><origin {name}>"),
-                            got,
-                        });
+                    for (name, v) in origin_parts(&c.origin) {
+                        self.link_numbers(&l.name, format!("<collision><origin {name}>"), v)?;
                     }
                     let scale = Vector3::from(scale.as_ref().map_or([1.0; 3], |s| s.0));
-                    if !scale.iter().all(|v| v.is_finite() && *v != 0.0) {
+                    if !scale.iter().all(|v| in_range(*v) && *v != 0.0) {
                         return Err(bad(
                             "mesh",
                             format!(
-                                "expected a finite, non-zero <mesh scale>, got {}",
+                                "expected a non-zero <mesh scale> of magnitude ≤ {MAX_MAGNITUDE:e}, got {}",
                                 vector(scale.as_slice())
                             ),
                         ));
@@ -838,7 +852,9 @@ impl Loader<'_> {
                     if !positive(*radius) {
                         return Err(bad(
                             "sphere",
-                            format!("expected a finite radius > 0, got {radius}"),
+                            format!(
+                                "expected a finite radius > 0 and ≤ {MAX_MAGNITUDE:e} m, got {radius}"
+                            ),
                         ));
                     }
                     Geometry::Sphere { radius: *radius }
@@ -847,7 +863,10 @@ impl Loader<'_> {
                     if !size.0.iter().all(|&v| positive(v)) {
                         return Err(bad(
                             "box",
-                            format!("expected finite sizes > 0, got {}", vector(&size.0)),
+                            format!(
+                                "expected finite sizes > 0 and ≤ {MAX_MAGNITUDE:e} m, got {}",
+                                vector(&size.0)
+                            ),
                         ));
                     }
                     Geometry::Box {
@@ -859,7 +878,7 @@ impl Loader<'_> {
                         return Err(bad(
                             "cylinder",
                             format!(
-                                "expected a finite radius and length > 0, got radius {radius}, length {length}"
+                                "expected a finite radius and length > 0 and ≤ {MAX_MAGNITUDE:e} m, got radius {radius}, length {length}"
                             ),
                         ));
                     }
@@ -869,11 +888,11 @@ impl Loader<'_> {
                     }
                 }
                 urdf_rs::Geometry::Capsule { radius, length } => {
-                    if !(positive(*radius) && length.is_finite() && *length >= 0.0) {
+                    if !(positive(*radius) && in_range(*length) && *length >= 0.0) {
                         return Err(bad(
                             "capsule",
                             format!(
-                                "expected a finite radius > 0 and length ≥ 0, got radius {radius}, length {length}"
+                                "expected a finite radius > 0 and length ≥ 0, each ≤ {MAX_MAGNITUDE:e} m, got radius {radius}, length {length}"
                             ),
                         ));
                     }
@@ -883,13 +902,8 @@ impl Loader<'_> {
                     }
                 }
             };
-            if let Some((name, got)) = non_finite_origin(&c.origin) {
-                return Err(RobotError::NonFiniteLink {
-                    file: self.file.clone(),
-                    link: l.name.clone(),
-                    field: format!("<collision><origin {name}>"),
-                    got,
-                });
+            for (name, v) in origin_parts(&c.origin) {
+                self.link_numbers(&l.name, format!("<collision><origin {name}>"), v)?;
             }
             shapes.push(LinkShape {
                 origin: pose(&c.origin),

@@ -220,9 +220,11 @@ pub struct Trace {
 impl Trace {
     /// Reads `trace.csv`; every non-text cell must be a number.
     pub fn read(path: &Path) -> Result<Trace, TraceError> {
-        let text = std::fs::read_to_string(path).map_err(|e| TraceError::Io {
-            path: path.to_path_buf(),
-            message: format!("cannot read: {e}"),
+        let text = crate::input::read_text(path, crate::input::MAX_TRACE_BYTES).map_err(|e| {
+            TraceError::Io {
+                path: path.to_path_buf(),
+                message: format!("cannot read: {e}"),
+            }
         })?;
         Self::parse(&text, path)
     }

@@ -241,10 +241,10 @@ pub fn read_records(path: &Path) -> std::io::Result<Vec<RunRecord>> {
 /// (invalid UTF-8 or not a record; a torn last line from an interrupted sweep is skipped
 /// without a note). Each line is read on its own, so one bad line loses only itself.
 pub fn read_records_noting(path: &Path) -> std::io::Result<(Vec<RunRecord>, Vec<String>)> {
-    let bytes = match std::fs::read(path) {
+    let bytes = match crate::input::read_capped(path, crate::input::MAX_RUNS_BYTES) {
         Ok(b) => b,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok((Vec::new(), Vec::new())),
-        Err(e) => return Err(crate::run::named_io(e, path)),
+        Err(e) if e.is_not_found() => return Ok((Vec::new(), Vec::new())),
+        Err(e) => return Err(std::io::Error::other(format!("{}: {e}", path.display()))),
     };
     let torn_tail = !bytes.is_empty() && !bytes.ends_with(b"\n");
     let lines: Vec<&[u8]> = bytes.split(|b| *b == b'\n').collect();

@@ -7,9 +7,9 @@ use nalgebra::{Point3, Vector3};
 use std::ops::Range;
 use std::path::PathBuf;
 
-/// The largest magnitude any number in a world file may have: beyond it a value is a
-/// typo or an attempt to overflow the physics, not a scenario.
-pub(crate) const MAX_MAGNITUDE: f64 = 1e6;
+/// The largest magnitude any number in a world file may have (the same rule as for
+/// URDFs and meshes; its one home is [`crate::input::MAX_MAGNITUDE`]).
+pub(crate) use crate::input::MAX_MAGNITUDE;
 
 /// Names that become folder names or CSV column names: letters, digits, `_`, `-`, `.`
 /// (not first), at most 64 characters.

@@ -22,7 +22,7 @@ impl World {
     /// Loads a world file with `key=value` overrides (`controller.scheme=none`).
     pub fn load_with(path: impl AsRef<Path>, sets: &[String]) -> Result<World, WorldError> {
         let file = path.as_ref().to_path_buf();
-        let text = std::fs::read_to_string(&file).map_err(|e| {
+        let text = crate::input::read_text(&file, crate::input::MAX_WORLD_BYTES).map_err(|e| {
             WorldError::at(&file, "", None, format!("cannot read the world file: {e}"))
         })?;
         Self::from_str_with(&text, &file, sets)

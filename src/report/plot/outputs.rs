@@ -1,6 +1,7 @@
 //! A run's outputs read back for drawing: trace.csv, summary.json and playback.json.
 
 use super::PlotError;
+use crate::input::{MAX_PLAYBACK_BYTES, MAX_SUMMARY_BYTES};
 use crate::run::trace::col;
 use crate::run::{Playback, Trace, TraceError};
 use std::path::{Path, PathBuf};
@@ -16,8 +17,9 @@ pub struct RunOutputs {
     pub playback: Option<Playback>,
 }
 
-fn read_text(path: &Path) -> Result<String, TraceError> {
-    std::fs::read_to_string(path).map_err(|e| TraceError::Io {
+/// A run's JSON output read within `max` bytes, from a regular file only.
+fn read_text(path: &Path, max: u64) -> Result<String, TraceError> {
+    crate::input::read_text(path, max).map_err(|e| TraceError::Io {
         path: path.to_path_buf(),
         message: format!("cannot read: {e}"),
     })
@@ -36,10 +38,10 @@ impl RunOutputs {
     pub fn read(dir: &Path) -> Result<RunOutputs, PlotError> {
         let trace = Trace::read(&dir.join("trace.csv"))?;
         let path = dir.join("summary.json");
-        let summary = json(&path, &read_text(&path)?)?;
+        let summary = json(&path, &read_text(&path, MAX_SUMMARY_BYTES)?)?;
         let path = dir.join("playback.json");
         let playback = match path.exists() {
-            true => Some(json(&path, &read_text(&path)?)?),
+            true => Some(json(&path, &read_text(&path, MAX_PLAYBACK_BYTES)?)?),
             false => None,
         };
         Ok(RunOutputs {
