@@ -25,7 +25,8 @@ pub const MAX_WORLD_BYTES: u64 = 16 << 20;
 pub const MAX_URDF_BYTES: u64 = 64 << 20;
 
 /// Largest mesh file read [bytes]; what a mesh may hold once read is bounded by
-/// [`crate::robot::MAX_MESH_TRIANGLES`] and [`crate::robot::MAX_MESH_VERTICES`].
+/// [`crate::robot::MAX_MESH_TRIANGLES`], [`crate::robot::MAX_MESH_POSITIONS`] and
+/// [`crate::robot::MAX_MESH_VERTICES`].
 pub const MAX_MESH_BYTES: u64 = 256 << 20;
 
 /// Largest trace.csv read back (`plot`) [bytes]: a 1 000 000-step run (the most a

@@ -309,6 +309,9 @@ pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
     let jobs = a
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if !(1..=stress::MAX_JOBS).contains(&jobs) {
+        return Err(miette!("--jobs {jobs}: expected 1 to {}", stress::MAX_JOBS));
+    }
     if stress::CODE_VERSION.ends_with("unknown") {
         eprintln!(
             "warning: this build does not know its commit (no git at build time; set CLEARANCE_COMMIT when building), so stress-report cannot tell builds apart"
@@ -407,6 +410,12 @@ fn same_sweep(dirs: &[PathBuf], combine_worlds: bool) -> Result<serde_json::Valu
             .filter_map(|(_, s)| serde_json::from_value(s.clone()).ok())
             .collect();
         let Some(&(_, m)) = got.first() else { continue };
+        if m > stress::MAX_SHARDS {
+            return Err(miette!(
+                "a sweep.json among the folders gives a shard count of {m}; expected at most {}",
+                stress::MAX_SHARDS
+            ));
+        }
         let mut seen = vec![0usize; m as usize];
         for &(k, mk) in &got {
             if mk != m || k >= m {

@@ -204,12 +204,26 @@ pub struct SeedPlan {
 /// of runs.jsonl.
 pub const MAX_RUNS: u64 = 10_000_000;
 
+/// Most shards a sweep may be split into (`--shard K/M`, a scheduler's count): a
+/// Kubernetes Indexed Job's own limit on completions; `stress-report` keeps one counter
+/// per shard.
+pub const MAX_SHARDS: u64 = 100_000;
+
+/// Most parallel runs (`--jobs`): each is a thread holding its own world.
+pub const MAX_JOBS: usize = 1024;
+
 impl SeedPlan {
     /// A plan of `runs` seeds from `first`, sharded as `shard` (index, count); refused
     /// beyond [`MAX_RUNS`] or past the largest seed.
     pub fn new(first: u64, runs: u64, shard: (u64, u64)) -> Result<Self, String> {
         if runs == 0 || runs > MAX_RUNS {
             return Err(format!("--runs {runs}: expected 1 to {MAX_RUNS}"));
+        }
+        if shard.1 > MAX_SHARDS {
+            return Err(format!(
+                "shard {}/{}: expected a shard count of at most {MAX_SHARDS}",
+                shard.0, shard.1
+            ));
         }
         if first.checked_add(runs).is_none() {
             return Err(format!(

@@ -6,7 +6,7 @@
 //! attribute counts) before roxmltree parses it (no DTD, a node limit); no `count`,
 //! `stride` or `offset` a file states is ever used to size an allocation — arrays are
 //! read as token streams, keeping only the positions an accessor selects (at most
-//! [`super::MAX_MESH_VERTICES`]) and the corners of the `VERTEX` input, each checked
+//! [`super::MAX_MESH_POSITIONS`]) and the corners of the `VERTEX` input, each checked
 //! against what was actually read. Node instancing is walked with an explicit stack,
 //! at most [`MAX_XML_DEPTH`] deep and [`MAX_XML_ELEMENTS`] visits in all.
 //!
@@ -18,7 +18,7 @@
 //! texture coordinates, `<up_axis>` (the file's axes are taken as the link's),
 //! `<instance_controller>` (skinned meshes). A `<skew>` is refused.
 
-use super::{Builder, MeshError, MeshPlace};
+use super::{Builder, MAX_MESH_POSITIONS, MAX_MESH_TRIANGLES, MeshError, MeshPlace};
 use crate::robot::xml_scan::{self, MAX_XML_DEPTH, MAX_XML_ELEMENTS, XmlLimit};
 use nalgebra::{Matrix4, Point3, Rotation3, Unit, Vector3};
 use roxmltree::{Document, Node, ParsingOptions};
@@ -142,7 +142,7 @@ impl<'a, 'i> Scene<'a, 'i> {
         let root = doc.root_element();
         if root.tag_name().name() != "COLLADA" {
             return Err(malformed(
-                MeshPlace::Line(1),
+                MeshPlace::Line(doc.text_pos_at(root.range().start).row as usize),
                 &format!(
                     "the root element is <{}>; expected <COLLADA>",
                     root.tag_name().name()
@@ -182,6 +182,15 @@ impl<'a, 'i> Scene<'a, 'i> {
 
     fn at(&self, n: Node) -> MeshPlace {
         MeshPlace::Line(self.doc.text_pos_at(n.range().start).row as usize)
+    }
+
+    /// Refuses `more` items on top of `have` beyond `max`, naming `n`'s line (looked up
+    /// only then: finding a line is linear in the file).
+    fn room(&self, what: &str, have: usize, more: usize, max: usize, n: Node) -> Result<(), Fail> {
+        if have as u64 + more as u64 > max as u64 {
+            Builder::room(what, have, more as u64, max, self.at(n))?;
+        }
+        Ok(())
     }
 
     fn problem(&self, n: Node, message: String) -> Fail {
@@ -228,9 +237,21 @@ impl<'a, 'i> Scene<'a, 'i> {
                 parts.insert(id, part);
             }
             let part = &parts[id];
-            let at = self.at(geometry);
-            out.vertex_room(part.positions.len() as u64, at)?;
-            out.triangle_room(part.triangles.len() as u64, at)?;
+            let (nv, nt) = (part.positions.len(), part.triangles.len());
+            self.room(
+                "positions",
+                out.vertices.len(),
+                nv,
+                MAX_MESH_POSITIONS,
+                geometry,
+            )?;
+            self.room(
+                "triangles",
+                out.triangles.len(),
+                nt,
+                MAX_MESH_TRIANGLES,
+                geometry,
+            )?;
             let base = out.vertices.len() as u32;
             out.vertices
                 .extend(part.positions.iter().map(|p| m.transform_point(p)));
@@ -474,7 +495,6 @@ impl<'a, 'i> Scene<'a, 'i> {
         let count = self.whole(accessor, "count", None)?;
         let stride = self.whole(accessor, "stride", Some(1))?;
         let offset = self.whole(accessor, "offset", Some(0))?;
-        let at = self.at(accessor);
         if !(3..=MAX_STRIDE).contains(&stride) {
             return Err(self.problem(
                 accessor,
@@ -483,7 +503,13 @@ impl<'a, 'i> Scene<'a, 'i> {
                 ),
             ));
         }
-        Builder::default().vertex_room(count, at)?;
+        self.room(
+            "positions",
+            0,
+            count.min(usize::MAX as u64) as usize,
+            MAX_MESH_POSITIONS,
+            accessor,
+        )?;
         // the accessor's last value, checked against what the array holds once read
         let last = (count.max(1) - 1)
             .checked_mul(stride)
@@ -589,7 +615,6 @@ impl<'a, 'i> Scene<'a, 'i> {
         };
         let count = self.whole(prim, "count", None)?;
         let n = part.positions.len() as u64;
-        let at = self.at(prim);
         // The corners of one <p>: every stride-th index from the VERTEX offset, checked.
         let corners = |p: Node, out: &mut Vec<u32>| -> Result<u64, Fail> {
             out.clear();
@@ -609,12 +634,12 @@ impl<'a, 'i> Scene<'a, 'i> {
                     );
                 }
                 out.push(i as u32);
-                Builder::room(
+                self.room(
                     "corners of one primitive",
                     out.len(),
                     0,
-                    3 * super::MAX_MESH_TRIANGLES,
-                    self.at(p),
+                    3 * MAX_MESH_TRIANGLES,
+                    p,
                 )?;
             }
             if !read.is_multiple_of(stride) {
@@ -627,12 +652,12 @@ impl<'a, 'i> Scene<'a, 'i> {
         };
         let mut c = Vec::new();
         let tri = |part: &mut Part, t: [u32; 3]| -> Result<(), Fail> {
-            Builder::room(
+            self.room(
                 "triangles",
                 part.triangles.len(),
                 1,
-                super::MAX_MESH_TRIANGLES,
-                at,
+                MAX_MESH_TRIANGLES,
+                prim,
             )?;
             part.triangles.push(t);
             Ok(())

@@ -66,12 +66,13 @@ pub enum MeshError {
     /// A vertex that, scaled by `<mesh scale>` and placed by `<collision><origin>`, is not
     /// finite or lies farther than [`crate::input::MAX_MAGNITUDE`] m along an axis.
     #[error(
-        "vertex {index} is at {got} m in the link frame; expected finite coordinates of magnitude ≤ {max:e} m"
+        "vertex {index} (0-based, in file order) is at {got} m in the link frame; expected finite coordinates of magnitude ≤ {max:e} m"
     )]
     OutOfRange {
-        /// Its 0-based index among the mesh's vertices.
+        /// Its 0-based index among the positions as the file stores them (an STL's
+        /// corners three per triangle).
         index: usize,
-        /// Its coordinates, as read.
+        /// Its coordinates in the link frame [m].
         got: String,
         /// The limit [m].
         max: f64,

@@ -6,9 +6,11 @@
 //! (a binary STL's triangle count, a COLLADA `count`, `offset` or `stride`) against the
 //! budget before allocating for it, never recurses on the file's structure, and keeps
 //! only positions and triangles. The budget per mesh: a file of at most
-//! [`MAX_MESH_BYTES`], at most [`MAX_MESH_VERTICES`] vertices and [`MAX_MESH_TRIANGLES`]
-//! triangles (about 170 MB kept), COLLADA's XML within the element and nesting limits of
-//! [`super::xml_scan`]; every reader is linear in the file's size.
+//! [`MAX_MESH_BYTES`], at most [`MAX_MESH_POSITIONS`] positions read and
+//! [`MAX_MESH_TRIANGLES`] triangles (84 MB kept at most), at most [`MAX_MESH_VERTICES`]
+//! distinct vertices used (what bounds the hull's time), COLLADA's XML within the
+//! element and nesting limits of [`super::xml_scan`]; every reader is linear in the
+//! file's size.
 //!
 //! Only the triangles are kept here (plain nalgebra); the physics layer turns them into
 //! convex hulls ([`crate::physics::convexify_meshes`]).
@@ -25,15 +27,22 @@ pub(super) use paths::resolve;
 
 use crate::input::{MAX_MAGNITUDE, MAX_MESH_BYTES, read_capped, show};
 use nalgebra::{Isometry3, Point3, Vector3};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// Most triangles a mesh may have (after OBJ polygons and COLLADA polygons, fans and
-/// strips are split into triangles): two orders of magnitude above a detailed collision
-/// mesh, and a bound on the memory and the hull's time.
-pub const MAX_MESH_TRIANGLES: usize = 2_000_000;
+/// strips are split into triangles).
+pub const MAX_MESH_TRIANGLES: usize = 1_000_000;
 
-/// Most vertices a mesh may have: three per triangle, as STL stores them.
-pub const MAX_MESH_VERTICES: usize = 3 * MAX_MESH_TRIANGLES;
+/// Most positions a mesh file may hold as it stores them (STL three per triangle, OBJ
+/// and COLLADA also those no triangle uses), before shared ones are merged.
+pub const MAX_MESH_POSITIONS: usize = 3 * MAX_MESH_TRIANGLES;
+
+/// Most distinct vertices a mesh's triangles may use: what its convex hull is made of,
+/// and the hull's time grows faster than linearly with it (points all on a sphere, the
+/// worst case: 20 000 in 0.3 s, 100 000 in 3 s, 200 000 in 16 s, 1 000 000 in over
+/// 5 min). A detailed collision mesh has a few thousand.
+pub const MAX_MESH_VERTICES: usize = 100_000;
 
 /// Why a mesh could not be had, before the loader adds the URDF and the link.
 #[derive(Debug)]
@@ -80,9 +89,15 @@ impl Builder {
         Ok(())
     }
 
-    /// Refuses `more` vertices beyond the budget, before they are read.
+    /// Refuses `more` positions beyond the budget, before they are read.
     fn vertex_room(&self, more: u64, at: MeshPlace) -> Result<(), MeshError> {
-        Self::room("vertices", self.vertices.len(), more, MAX_MESH_VERTICES, at)
+        Self::room(
+            "positions",
+            self.vertices.len(),
+            more,
+            MAX_MESH_POSITIONS,
+            at,
+        )
     }
 
     /// Refuses `more` triangles beyond the budget, before they are read.
@@ -146,7 +161,7 @@ fn read_file(
     };
     let bytes = read_capped(path, MAX_MESH_BYTES).map_err(MeshError::Read)?;
     let Builder {
-        vertices,
+        mut vertices,
         triangles,
     } = reader(&bytes)?;
     drop(bytes);
@@ -165,10 +180,15 @@ fn read_file(
     if triangles.is_empty() {
         return Err(MeshError::NoTriangles);
     }
-    // The hull is made of the vertices: keep only those a triangle uses (an OBJ or a
-    // COLLADA source may hold more).
-    let (mut vertices, triangles) = referenced(vertices, triangles);
-    for (index, v) in vertices.iter_mut().enumerate() {
+    // Every vertex a triangle uses, placed in the link frame and within range (those
+    // no triangle uses are dropped below, unchecked).
+    let mut used = vec![false; n];
+    for t in &triangles {
+        for &i in t {
+            used[i as usize] = true;
+        }
+    }
+    for (index, v) in vertices.iter_mut().enumerate().filter(|(i, _)| used[*i]) {
         let raw = *v;
         let p = origin * Point3::new(raw.x * scale.x, raw.y * scale.y, raw.z * scale.z);
         if !p.iter().all(|c| c.is_finite() && c.abs() <= MAX_MAGNITUDE) {
@@ -180,6 +200,16 @@ fn read_file(
         }
         *v = p;
     }
+    drop(used);
+    // The hull is made of the vertices: keep those a triangle uses (an OBJ or a
+    // COLLADA source may hold more), each once (STL repeats them per triangle).
+    let Builder {
+        vertices,
+        triangles,
+    } = distinct(Builder {
+        vertices,
+        triangles,
+    })?;
     if let Some(why) = flat(&vertices) {
         return Err(MeshError::Flat(why));
     }
@@ -189,34 +219,40 @@ fn read_file(
     })
 }
 
-/// The vertices some triangle uses, in their order, and the triangles renumbered.
-fn referenced(
-    vertices: Vec<Point3<f64>>,
-    mut triangles: Vec<[u32; 3]>,
-) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
-    const UNUSED: u32 = u32::MAX;
-    let mut new_index = vec![UNUSED; vertices.len()];
-    for t in &triangles {
-        for &i in t {
-            new_index[i as usize] = 0;
-        }
-    }
-    if !new_index.contains(&UNUSED) {
-        return (vertices, triangles);
-    }
+/// The distinct vertices the triangles use, in the order first used, and the triangles
+/// renumbered; refused past [`MAX_MESH_VERTICES`] (the map never holds more).
+fn distinct(mesh: Builder) -> Result<Builder, MeshError> {
+    let Builder {
+        vertices,
+        mut triangles,
+    } = mesh;
+    // exact duplicates only, by bit pattern (−0 as 0)
+    let key = |p: &Point3<f64>| p.coords.map(|c| (c + 0.0).to_bits());
+    let mut index: HashMap<nalgebra::Vector3<u64>, u32> = HashMap::new();
     let mut kept = Vec::new();
-    for (i, v) in vertices.into_iter().enumerate() {
-        if new_index[i] != UNUSED {
-            new_index[i] = kept.len() as u32;
-            kept.push(v);
-        }
-    }
     for t in &mut triangles {
         for i in t.iter_mut() {
-            *i = new_index[*i as usize];
+            let p = vertices[*i as usize];
+            let next = kept.len() as u32;
+            let k = *index.entry(key(&p)).or_insert(next);
+            if k == next {
+                if kept.len() == MAX_MESH_VERTICES {
+                    return Err(MeshError::TooMany {
+                        what: "distinct vertices (what the convex hull is made of)".into(),
+                        at: MeshPlace::File,
+                        count: MAX_MESH_VERTICES as u64 + 1,
+                        max: MAX_MESH_VERTICES as u64,
+                    });
+                }
+                kept.push(p);
+            }
+            *i = k;
         }
     }
-    (kept, triangles)
+    Ok(Builder {
+        vertices: kept,
+        triangles,
+    })
 }
 
 /// Why `points` span no volume, if they do not: fewer than four affinely independent

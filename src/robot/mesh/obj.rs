@@ -58,10 +58,10 @@ pub(super) fn read(bytes: &[u8]) -> Result<Builder, MeshError> {
                         )));
                     }
                     if index >= have {
-                        if index >= super::MAX_MESH_VERTICES as i64 {
+                        if index >= super::MAX_MESH_POSITIONS as i64 {
                             return Err(bad(format!(
-                                "vertex index {i} is past the most vertices a mesh may have ({})",
-                                super::MAX_MESH_VERTICES
+                                "vertex index {i} is past the most positions a mesh may hold ({})",
+                                super::MAX_MESH_POSITIONS
                             )));
                         }
                         ahead = true;
