@@ -252,12 +252,26 @@ pub struct SeedPlan {
 /// of runs.jsonl.
 pub const MAX_RUNS: u64 = 10_000_000;
 
+/// Most shards a sweep may be split into (`--shard K/M`, a scheduler's count): a
+/// Kubernetes Indexed Job's own limit on completions; `stress-report` keeps one counter
+/// per shard.
+pub const MAX_SHARDS: u64 = 100_000;
+
+/// Most parallel runs (`--jobs`): each is a thread holding its own world.
+pub const MAX_JOBS: usize = 1024;
+
 impl SeedPlan {
     /// A plan of `runs` seeds from `first`, sharded as `shard` (index, count); refused
     /// beyond [`MAX_RUNS`] or past the largest seed.
     pub fn new(first: u64, runs: u64, shard: (u64, u64)) -> Result<Self, String> {
         if runs == 0 || runs > MAX_RUNS {
             return Err(format!("--runs {runs}: expected 1 to {MAX_RUNS}"));
+        }
+        if shard.1 > MAX_SHARDS {
+            return Err(format!(
+                "shard {}/{}: expected a shard count of at most {MAX_SHARDS}",
+                shard.0, shard.1
+            ));
         }
         if first.checked_add(runs).is_none() {
             return Err(format!(
@@ -289,10 +303,10 @@ pub fn read_records(path: &Path) -> std::io::Result<Vec<RunRecord>> {
 /// (invalid UTF-8 or not a record; a torn last line from an interrupted sweep is skipped
 /// without a note). Each line is read on its own, so one bad line loses only itself.
 pub fn read_records_noting(path: &Path) -> std::io::Result<(Vec<RunRecord>, Vec<String>)> {
-    let bytes = match std::fs::read(path) {
+    let bytes = match crate::input::read_capped(path, crate::input::MAX_RUNS_BYTES) {
         Ok(b) => b,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok((Vec::new(), Vec::new())),
-        Err(e) => return Err(crate::run::named_io(e, path)),
+        Err(e) if e.is_not_found() => return Ok((Vec::new(), Vec::new())),
+        Err(e) => return Err(std::io::Error::other(format!("{}: {e}", path.display()))),
     };
     let torn_tail = !bytes.is_empty() && !bytes.ends_with(b"\n");
     let lines: Vec<&[u8]> = bytes.split(|b| *b == b'\n').collect();
