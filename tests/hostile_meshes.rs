@@ -617,3 +617,56 @@ fn mutations_do_change_the_files() {
         );
     }
 }
+
+#[test]
+fn a_cylinder_of_20_000_cocircular_points_hulls_in_bounded_time_and_memory() {
+    // parry's quickhull on coplanar, cocircular points took 8.3 s and 2.2 GB for 8 000 and
+    // aborted past 6 GB for 20 000; the hull is now taken of points joggled by 1e-9 of
+    // the extent, in general position (0.35 s for this one)
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("drum.obj");
+    let n = 10_000;
+    let mut text = String::new();
+    for k in 0..n {
+        let a = std::f64::consts::TAU * k as f64 / n as f64;
+        let (x, y) = (0.1 * a.cos(), 0.1 * a.sin());
+        text.push_str(&format!("v {x} {y} 0\nv {x} {y} 0.1\n"));
+    }
+    for k in 0..n {
+        let (a, b) = (2 * k + 1, 2 * ((k + 1) % n) + 1);
+        text.push_str(&format!("f {a} {b} {}\nf {a} {} {}\n", b + 1, b + 1, a + 1));
+    }
+    std::fs::write(&mesh, text).unwrap();
+    let urdf_path = dir.path().join("drum.urdf");
+    std::fs::write(&urdf_path, urdf(&mesh)).unwrap();
+    let world = dir.path().join("w.toml");
+    std::fs::write(
+        &world,
+        format!(
+            "name = \"w\"\n[robot]\nurdf = \"{}\"\ninitial_joints = [0.0]\n[task]\ntype = \"hold\"\nduration = 0.01\n",
+            urdf_path.display()
+        ),
+    )
+    .unwrap();
+    let (tx, rx) = channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(clearance::World::load(&world).map_err(|e| e.to_string()));
+    });
+    let w = match rx.recv_timeout(Duration::from_secs(60)) {
+        Ok(w) => w.unwrap(),
+        Err(e) => panic!("the hull did not finish in 60 s ({e:?})"),
+    };
+    let clearance::robot::Geometry::Mesh { vertices, .. } = &w.robot.links[1].shapes[0].geometry
+    else {
+        panic!("not a mesh");
+    };
+    // the hull of the joggled points: within 1e-9 of the extent (0.1 m) of the drum
+    assert!(vertices.len() > 3 && vertices.len() <= 2 * n);
+    for v in vertices.iter() {
+        let r = (v.x * v.x + v.y * v.y).sqrt();
+        assert!(
+            (r - 0.1).abs() < 1e-9 && v.z > -1e-9 && v.z < 0.1 + 1e-9,
+            "{v}"
+        );
+    }
+}

@@ -286,3 +286,55 @@ fn stress_report_refuses_a_shard_count_past_the_limit_without_allocating() {
     }
     assert!(!merged.join("summary.json").exists());
 }
+
+#[test]
+fn convex_decomposition_refuses_a_mesh_past_its_triangle_limit() {
+    use clearance::physics::MAX_DECOMPOSITION_TRIANGLES;
+    // a closed fan-free band: a cylinder side of n quads, capped by two polygons
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("drum.obj");
+    let quads = MAX_DECOMPOSITION_TRIANGLES / 2 + 1; // 2 triangles each, caps on top
+    let mut text = String::new();
+    for k in 0..quads {
+        let a = std::f64::consts::TAU * k as f64 / quads as f64;
+        let (x, y) = (0.1 * a.cos(), 0.1 * a.sin());
+        text.push_str(&format!("v {x} {y} 0\nv {x} {y} 0.1\n"));
+    }
+    for k in 0..quads {
+        let (a, b) = (2 * k + 1, 2 * ((k + 1) % quads) + 1);
+        text.push_str(&format!("f {a} {b} {}\nf {a} {} {}\n", b + 1, b + 1, a + 1));
+    }
+    std::fs::write(&mesh, text).unwrap();
+    let urdf = dir.path().join("drum.urdf");
+    std::fs::write(
+        &urdf,
+        arm(
+            &format!(r#"<mesh filename="{}"/>"#, mesh.display()),
+            "0 0 0.1",
+        ),
+    )
+    .unwrap();
+    let world = |decompose: bool| {
+        let path = dir.path().join(format!("w{decompose}.toml"));
+        std::fs::write(
+            &path,
+            format!(
+                "name = \"w\"\n[robot]\nurdf = \"{}\"\nconvex_decomposition = {decompose}\ninitial_joints = [0.0]\n[task]\ntype = \"hold\"\nduration = 0.01\n",
+                urdf.display()
+            ),
+        )
+        .unwrap();
+        path
+    };
+    let e = clearance::World::load(world(true)).unwrap_err().to_string();
+    for p in [
+        "link 'arm'",
+        "drum.obj",
+        &format!("{} triangles", 2 * quads),
+        &format!("at most {MAX_DECOMPOSITION_TRIANGLES}"),
+    ] {
+        assert!(e.contains(p), "{p} not in {e}");
+    }
+    // its hull alone is fine
+    clearance::World::load(world(false)).unwrap();
+}

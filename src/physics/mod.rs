@@ -22,8 +22,8 @@ pub use self_distance::{
     measure_arm, measure_self, reference_pose, self_collision_pairs, self_touches_of,
 };
 pub use shapes::{
-    BodyShape, PlacedShape, SceneShapes, convexify_meshes, link_radius, link_shape, obstacle_shape,
-    shape_label,
+    BodyShape, MAX_DECOMPOSITION_TRIANGLES, PlacedShape, SceneShapes, convexify_meshes,
+    link_radius, link_shape, obstacle_shape, shape_label, too_large_to_decompose,
 };
 pub use spec::{EngineKind, SimSpec};
 

@@ -83,12 +83,72 @@ fn inscribed_radius(c: &ConvexPolyhedron) -> f64 {
     if best.is_finite() { best } else { 0.0 }
 }
 
+/// Most triangles a mesh may have for convex decomposition (V-HACD), whose time grows
+/// with them: a closed sphere of 10 000 triangles took 3.1 s, of 50 000 24 s on the test
+/// machine (the convex hull alone is bounded by [`crate::robot::MAX_MESH_VERTICES`]).
+pub const MAX_DECOMPOSITION_TRIANGLES: usize = 50_000;
+
+/// The first mesh with more triangles than [`MAX_DECOMPOSITION_TRIANGLES`]: its link,
+/// its URDF filename and its triangle count. Check before [`convexify_meshes`] with
+/// decomposition.
+pub fn too_large_to_decompose(robot: &Robot) -> Option<(&str, &str, usize)> {
+    robot.links.iter().find_map(|l| {
+        l.shapes.iter().find_map(|s| match &s.geometry {
+            Geometry::Mesh {
+                triangles, source, ..
+            } if triangles.len() > MAX_DECOMPOSITION_TRIANGLES => {
+                Some((l.name.as_str(), &**source, triangles.len()))
+            }
+            _ => None,
+        })
+    })
+}
+
+/// The relative size of the joggle before a hull: see [`joggled`].
+const JOGGLE: f64 = 1e-9;
+
+/// `points`, each moved by a deterministic pseudo-random offset of at most [`JOGGLE`]
+/// times their extent per axis (qhull's `QJ`): the coplanar and cocircular points of CAD
+/// meshes (a cylinder's caps) are where parry's quickhull takes quadratic time and
+/// memory — 8 000 points on two circles: 8.3 s, 2.2 GB; 20 000: aborted past 6 GB — and
+/// in general position it takes 0.04 s and 0.15 s. The hull is that of the moved
+/// points: at most 1 nm off for a 1 m link.
+fn joggled(points: &[Vector]) -> Vec<Vector> {
+    let (mut lo, mut hi) = (
+        Vector::splat(f64::INFINITY),
+        Vector::splat(f64::NEG_INFINITY),
+    );
+    for p in points {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let extent = (hi - lo).max_element();
+    // splitmix64 of the index: the same offsets on every run and machine
+    let unit = |k: u64| {
+        let mut z = k.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let k = 3 * i as u64;
+            let d = Vector::new(unit(k), unit(k + 1), unit(k + 2));
+            *p + d * (2.0 * JOGGLE * extent)
+        })
+        .collect()
+}
+
 /// Replaces each mesh shape of `robot` by its convex hull's vertices and triangles, or,
 /// with `decompose`, by the convex parts of a V-HACD decomposition (parry's, default
 /// parameters: voxel resolution 64, concavity 0.01), one [`Geometry::Mesh`] per part.
 /// Collisions and distances are the same before and after without `decompose` (a mesh
 /// is always collided with as its hull); this keeps only the hull's vertices, so that
-/// later shape building is cheap.
+/// later shape building is cheap. Decomposition time grows with the triangles: world
+/// files refuse meshes past [`too_large_to_decompose`] first.
 pub fn convexify_meshes(robot: &mut Robot, decompose: bool) {
     for link in &mut robot.links {
         let mut shapes = Vec::with_capacity(link.shapes.len());
@@ -113,7 +173,7 @@ pub fn convexify_meshes(robot: &mut Robot, decompose: bool) {
                     .collect();
             }
             if parts.is_empty() {
-                match try_convex_hull(&points) {
+                match try_convex_hull(&joggled(&points)) {
                     Ok(h) => parts.push(h),
                     Err(_) => {
                         shapes.push(s);

@@ -8,7 +8,9 @@ use super::overrides::{apply_overrides, blame};
 use super::raw::RawWorld;
 use super::tables::{build_controller, build_orientation, build_sensing, build_sim, build_task};
 use super::{Expect, World, WorldError, start, stress};
-use crate::physics::{Obstacle, convexify_meshes};
+use crate::physics::{
+    MAX_DECOMPOSITION_TRIANGLES, Obstacle, convexify_meshes, too_large_to_decompose,
+};
 use crate::robot::{PackagePaths, Robot, UrdfOptions};
 use crate::trajectory::Orientation;
 use std::path::{Path, PathBuf};
@@ -113,7 +115,16 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
         };
         ctx.err(span, e.to_string())
     })?;
-    convexify_meshes(&mut robot, r.convex_decomposition.unwrap_or(false));
+    let decompose = r.convex_decomposition.unwrap_or(false);
+    if decompose && let Some((link, mesh, n)) = too_large_to_decompose(&robot) {
+        return Err(ctx.err(
+            r.urdf.span(),
+            format!(
+                "link '{link}': mesh '{mesh}' has {n} triangles; [robot] convex_decomposition takes meshes of at most {MAX_DECOMPOSITION_TRIANGLES} (its time grows with them): simplify the mesh or leave decomposition off (one convex hull per mesh)"
+            ),
+        ));
+    }
+    convexify_meshes(&mut robot, decompose);
     let q0 = r.initial_joints.get_ref().clone();
     if let Some(why) = start::joints_problem(&robot, &q0) {
         return Err(ctx.err(r.initial_joints.span(), why));
