@@ -108,3 +108,56 @@ fn every_output_works_the_same_on_the_kinematic_engine() {
     }
     assert!(dir.path().join("cmp/none-kinematic/trace.csv").exists());
 }
+
+#[test]
+fn view_and_plot_without_or_with_a_bad_events_jsonl() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let o = clearance(&[
+        "run",
+        "worlds/crossing.toml",
+        "--out",
+        d,
+        "--set",
+        "sim.duration=0.5",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let events = dir.path().join("events.jsonl");
+    let page = dir.path().join("page.html");
+    let p = page.to_str().unwrap();
+    let o = clearance(&["view", d, "-o", p]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let n = std::fs::read_to_string(&events).unwrap().lines().count();
+    assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("{n} events")));
+    // an old run folder: no events.jsonl
+    std::fs::remove_file(&events).unwrap();
+    let o = clearance(&["view", d, "-o", p]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("no events.jsonl: no timeline marks"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert!(
+        std::fs::read_to_string(&page)
+            .unwrap()
+            .contains("\"events\":null")
+    );
+    let o = clearance(&["plot", d]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // a malformed one: file and line, exit 2
+    std::fs::write(
+        &events,
+        "{\"time\": 0.0, \"kind\": \"diverged\"}\nnot json\n",
+    )
+    .unwrap();
+    for args in [&["view", d, "-o", p][..], &["plot", d][..]] {
+        let o = clearance(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains(&format!("{}:2: not an event", events.display())),
+            "{args:?}: {err}"
+        );
+    }
+}

@@ -5,10 +5,11 @@
 mod common;
 mod doc_tables;
 
+use clearance::run::{Event, What};
 use common::clearance;
 use doc_tables::section_rows;
 use serde_json::Value;
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
@@ -116,6 +117,7 @@ fn summary_json_fields_are_the_documented_ones() {
     let mut seen = BTreeSet::new();
     let mut playback = BTreeSet::new();
     let mut columns = BTreeSet::new();
+    let mut events = Vec::new();
     // A contact and a held orientation; a self-contact.
     for (world, sets, name) in [
         (
@@ -158,6 +160,11 @@ fn summary_json_fields_are_the_documented_ones() {
             &mut raw,
         );
         playback.extend(raw.iter().map(|p| shape_path(p)));
+        let text = std::fs::read_to_string(dir.join("events.jsonl")).unwrap();
+        events.extend(
+            text.lines()
+                .map(|l| serde_json::from_str::<Value>(l).unwrap()),
+        );
         std::fs::remove_dir_all(&dir).ok();
     }
     assert_same(heading, &seen, &documented, &["divergence."]);
@@ -166,6 +173,65 @@ fn summary_json_fields_are_the_documented_ones() {
     // The PA10's capsules and the Panda's hulls; a ball obstacle (no cuboid here).
     let h = "`clearance run`: playback.json";
     assert_same(h, &playback, &self::documented(&doc, h), &[]);
+    // the runs' events: each line a documented kind with its documented fields
+    let kinds = event_kinds(&doc);
+    assert!(events.len() > 3, "{events:?}");
+    for e in &events {
+        let kind = e["kind"].as_str().unwrap();
+        let keys: BTreeSet<String> = e.as_object().unwrap().keys().cloned().collect();
+        let mut want = kinds
+            .get(kind)
+            .unwrap_or_else(|| panic!("kind {kind} not in docs/outputs.md"))
+            .clone();
+        want.extend(["time".to_string(), "kind".to_string()]);
+        assert_eq!(keys, want, "{e}");
+    }
+}
+
+/// The kinds table of events.jsonl: kind → its fields.
+fn event_kinds(doc: &str) -> BTreeMap<String, BTreeSet<String>> {
+    section_rows(doc, "events.jsonl kinds")
+        .into_iter()
+        .map(|(kind, rest)| {
+            let cell = rest.split('|').next().unwrap().trim();
+            let fields = cell
+                .split(", ")
+                .filter_map(|f| f.strip_prefix('`')?.strip_suffix('`'))
+                .map(str::to_string)
+                .collect();
+            (kind.to_string(), fields)
+        })
+        .collect()
+}
+
+#[test]
+fn events_jsonl_kinds_and_fields_are_the_documented_ones() {
+    let doc = reference();
+    let kinds = event_kinds(&doc);
+    let mut fields: BTreeSet<String> = ["time", "kind"].map(String::from).into();
+    let mut seen = BTreeSet::new();
+    for what in What::examples() {
+        let v = serde_json::to_value(Event { time: 0.0, what }).unwrap();
+        let kind = v["kind"].as_str().unwrap().to_string();
+        let keys: BTreeSet<String> = v
+            .as_object()
+            .unwrap()
+            .keys()
+            .filter(|k| *k != "time" && *k != "kind")
+            .cloned()
+            .collect();
+        assert_eq!(
+            kinds.get(&kind),
+            Some(&keys),
+            "{kind}: its fields in docs/outputs.md's kinds table"
+        );
+        fields.extend(keys);
+        seen.insert(kind);
+    }
+    let documented_kinds: BTreeSet<String> = kinds.keys().cloned().collect();
+    assert_same("events.jsonl kinds", &seen, &documented_kinds, &[]);
+    let h = "`clearance run`: events.jsonl";
+    assert_same(h, &fields, &documented(&doc, h), &[]);
 }
 
 /// A trace column as the reference names it: `q[S1]` → `q[JOINT]` for each of the run's

@@ -743,3 +743,201 @@ fn independent_share(ineq: &Path, sign: &Path) -> (f64, f64, f64) {
         time[k],
     )
 }
+
+/// The timeline strip's row rectangles in one SVG: the three rows' pixel y (from their
+/// pale backgrounds), then each row's coloured rectangles (x, width, fill).
+fn strip_rows(fig: &svg::Figure) -> Vec<Vec<(f64, f64, String)>> {
+    let mut ys: Vec<f64> = fig
+        .rects
+        .iter()
+        .filter(|r| r.fill == "#F6F6F6" && r.y >= 560.0)
+        .map(|r| r.y)
+        .collect();
+    ys.sort_by(f64::total_cmp);
+    ys.iter()
+        .map(|&y| {
+            fig.rects
+                .iter()
+                .filter(|r| r.y == y && r.fill != "#F6F6F6")
+                .map(|r| {
+                    assert!(r.height >= 10.0, "a row rectangle {} px tall", r.height);
+                    (r.x, r.width, r.fill.clone())
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Fig. 7 of the run in `dir` shows its timeline strip: each row's rectangles are the
+/// trace's steps in their colours (every step's middle inside a rectangle of its colour,
+/// each colour's total width its steps' time to a pixel per rectangle), and `marks`
+/// (time, stroke) are lines in the strip.
+fn assert_strip_reads_right(dir: &Path, marks: &[(f64, &str)]) {
+    use clearance::report::timeline::{CONTACT_COLOR, action_color, status_color};
+    let fig = svg::parse(&std::fs::read_to_string(dir.join("fig7_clearance.svg")).unwrap());
+    for name in ["QP", "safe action", "contact"] {
+        assert!(fig.has_text(name), "the strip's row {name} is not named");
+    }
+    let (header, rows) = csv(dir);
+    let time = numbers(&header, &rows, "time");
+    let status = column(&header, &rows, "status");
+    let action = column(&header, &rows, "safe_action");
+    let contacts = column(&header, &rows, "contacts");
+    let want: [Vec<Option<&str>>; 3] = [
+        status.iter().map(|s| status_color(s)).collect(),
+        action
+            .iter()
+            .map(|a| (a != "none").then(|| action_color(a).unwrap()))
+            .collect(),
+        contacts
+            .iter()
+            .map(|c| (!c.is_empty()).then_some(CONTACT_COLOR))
+            .collect(),
+    ];
+    let drawn = strip_rows(&fig);
+    assert_eq!(drawn.len(), 3, "three rows");
+    let dx = fig.per_pixel().0;
+    let px = |t: f64| {
+        // the pixel of time t, through the chart's x ticks
+        let (x0, x1) = (fig.x_ticks[0], fig.x_ticks[fig.x_ticks.len() - 1]);
+        x0.1 + (t - x0.0) / (x1.0 - x0.0) * (x1.1 - x0.1)
+    };
+    for (row, (want, drawn)) in ["QP", "safe action", "contact"]
+        .iter()
+        .zip(want.iter().zip(&drawn))
+    {
+        let mut steps = std::collections::BTreeMap::<&str, (f64, usize)>::new();
+        for k in 1..time.len() {
+            let Some(c) = want[k] else { continue };
+            let e = steps.entry(c).or_default();
+            e.0 += time[k] - time[k - 1];
+            let mid = px(0.5 * (time[k - 1] + time[k]));
+            assert!(
+                drawn
+                    .iter()
+                    .any(|(x, w, f)| f == c && *x - 1.0 <= mid && mid <= x + w + 1.0),
+                "{row}: the step at {} s ({c}) is not drawn at pixel {mid}",
+                time[k]
+            );
+        }
+        for (x, _, f) in drawn {
+            let e = steps
+                .get_mut(f.as_str())
+                .unwrap_or_else(|| panic!("{row}: a rectangle in {f} at {x}, no step of it"));
+            e.1 += 1;
+        }
+        for (c, (t, n)) in &steps {
+            let width: f64 = drawn.iter().filter(|r| r.2 == *c).map(|r| r.1).sum();
+            assert!(
+                (width * dx - t).abs() <= (*n as f64 + 1.0) * dx,
+                "{row}: {c} drawn over {} s, its steps last {t} s",
+                width * dx
+            );
+        }
+    }
+    // marks: lines from above the rows into them
+    let rows_top = fig
+        .rects
+        .iter()
+        .filter(|r| r.fill == "#F6F6F6")
+        .map(|r| r.y)
+        .fold(f64::INFINITY, f64::min);
+    let lines: Vec<&svg::Line> = fig
+        .lines
+        .iter()
+        .filter(|l| {
+            l.width == "1"
+                && l.points.len() == 2
+                && l.points[0].0 == l.points[1].0
+                && l.points[0].1 < rows_top
+                && l.points[1].1 > rows_top
+        })
+        .collect();
+    for (t, stroke) in marks {
+        assert!(
+            lines
+                .iter()
+                .any(|l| l.stroke == *stroke && (fig.x(l.points[0].0) - t).abs() <= 1.5 * dx),
+            "no mark in {stroke} at {t} s"
+        );
+    }
+    assert!(lines.len() >= marks.len());
+}
+
+#[test]
+fn fig7_draws_the_runs_timeline_strip() {
+    use clearance::report::timeline::{CONTACT_COLOR, MARGIN_COLOR};
+    use clearance::run::{EventLog, What};
+    let kinematic = |name: &str, sets: &[&str]| {
+        let mut sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        sets.push("sim.engine=kinematic".into());
+        World::load_with(
+            format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR")),
+            &sets,
+        )
+        .unwrap()
+    };
+    // two_cubes goes infeasible and tracks at best effort; crossing without avoidance
+    // touches
+    for (name, sets) in [
+        ("two_cubes", &[][..]),
+        ("crossing", &["controller.scheme=none"][..]),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        run_to_dir(&kinematic(name, sets), dir.path()).unwrap();
+        plot::plot_run(dir.path(), Format::Svg).unwrap();
+        let events =
+            EventLog::parse(&std::fs::read_to_string(dir.path().join("events.jsonl")).unwrap())
+                .unwrap();
+        let marks: Vec<(f64, &str)> = events
+            .iter()
+            .filter_map(|e| match e.what {
+                What::MarginEnter { .. } => Some((e.time, MARGIN_COLOR)),
+                What::ContactBegin { .. } => Some((e.time, CONTACT_COLOR)),
+                _ => None,
+            })
+            .collect();
+        assert!(!marks.is_empty(), "{name}: {events:?}");
+        assert_strip_reads_right(dir.path(), &marks);
+        let (header, rows) = csv(dir.path());
+        match name {
+            "two_cubes" => assert!(column(&header, &rows, "status").contains(&"infeasible".into())),
+            _ => assert!(marks.iter().any(|m| m.1 == CONTACT_COLOR)),
+        }
+        assert_fig7_reads_right(dir.path(), 0.05);
+
+        // without events.jsonl (an older run folder): the marks from the trace, where an
+        // obstacle's clearance falls below the margin and where one is newly touched
+        std::fs::remove_file(dir.path().join("events.jsonl")).unwrap();
+        plot::plot_run(dir.path(), Format::Svg).unwrap();
+        let time = numbers(&header, &rows, "time");
+        let mut from_trace = Vec::new();
+        for h in header.iter().filter(|h| h.starts_with("clearance_")) {
+            let d = numbers(&header, &rows, h);
+            for k in 0..d.len() {
+                if d[k] < 0.05 && (k == 0 || d[k - 1] >= 0.05) {
+                    from_trace.push((time[k], MARGIN_COLOR));
+                }
+            }
+        }
+        let contacts = column(&header, &rows, "contacts");
+        for k in 1..contacts.len() {
+            if !contacts[k].is_empty() && contacts[k - 1].is_empty() {
+                from_trace.push((time[k], CONTACT_COLOR));
+            }
+        }
+        assert!(!from_trace.is_empty());
+        assert_strip_reads_right(dir.path(), &from_trace);
+
+        // a bad line is named
+        std::fs::write(
+            dir.path().join("events.jsonl"),
+            "{\"time\": 0.5, \"kind\": \"diverged\"}\n{\"time\": 1.0}\n",
+        )
+        .unwrap();
+        let e = plot::plot_run(dir.path(), Format::Svg)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("events.jsonl:2: not an event"), "{e}");
+    }
+}

@@ -3,7 +3,10 @@
 //! grown by the safety margin. In headless Chromium (Debian's `chromium`; `.ci/run`
 //! installs it): the page loads without errors, draws the arm, the slider moves it, a
 //! contact is red, `#t=` picks the nearest frame and the readout its clearance, the
-//! legend and names are there, the margin-shell toggle and point markers show.
+//! legend and names are there, the margin-shell toggle and point markers show, the
+//! timeline under the slider has a mark per event of events.jsonl (kind, time, the
+//! story's line) and a click on one moves the slider to its frame, its strip colours
+//! solved and contact frames, and a page without events.jsonl works and says so.
 //!
 //! The browser tests are `#[ignore]`d, so that on a machine without Chromium the
 //! runner counts them as ignored instead of passing them silently. Run them with
@@ -20,8 +23,8 @@
 
 use clearance::Runner;
 use clearance::physics::{ObstacleShape, POINT_RADIUS, clearances};
-use clearance::run::Playback;
 use clearance::run::run_to_dir;
+use clearance::run::{Event, EventLog, Playback, What};
 use clearance::world::World;
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 use std::path::{Path, PathBuf};
@@ -143,18 +146,36 @@ fn world(name: &str, sets: &[&str]) -> World {
     .unwrap()
 }
 
+/// Runs the world into `dir` and writes its page (with the run's events) there.
 fn page_for(world_name: &str, sets: &[&str], dir: &Path) -> (PathBuf, Playback) {
     run_to_dir(&world(world_name, sets), dir).unwrap();
-    let playback: Playback =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("playback.json")).unwrap()).unwrap();
+    let playback = read_playback(dir);
+    let events = read_events(dir);
     let page = dir.join("playback.html");
-    std::fs::write(&page, clearance::report::view::html(&playback)).unwrap();
+    std::fs::write(
+        &page,
+        clearance::report::view::html(&playback, Some(&events)),
+    )
+    .unwrap();
     (page, playback)
 }
 
-/// Pixels of the 3D view (above the control bar) that are not the background.
+fn read_playback(dir: &Path) -> Playback {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("playback.json")).unwrap()).unwrap()
+}
+
+fn read_events(dir: &Path) -> Vec<Event> {
+    EventLog::parse(&std::fs::read_to_string(dir.join("events.jsonl")).unwrap()).unwrap()
+}
+
+/// Pixel rows under the 3D view: the timeline (the slider, the marks, the strip and the
+/// event line: 104 px) and the control bar (44 px).
+const UNDER_VIEW: usize = 148;
+
+/// Pixels of the 3D view (above the timeline and the control bar) that are not the
+/// background.
 fn drawn(px: &[[u8; 3]], w: usize, h: usize) -> Vec<bool> {
-    (0..w * (h - 70))
+    (0..w * (h - UNDER_VIEW))
         .map(|i| {
             let p = px[i];
             let bg: [i32; 3] = [0xf4, 0xf5, 0xf7];
@@ -219,19 +240,21 @@ fn a_contact_is_drawn_red() {
         .iter()
         .position(|f| !f.contacts.is_empty())
         .expect("the run without avoidance touches O1");
-    let red = |px: &[[u8; 3]]| {
-        px.iter()
+    // in the 3D view (the timeline under it marks contacts in red too)
+    let red = |(w, h, px): &(usize, usize, Vec<[u8; 3]>)| {
+        px[..w * (h - UNDER_VIEW)]
+            .iter()
             .filter(|p| p[0] > 170 && p[1] < 70 && p[2] < 70)
             .count()
     };
-    let (_, _, touching) = screenshot(
+    let touching = screenshot(
         &chrome,
         &page,
         &format!("{k}&legend=off"),
         &dir.path().join("touch.png"),
     );
     // (the legend, hidden here, has a red swatch)
-    let (_, _, before) = screenshot(
+    let before = screenshot(
         &chrome,
         &page,
         "0&legend=off",
@@ -277,7 +300,8 @@ fn mesh_hulls_are_drawn() {
         "page not ready: {body}"
     );
     let (w, h, px) = screenshot(&chrome, &page, "0", &dir.path().join("panda.png"));
-    let filled = drawn(&px, w, h).iter().filter(|v| **v).count() as f64 / (w * (h - 70)) as f64;
+    let filled =
+        drawn(&px, w, h).iter().filter(|v| **v).count() as f64 / (w * (h - UNDER_VIEW)) as f64;
     // the hulls of nine links fill part of the view (a shape drawn as a point would not)
     assert!(
         filled > 0.02,
@@ -579,4 +603,215 @@ fn point_obstacles_are_drawn_as_markers() {
         .count();
     // two 16 px discs show about 220 such pixels; the old 8 mm spheres, shaded, none
     assert!(green > 150, "{green} marker pixels for two point obstacles");
+}
+
+/// The `<button class="event …">` marks of a dumped page: (attributes tag, label).
+fn event_marks(dom: &str) -> Vec<(String, String)> {
+    dom.match_indices("<button ")
+        .map(|(at, _)| &dom[at..])
+        .filter(|rest| rest[..rest.find('>').unwrap()].contains("class=\"event"))
+        .map(|rest| {
+            let tag = rest[..rest.find('>').unwrap()].to_string();
+            let key = "<span class=\"short\">";
+            let label = rest.find(key).map_or(String::new(), |i| {
+                rest[i + key.len()..].split('<').next().unwrap().to_string()
+            });
+            (tag, label)
+        })
+        .collect()
+}
+
+/// The value of attribute `name` in a tag (entities `&amp;`, `&quot;`, `&lt;`, `&gt;`
+/// undone).
+fn attr(tag: &str, name: &str) -> String {
+    let key = format!(" {name}=\"");
+    let at = tag
+        .find(&key)
+        .unwrap_or_else(|| panic!("no {name} in {tag}"))
+        + key.len();
+    tag[at..]
+        .split('"')
+        .next()
+        .unwrap()
+        .replace("&quot;", "\"")
+        .replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&amp;", "&")
+}
+
+/// An event's frame as the page picks it: the first at or after `t` (frame times are
+/// single precision: to 1e-6 relative).
+fn event_frame(p: &Playback, t: f64) -> usize {
+    p.frames
+        .iter()
+        .position(|f| f64::from(f.t) >= t - 1e-6 * t.abs().max(1.0))
+        .unwrap_or(p.frames.len() - 1)
+}
+
+#[test]
+#[ignore = "needs chromium: cargo test --release --test view -- --ignored"]
+fn the_timeline_shows_the_events_and_a_click_on_one_moves_the_slider_there() {
+    let chrome = chromium();
+    let dir = tempfile::tempdir().unwrap();
+    // without avoidance the arm enters O1's margin and touches it
+    let (page, p) = page_for("paper_circle", &["controller.scheme=none"], dir.path());
+    let events = read_events(dir.path());
+    assert!(
+        events
+            .iter()
+            .any(|e| matches!(e.what, What::ContactBegin { .. }))
+            && events
+                .iter()
+                .any(|e| matches!(e.what, What::MarginEnter { .. })),
+        "{events:?}"
+    );
+    let (body, dom) = dom_at(&chrome, &page, "t=0");
+    assert_eq!(data_attr(&body, "events"), events.len().to_string());
+    // one mark per event, in order, with its kind, time, the story's line and label
+    let marks = event_marks(&dom);
+    assert_eq!(marks.len(), events.len(), "marks in the page");
+    for (i, ((tag, label), e)) in marks.iter().zip(&events).enumerate() {
+        assert_eq!(attr(tag, "data-kind"), e.what.kind(), "mark {i}");
+        assert_eq!(attr(tag, "data-time").parse::<f64>().unwrap(), e.time);
+        assert_eq!(attr(tag, "title"), clearance::run::describe(e).trim_start());
+        assert_eq!(*label, clearance::run::short(&e.what), "mark {i}");
+        assert_eq!(
+            attr(tag, "data-frame"),
+            event_frame(&p, e.time).to_string(),
+            "mark {i} sits at the first frame at or after its time"
+        );
+    }
+    // a click on a mark moves the slider to the event's frame: the first event, the first
+    // contact, the last event
+    let contact = events
+        .iter()
+        .position(|e| matches!(e.what, What::ContactBegin { .. }))
+        .unwrap();
+    for i in [0, contact, events.len() - 1] {
+        let e = &events[i];
+        let (body, dom) = dom_at(&chrome, &page, &format!("event={i}"));
+        let k = event_frame(&p, e.time);
+        assert_eq!(data_attr(&body, "event"), i.to_string());
+        assert_eq!(
+            data_attr(&body, "slider"),
+            k.to_string(),
+            "event {i}: slider"
+        );
+        assert_eq!(data_attr(&body, "frame"), k.to_string(), "event {i}: frame");
+        let t = f64::from(p.frames[k].t);
+        // frames are 1/50 s apart at most, and every touching step is one
+        let off = t - e.time;
+        assert!(
+            (-1e-6..=1.0 / Playback::FPS + 1e-6).contains(&off),
+            "event {i} at {} s, frame {k} at {t} s",
+            e.time
+        );
+        if i == contact {
+            assert!(
+                off.abs() < 1e-6,
+                "a contact begins on a frame: {off} s away"
+            );
+        }
+        assert_eq!(data_attr(&body, "hash"), format!("#t={}", p.frames[k].t));
+        // the page names the event and the frame's status
+        assert!(
+            dom.contains(&html_text(clearance::run::describe(e).trim_start())),
+            "event {i}'s story line is not shown"
+        );
+        assert_eq!(
+            element_text(&dom, "qp"),
+            p.frames[k].status.replace('_', " ")
+        );
+        assert_eq!(element_text(&dom, "action"), p.frames[k].safe_action);
+    }
+    // the strip: solved frames green, contact frames red, in the timeline's band
+    let (w, h, px) = screenshot(&chrome, &page, "0&legend=off", &dir.path().join("tl.png"));
+    let band = &px[w * (h - UNDER_VIEW)..w * (h - 44)];
+    let near = |c: [u8; 3]| {
+        band.iter()
+            .filter(|p| (0..3).all(|k| (i32::from(p[k]) - i32::from(c[k])).abs() < 12))
+            .count()
+    };
+    let (solved, red) = (near([0xA1, 0xD9, 0x9B]), near([0xDD, 0x00, 0x00]));
+    assert!(
+        solved > 1000,
+        "{solved} solved-green pixels in the timeline"
+    );
+    assert!(red > 20, "{red} contact-red pixels in the timeline");
+}
+
+/// `text` as the DOM dump writes it inside an element.
+fn html_text(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+#[test]
+#[ignore = "needs chromium: cargo test --release --test view -- --ignored"]
+fn without_events_jsonl_the_page_works_and_says_so() {
+    let chrome = chromium();
+    let dir = tempfile::tempdir().unwrap();
+    run_to_dir(&world("paper_circle", &["sim.duration=0.5"]), dir.path()).unwrap();
+    let page = dir.path().join("old.html");
+    let playback = read_playback(dir.path());
+    std::fs::write(&page, clearance::report::view::html(&playback, None)).unwrap();
+    let (body, dom) = dom_at(&chrome, &page, "frame=3");
+    assert_eq!(data_attr(&body, "events"), "none");
+    assert_eq!(data_attr(&body, "frame"), "3");
+    assert!(event_marks(&dom).is_empty());
+    assert!(
+        element_text(&dom, "eventtext").starts_with("no events.jsonl in the run folder"),
+        "{}",
+        element_text(&dom, "eventtext")
+    );
+}
+
+#[test]
+fn each_frame_carries_its_steps_status_and_every_change_is_a_frame() {
+    // two_cubes goes infeasible and takes safe actions
+    let dir = tempfile::tempdir().unwrap();
+    run_to_dir(&world("two_cubes", &["sim.engine=kinematic"]), dir.path()).unwrap();
+    let p = read_playback(dir.path());
+    let trace = clearance::run::Trace::read(&dir.path().join("trace.csv")).unwrap();
+    let time = trace.column("time").unwrap();
+    let status = trace.text("status").unwrap();
+    let action = trace.text("safe_action").unwrap();
+    let row = |t: f32| {
+        time.iter()
+            .position(|x| (*x - f64::from(t)).abs() < 1e-6)
+            .unwrap_or_else(|| panic!("no trace row at {t}"))
+    };
+    assert_eq!(
+        (
+            p.frames[0].status.as_str(),
+            p.frames[0].safe_action.as_str()
+        ),
+        ("start", "none")
+    );
+    let mut kept = std::collections::BTreeSet::new();
+    for f in &p.frames {
+        let k = row(f.t);
+        assert_eq!(
+            (f.status.as_str(), f.safe_action.as_str()),
+            (status[k].as_str(), action[k].as_str()),
+            "frame at {} s",
+            f.t
+        );
+        kept.insert(k);
+    }
+    let (mut changes, mut off_grid) = (0, 0);
+    let every = (1.0 / Playback::FPS / (time[1] - time[0])).round() as usize;
+    for k in 2..time.len() {
+        if (&status[k], &action[k]) != (&status[k - 1], &action[k - 1]) {
+            changes += 1;
+            off_grid += usize::from(k % every != 0);
+            assert!(kept.contains(&k), "the change at {} s is no frame", time[k]);
+        }
+    }
+    assert!(
+        changes >= 2 && off_grid > 0 && status.iter().any(|s| s == "infeasible"),
+        "{changes} changes ({off_grid} between the 50/s frames): two_cubes goes \
+         infeasible and back"
+    );
 }

@@ -1,13 +1,15 @@
-//! `clearance view DIR -o playback.html`: a self-contained 3D playback of a run.
+//! `clearance view DIR -o playback.html`: a self-contained 3D playback of a run, its
+//! events (DIR/events.jsonl, when the run wrote one) as a timeline under the slider.
 
-use clearance::run::Playback;
+use clearance::run::{EventLog, Playback};
 use miette::{IntoDiagnostic, Result, WrapErr, miette};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub(crate) struct ViewArgs {
-    /// A run's output directory (holding playback.json).
+    /// A run's output directory (holding playback.json, and events.jsonl for the
+    /// timeline).
     dir: PathBuf,
     /// The page to write (default: DIR/playback.html).
     #[arg(short, long)]
@@ -30,12 +32,29 @@ pub(crate) fn run(a: ViewArgs) -> Result<ExitCode> {
             e.column()
         )
     })?;
+    // events.jsonl: absent in a folder written before runs told their story
+    let path = a.dir.join("events.jsonl");
+    let events = match std::fs::read_to_string(&path) {
+        Ok(text) => Some(EventLog::parse(&text).map_err(|(line, e)| {
+            miette!(
+                "{}:{line}: not an event: {e}; expected the events.jsonl of `clearance run`",
+                path.display()
+            )
+        })?),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+        Err(e) => return Err(miette!("{}: cannot read ({e})", path.display())),
+    };
     let out = a.output.unwrap_or_else(|| a.dir.join("playback.html"));
-    clearance::run::write_atomic(&out, clearance::report::view::html(&playback))
+    let page = clearance::report::view::html(&playback, events.as_deref());
+    clearance::run::write_atomic(&out, page)
         .into_diagnostic()
         .wrap_err_with(|| format!("cannot write {}", out.display()))?;
+    let story = match &events {
+        Some(e) => format!("{} events", e.len()),
+        None => "no events.jsonl: no timeline marks".into(),
+    };
     outln!(
-        "wrote {} ({} frames of {})",
+        "wrote {} ({} frames of {}, {story})",
         out.display(),
         playback.frames.len(),
         playback.world

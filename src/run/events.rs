@@ -548,10 +548,15 @@ impl Observer for EventLog {
     }
 }
 
-/// One event as a line of the printed story.
+/// One event as a line of the printed story: its time, then [`describe_what`].
 pub fn describe(e: &Event) -> String {
+    format!("{:>8.3} s  {}", e.time, describe_what(&e.what))
+}
+
+/// What happened, in the story's words (without the time).
+pub fn describe_what(what: &What) -> String {
     let mm = |v: f64| format!("{:.1} mm", 1e3 * v);
-    let what = match &e.what {
+    match what {
         What::MarginEnter {
             link,
             shape,
@@ -651,8 +656,147 @@ pub fn describe(e: &Event) -> String {
             format!("task regained after {after:.3} s (worst {})", mm(*worst))
         }
         What::Diverged => "DIVERGED: the run stopped".to_string(),
-    };
-    format!("{:>8.3} s  {what}", e.time)
+    }
+}
+
+/// The event in a word or two, for a timeline's mark (the playback page's, Fig. 7's
+/// strip): the partner's name for a margin or a contact, the new safe action, the status.
+pub fn short(what: &What) -> String {
+    match what {
+        What::MarginEnter { obstacle, .. } => format!("{obstacle} in margin"),
+        What::MarginLeave { obstacle, .. } => format!("{obstacle} out"),
+        What::SelfMarginEnter { .. } => "self in margin".into(),
+        What::SelfMarginLeave { .. } => "self out".into(),
+        What::Unsolved { status, .. } => status.clone(),
+        What::Solved { .. } => "solved".into(),
+        What::SafeAction { to, .. } => format!("→ {to}"),
+        What::ContactBegin { obstacle, .. } => format!("CONTACT {obstacle}"),
+        What::ContactEnd { .. } => "contact ends".into(),
+        What::SelfContactBegin { .. } => "SELF-CONTACT".into(),
+        What::SelfContactEnd { .. } => "self-contact ends".into(),
+        What::JointLimitBegin { joint, .. } => format!("{joint} at limit"),
+        What::JointLimitEnd { joint, .. } => format!("{joint} off limit"),
+        What::SaturationBegin => "saturated".into(),
+        What::SaturationEnd { .. } => "unsaturated".into(),
+        What::TaskLost { .. } => "task lost".into(),
+        What::TaskRegained { .. } => "task regained".into(),
+        What::Diverged => "DIVERGED".into(),
+    }
+}
+
+impl What {
+    /// The `kind` word of events.jsonl (`margin_enter`, `contact_begin`, …).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            What::MarginEnter { .. } => "margin_enter",
+            What::MarginLeave { .. } => "margin_leave",
+            What::SelfMarginEnter { .. } => "self_margin_enter",
+            What::SelfMarginLeave { .. } => "self_margin_leave",
+            What::Unsolved { .. } => "unsolved",
+            What::Solved { .. } => "solved",
+            What::SafeAction { .. } => "safe_action",
+            What::ContactBegin { .. } => "contact_begin",
+            What::ContactEnd { .. } => "contact_end",
+            What::SelfContactBegin { .. } => "self_contact_begin",
+            What::SelfContactEnd { .. } => "self_contact_end",
+            What::JointLimitBegin { .. } => "joint_limit_begin",
+            What::JointLimitEnd { .. } => "joint_limit_end",
+            What::SaturationBegin => "saturation_begin",
+            What::SaturationEnd { .. } => "saturation_end",
+            What::TaskLost { .. } => "task_lost",
+            What::TaskRegained { .. } => "task_regained",
+            What::Diverged => "diverged",
+        }
+    }
+
+    /// One event of each kind, with placeholder names and values: what a reference or
+    /// a test can hold the kinds and their fields against.
+    pub fn examples() -> Vec<What> {
+        let n = || "x".to_string();
+        vec![
+            What::MarginEnter {
+                link: n(),
+                shape: n(),
+                obstacle: n(),
+                clearance: 0.01,
+            },
+            What::MarginLeave {
+                link: n(),
+                shape: n(),
+                obstacle: n(),
+                clearance: 0.05,
+            },
+            What::SelfMarginEnter {
+                link: n(),
+                shape: n(),
+                other: n(),
+                other_shape: n(),
+                clearance: 0.01,
+            },
+            What::SelfMarginLeave {
+                link: n(),
+                shape: n(),
+                other: n(),
+                other_shape: n(),
+                clearance: 0.05,
+            },
+            What::Unsolved {
+                status: "infeasible".into(),
+                rejected: 0,
+            },
+            What::Solved { steps: 3 },
+            What::SafeAction {
+                from: "none".into(),
+                to: "relax".into(),
+            },
+            What::ContactBegin {
+                link: n(),
+                shape: n(),
+                obstacle: n(),
+                depth: 0.0,
+                force: 1.0,
+            },
+            What::ContactEnd {
+                link: n(),
+                shape: n(),
+                obstacle: n(),
+                peak_depth: 0.001,
+                peak_force: 2.0,
+                steps: 4,
+            },
+            What::SelfContactBegin {
+                link: n(),
+                shape: n(),
+                other: n(),
+                other_shape: n(),
+                depth: 0.0,
+            },
+            What::SelfContactEnd {
+                link: n(),
+                shape: n(),
+                other: n(),
+                other_shape: n(),
+                peak_depth: 0.0,
+                steps: 1,
+            },
+            What::JointLimitBegin {
+                joint: n(),
+                side: "lower".into(),
+            },
+            What::JointLimitEnd {
+                joint: n(),
+                steps: 2,
+            },
+            What::SaturationBegin,
+            What::SaturationEnd { steps: 2 },
+            What::TaskLost { error: 0.02 },
+            What::TaskRegained {
+                after: 0.5,
+                worst: 0.03,
+            },
+            What::Diverged,
+        ]
+    }
 }
 
 /// The story in at most `max` lines: the first events, then how many more.
@@ -665,4 +809,25 @@ pub fn story(events: &[Event], max: usize) -> Vec<String> {
         ));
     }
     lines
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kind_is_the_events_jsonl_kind_and_every_kind_has_words() {
+        let all = What::examples();
+        let kinds: BTreeSet<&str> = all.iter().map(What::kind).collect();
+        assert_eq!(kinds.len(), all.len(), "one kind word per variant");
+        for what in all {
+            let line = serde_json::to_value(Event {
+                time: 1.0,
+                what: what.clone(),
+            })
+            .unwrap();
+            assert_eq!(line["kind"], what.kind());
+            assert!(!short(&what).is_empty() && !describe_what(&what).is_empty());
+        }
+    }
 }

@@ -13,7 +13,7 @@ mod summary;
 pub mod trace;
 mod verdict;
 
-pub use events::{Event, EventLog, JOINT_LIMIT_BAND, What, describe, story};
+pub use events::{Event, EventLog, JOINT_LIMIT_BAND, What, describe, describe_what, short, story};
 pub use files::{AtomicFile, named as named_io, write_atomic};
 pub use metrics::{HardMoments, SATURATION_RATE_ERROR, StepMetrics};
 pub use observer::{Moment, Observer, run_observed};

@@ -5,8 +5,9 @@
 //! `playback.json`.
 
 use super::StepRecord;
-use crate::control::{FAR, Measurement};
+use crate::control::{FAR, Measurement, SafeAction};
 use crate::physics::{ObstacleShape, SceneShapes, from_vec};
+use crate::solver::Status;
 use crate::world::World;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::parry::shape::{Ball, Capsule, SharedShape};
@@ -89,6 +90,15 @@ pub struct Frame {
     /// 100 m).
     #[serde(default)]
     pub clearances: Vec<f32>,
+    /// How the main QP of the step that ended at `t` ended (`solved`, `infeasible`,
+    /// `not_converged`, `not_built`; `start` at t = 0), as trace.csv's `status`. Empty in
+    /// a playback written before frames carried it.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub status: String,
+    /// That step's safe action (`none`, `track`, `avoid`, `relax`, `hold`), as
+    /// trace.csv's `safe_action`.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub safe_action: String,
 }
 
 /// A run's playback.
@@ -105,7 +115,8 @@ pub struct Playback {
     /// Obstacles.
     pub obstacles: Vec<BodyView>,
     /// Frames: the start (t = 0), then at most [`Playback::FPS`] per simulated second
-    /// plus every touching step.
+    /// plus every touching step and every step whose status or safe action differs from
+    /// the step before (so each frame's status holds until the next frame).
     pub frames: Vec<Frame>,
     #[serde(skip)]
     link_index: Vec<usize>,
@@ -113,6 +124,9 @@ pub struct Playback {
     every: usize,
     #[serde(skip)]
     step: usize,
+    /// The previous step's status and safe action.
+    #[serde(skip)]
+    last: Option<(Status, SafeAction)>,
 }
 
 fn shape_view(shape: &SharedShape, local: &Isometry3<f64>) -> ShapeView {
@@ -251,6 +265,7 @@ impl Playback {
             link_index,
             every: ((1.0 / Self::FPS / w.sim.dt).round() as usize).max(1),
             step: 0,
+            last: None,
         }
     }
 
@@ -272,7 +287,11 @@ impl Playback {
             &start.contacts,
             &start.clearance,
         );
-        p.frames.push(frame);
+        p.frames.push(Frame {
+            status: crate::run::trace::col::START.into(),
+            safe_action: SafeAction::None.name().into(),
+            ..frame
+        });
         p
     }
 
@@ -289,7 +308,10 @@ impl Playback {
             // the first command is computed from the start measurement
             start.critical = critical.clone().collect();
         }
-        if !self.step.is_multiple_of(self.every) && r.contacts.is_empty() {
+        let now = (r.command.report.status, r.command.safe_action);
+        let changed = self.last.unwrap_or((Status::Solved, SafeAction::None)) != now;
+        self.last = Some(now);
+        if !self.step.is_multiple_of(self.every) && r.contacts.is_empty() && !changed {
             return;
         }
         let critical: Vec<[f32; 6]> = critical.collect();
@@ -301,7 +323,11 @@ impl Playback {
             &r.contacts,
             &r.clearance,
         );
-        self.frames.push(frame);
+        self.frames.push(Frame {
+            status: now.0.to_string(),
+            safe_action: now.1.name().into(),
+            ..frame
+        });
     }
 
     /// A frame of `m` with what the run judged of it.
@@ -333,6 +359,8 @@ impl Playback {
             tracking_error: (desired - actual).norm() as f32,
             clearance: clearance.iter().copied().fold(FAR, f64::min) as f32,
             clearances: clearance.iter().map(|&c| c as f32).collect(),
+            status: String::new(),
+            safe_action: String::new(),
         }
     }
 }

@@ -1,6 +1,6 @@
 //! Just enough of the figures' SVG (as plotters writes it) to check what a reader
 //! sees: the numbered ticks on each axis, the lines (polylines) with their colour and
-//! points, and pixels mapped back to data through the tick labels.
+//! points, the filled rectangles, and pixels mapped back to data through the tick labels.
 
 /// One `<polyline>`.
 #[derive(Debug, Clone)]
@@ -10,6 +10,16 @@ pub(crate) struct Line {
     /// opacity, 1 when not given.
     pub(crate) opacity: f64,
     pub(crate) points: Vec<(f64, f64)>,
+}
+
+/// One `<rect>`: pixel x, y, width, height and fill.
+#[derive(Debug, Clone)]
+pub(crate) struct Rect {
+    pub(crate) x: f64,
+    pub(crate) y: f64,
+    pub(crate) width: f64,
+    pub(crate) height: f64,
+    pub(crate) fill: String,
 }
 
 /// A figure's ticks and lines.
@@ -22,6 +32,7 @@ pub(crate) struct Figure {
     /// Pixel x of each y tick's label.
     y_tick_x: Vec<f64>,
     pub(crate) lines: Vec<Line>,
+    pub(crate) rects: Vec<Rect>,
     /// (text, pixel x, pixel y) of every text that is not a number.
     pub(crate) texts: Vec<(String, f64, f64)>,
 }
@@ -39,6 +50,7 @@ pub(crate) fn parse(svg: &str) -> Figure {
     let mut y_ticks = Vec::new();
     let mut y_tick_x = Vec::new();
     let mut lines = Vec::new();
+    let mut rects = Vec::new();
     let mut texts = Vec::new();
     let mut rest = svg;
     while let Some(i) = rest.find('<') {
@@ -59,6 +71,15 @@ pub(crate) fn parse(svg: &str) -> Figure {
                 width: attr(tag, "stroke-width").unwrap_or_default(),
                 opacity: attr(tag, "opacity").map_or(1.0, |o| o.parse().unwrap()),
                 points,
+            });
+        } else if tag.starts_with("<rect") {
+            let num = |name: &str| attr(tag, name).map_or(0.0, |v| v.parse().unwrap());
+            rects.push(Rect {
+                x: num("x"),
+                y: num("y"),
+                width: num("width"),
+                height: num("height"),
+                fill: attr(tag, "fill").unwrap_or_default(),
             });
         } else if tag.starts_with("<text") {
             let body_end = rest.find("</text>").expect("an unterminated text");
@@ -87,6 +108,7 @@ pub(crate) fn parse(svg: &str) -> Figure {
         y_ticks,
         y_tick_x,
         lines,
+        rects,
         texts,
     }
 }
@@ -139,6 +161,7 @@ impl Figure {
                 .filter(|l| l.points.first().is_some_and(|p| inside(p.0)))
                 .cloned()
                 .collect(),
+            rects: self.rects.iter().filter(|r| inside(r.x)).cloned().collect(),
             texts: self.texts.iter().filter(|t| inside(t.1)).cloned().collect(),
         }
     }

@@ -1,8 +1,9 @@
-//! A run's outputs read back for drawing: trace.csv, summary.json and playback.json.
+//! A run's outputs read back for drawing: trace.csv, summary.json, playback.json and
+//! events.jsonl.
 
 use super::PlotError;
 use crate::run::trace::col;
-use crate::run::{Playback, Trace, TraceError};
+use crate::run::{Event, EventLog, Playback, Trace, TraceError};
 use std::path::{Path, PathBuf};
 
 /// A run's outputs, read back.
@@ -14,6 +15,8 @@ pub struct RunOutputs {
     pub summary: serde_json::Value,
     /// playback.json (link and obstacle shapes and poses), when the run wrote one.
     pub playback: Option<Playback>,
+    /// events.jsonl (the run's story), when the run wrote one.
+    pub events: Option<Vec<Event>>,
 }
 
 fn read_text(path: &Path) -> Result<String, TraceError> {
@@ -32,7 +35,8 @@ fn json<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T, Tr
 }
 
 impl RunOutputs {
-    /// Reads `DIR/trace.csv`, `DIR/summary.json` and, when present, `DIR/playback.json`.
+    /// Reads `DIR/trace.csv`, `DIR/summary.json` and, when present, `DIR/playback.json`
+    /// and `DIR/events.jsonl` (a bad line of it is an error naming the file and line).
     pub fn read(dir: &Path) -> Result<RunOutputs, PlotError> {
         let trace = Trace::read(&dir.join("trace.csv"))?;
         let path = dir.join("summary.json");
@@ -42,10 +46,24 @@ impl RunOutputs {
             true => Some(json(&path, &read_text(&path)?)?),
             false => None,
         };
+        let path = dir.join("events.jsonl");
+        let events = match path.exists() {
+            true => Some(EventLog::parse(&read_text(&path)?).map_err(|(line, e)| {
+                TraceError::Format {
+                    path: path.clone(),
+                    line,
+                    message: format!(
+                        "not an event: {e}; expected the events.jsonl of `clearance run`"
+                    ),
+                }
+            })?),
+            false => None,
+        };
         Ok(RunOutputs {
             trace,
             summary,
             playback,
+            events,
         })
     }
 

@@ -2,7 +2,7 @@
 
 use super::{
     Format, PlotError, RunOutputs, clearance_chart, iterations_chart, joint_rate_chart,
-    objective_chart, render, render_path, tracking_chart,
+    objective_chart, render, render_path, render_with_strip, run_strip, tracking_chart,
 };
 use std::path::{Path, PathBuf};
 
@@ -28,9 +28,14 @@ pub fn plot_run(dir: &Path, format: Format) -> Result<Vec<PathBuf>, PlotError> {
         ("fig9_objective", objective_chart(&[(&objective, &r)])?),
         ("iterations", iterations_chart(&[(&iterations, &r)])?),
     ];
+    // Fig. 7 with the run's timeline strip under it
+    let strip = run_strip(&r)?;
     for (name, c) in charts {
         let p = dir.join(format!("{name}.{ext}"));
-        render(&c, &p, format)?;
+        match name {
+            "fig7_clearance" => render_with_strip(&c, &strip, &p, format)?,
+            _ => render(&c, &p, format)?,
+        }
         out.push(p);
     }
     Ok(out)
