@@ -36,6 +36,9 @@ pub const MAX_TRACE_BYTES: u64 = 2 << 30;
 /// Largest playback.json read back (`view`, `plot`) [bytes].
 pub const MAX_PLAYBACK_BYTES: u64 = 2 << 30;
 
+/// Largest events.jsonl read back (`view`, `plot`, `explain`) [bytes].
+pub const MAX_EVENTS_BYTES: u64 = 1 << 30;
+
 /// Largest summary.json or sweep.json read back [bytes] (they are a few kB).
 pub const MAX_SUMMARY_BYTES: u64 = 64 << 20;
 

@@ -42,16 +42,19 @@ pub(crate) fn run(a: ExplainArgs) -> Result<ExitCode> {
 fn read_run(dir: &std::path::Path) -> Result<(Summary, Vec<clearance::run::Event>)> {
     let read = |name: &str| {
         let p = dir.join(name);
-        std::fs::read_to_string(&p)
-            .into_diagnostic()
-            .wrap_err_with(|| {
-                format!(
-                    "{}: cannot read it (is {} a run's output folder?)",
-                    p.display(),
-                    dir.display()
-                )
-            })
-            .map(|t| (p, t))
+        clearance::input::read_text(
+            &p,
+            clearance::input::MAX_SUMMARY_BYTES.max(clearance::input::MAX_EVENTS_BYTES),
+        )
+        .into_diagnostic()
+        .wrap_err_with(|| {
+            format!(
+                "{}: cannot read it (is {} a run's output folder?)",
+                p.display(),
+                dir.display()
+            )
+        })
+        .map(|t| (p, t))
     };
     let (sp, text) = read("summary.json")?;
     let summary: Summary = serde_json::from_str(&text)
@@ -70,7 +73,7 @@ fn rerun_seed(
     out: Option<PathBuf>,
 ) -> Result<(Summary, Vec<clearance::run::Event>)> {
     let path = dir.join("sweep.json");
-    let text = std::fs::read_to_string(&path)
+    let text = clearance::input::read_text(&path, clearance::input::MAX_SUMMARY_BYTES)
         .into_diagnostic()
         .wrap_err_with(|| {
             format!(

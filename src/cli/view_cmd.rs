@@ -35,15 +35,20 @@ pub(crate) fn run(a: ViewArgs) -> Result<ExitCode> {
     })?;
     // events.jsonl: absent in a folder written before runs told their story
     let path = a.dir.join("events.jsonl");
-    let events = match std::fs::read_to_string(&path) {
-        Ok(text) => Some(EventLog::parse(&text).map_err(|(line, e)| {
-            miette!(
-                "{}:{line}: not an event: {e}; expected the events.jsonl of `clearance run`",
-                path.display()
+    let events = match path.exists() {
+        false => None,
+        true => Some(
+            EventLog::parse(
+                &clearance::input::read_text(&path, clearance::input::MAX_EVENTS_BYTES)
+                    .map_err(|e| miette!("{}: cannot read ({e})", path.display()))?,
             )
-        })?),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
-        Err(e) => return Err(miette!("{}: cannot read ({e})", path.display())),
+            .map_err(|(line, e)| {
+                miette!(
+                    "{}:{line}: not an event: {e}; expected the events.jsonl of `clearance run`",
+                    path.display()
+                )
+            })?,
+        ),
     };
     let out = a.output.unwrap_or_else(|| a.dir.join("playback.html"));
     let page = clearance::report::view::html(&playback, events.as_deref());

@@ -50,15 +50,17 @@ impl RunOutputs {
         };
         let path = dir.join("events.jsonl");
         let events = match path.exists() {
-            true => Some(EventLog::parse(&read_text(&path)?).map_err(|(line, e)| {
-                TraceError::Format {
-                    path: path.clone(),
-                    line,
-                    message: format!(
-                        "not an event: {e}; expected the events.jsonl of `clearance run`"
-                    ),
-                }
-            })?),
+            true => Some(
+                EventLog::parse(&read_text(&path, crate::input::MAX_EVENTS_BYTES)?).map_err(
+                    |(line, e)| TraceError::Format {
+                        path: path.clone(),
+                        line,
+                        message: format!(
+                            "not an event: {e}; expected the events.jsonl of `clearance run`"
+                        ),
+                    },
+                )?,
+            ),
             false => None,
         };
         Ok(RunOutputs {
