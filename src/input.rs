@@ -30,18 +30,21 @@ pub const MAX_URDF_BYTES: u64 = 64 << 20;
 pub const MAX_MESH_BYTES: u64 = 256 << 20;
 
 /// Largest trace.csv read back (`plot`) [bytes]: a 1 000 000-step run (the most a
-/// world may ask) of a 7-joint arm among a few obstacles writes about 0.6 GB.
+/// world may ask) of the paper's world (7 joints, 42 columns, 446 bytes a row) writes
+/// 0.45 GB.
 pub const MAX_TRACE_BYTES: u64 = 2 << 30;
 
-/// Largest playback.json read back (`view`, `plot`) [bytes].
+/// Largest playback.json read back (`view`, `plot`) [bytes]: the paper's world writes
+/// 241 bytes a step, 0.24 GB for 1 000 000 steps.
 pub const MAX_PLAYBACK_BYTES: u64 = 2 << 30;
 
 /// Largest summary.json or sweep.json read back [bytes] (they are a few kB).
 pub const MAX_SUMMARY_BYTES: u64 = 64 << 20;
 
-/// Largest runs.jsonl read (`stress --resume`, `stress-report`) [bytes]: a sweep of the
-/// most runs a sweep may plan (10 million) writes records of about 0.4 kB each.
-pub const MAX_RUNS_BYTES: u64 = 8 << 30;
+/// Largest runs.jsonl read (`stress --resume`, `stress-report`) [bytes]: the most runs a
+/// sweep may plan (10 million) at about 0.9 kB a record (stress_fast's) is 9 GB. The
+/// file is read whole, so reporting a sweep that large takes that much memory.
+pub const MAX_RUNS_BYTES: u64 = 16 << 30;
 
 /// A number for a message: as written for everyday sizes, in exponent form beyond
 /// (`1.7e308`, not 309 digits).
