@@ -3,7 +3,8 @@
 
 use clearance::run::{Event, EventLog, What};
 use std::path::{Path, PathBuf};
-use std::process::Command;
+
+mod common;
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("clearance-story-{}-{name}", std::process::id()));
@@ -12,11 +13,9 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
+/// The exit code and the stdout and stderr text of `clearance args`.
 fn clearance(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_clearance"))
-        .args(args)
-        .output()
-        .unwrap();
+    let out = common::clearance(args);
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr),

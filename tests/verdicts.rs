@@ -6,7 +6,8 @@ use clearance::World;
 use clearance::run::{Outcome, run_to_dir};
 use clearance::stress::{RunRecord, compare, read_records, run_seed, summarize};
 use std::path::PathBuf;
-use std::process::Command;
+
+mod common;
 
 fn world(name: &str, sets: &[&str]) -> World {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -110,17 +111,16 @@ fn a_world_that_trades_its_task_for_clearance_says_so_and_fails_task_kept() {
 fn clearance_run_leads_with_both_verdicts_and_exits_1_when_task_kept_fails() {
     let dir = scratch("cli");
     let w = format!("{}/worlds/two_cubes.toml", env!("CARGO_MANIFEST_DIR"));
-    let out = Command::new(env!("CARGO_BIN_EXE_clearance"))
-        .args(["run", &w, "--out"])
-        .arg(&dir)
-        .args([
-            "--set",
-            "sim.engine=kinematic",
-            "--set",
-            "expect.task_kept=true",
-        ])
-        .output()
-        .unwrap();
+    let out = common::clearance(&[
+        "run",
+        &w,
+        "--out",
+        dir.to_str().unwrap(),
+        "--set",
+        "sim.engine=kinematic",
+        "--set",
+        "expect.task_kept=true",
+    ]);
     let text = String::from_utf8_lossy(&out.stdout);
     let lead = text.lines().nth(2).unwrap();
     assert!(
@@ -129,16 +129,13 @@ fn clearance_run_leads_with_both_verdicts_and_exits_1_when_task_kept_fails() {
     );
     assert!(lead.contains("avoided_off_task"), "{lead}");
     assert_eq!(out.status.code(), Some(1), "{text}");
-    let kept = Command::new(env!("CARGO_BIN_EXE_clearance"))
-        .args(["run"])
-        .arg(format!(
-            "{}/worlds/crossing.toml",
-            env!("CARGO_MANIFEST_DIR")
-        ))
-        .arg("--out")
-        .arg(dir.join("crossing"))
-        .output()
-        .unwrap();
+    let crossing = format!("{}/worlds/crossing.toml", env!("CARGO_MANIFEST_DIR"));
+    let kept = common::clearance(&[
+        "run",
+        &crossing,
+        "--out",
+        dir.join("crossing").to_str().unwrap(),
+    ]);
     let text = String::from_utf8_lossy(&kept.stdout);
     assert!(
         text.lines()

@@ -40,27 +40,24 @@ pub(crate) fn run(a: ExplainArgs) -> Result<ExitCode> {
 
 /// summary.json and events.jsonl of a run folder.
 fn read_run(dir: &std::path::Path) -> Result<(Summary, Vec<clearance::run::Event>)> {
-    let read = |name: &str| {
+    let read = |name: &str, max: u64| {
         let p = dir.join(name);
-        clearance::input::read_text(
-            &p,
-            clearance::input::MAX_SUMMARY_BYTES.max(clearance::input::MAX_EVENTS_BYTES),
-        )
-        .into_diagnostic()
-        .wrap_err_with(|| {
-            format!(
-                "{}: cannot read it (is {} a run's output folder?)",
-                p.display(),
-                dir.display()
-            )
-        })
-        .map(|t| (p, t))
+        clearance::input::read_text(&p, max)
+            .into_diagnostic()
+            .wrap_err_with(|| {
+                format!(
+                    "{}: cannot read it (is {} a run's output folder?)",
+                    p.display(),
+                    dir.display()
+                )
+            })
+            .map(|t| (p, t))
     };
-    let (sp, text) = read("summary.json")?;
+    let (sp, text) = read("summary.json", clearance::input::MAX_SUMMARY_BYTES)?;
     let summary: Summary = serde_json::from_str(&text)
         .into_diagnostic()
         .wrap_err_with(|| format!("{}: not a run summary", sp.display()))?;
-    let (ep, text) = read("events.jsonl")?;
+    let (ep, text) = read("events.jsonl", clearance::input::MAX_EVENTS_BYTES)?;
     let events = EventLog::parse(&text)
         .map_err(|(line, e)| miette!("{}:{line}: not an event: {e}", ep.display()))?;
     Ok((summary, events))
@@ -73,18 +70,7 @@ fn rerun_seed(
     out: Option<PathBuf>,
 ) -> Result<(Summary, Vec<clearance::run::Event>)> {
     let path = dir.join("sweep.json");
-    let text = clearance::input::read_text(&path, clearance::input::MAX_SUMMARY_BYTES)
-        .into_diagnostic()
-        .wrap_err_with(|| {
-            format!(
-                "{}: cannot read it (is {} a sweep folder?)",
-                path.display(),
-                dir.display()
-            )
-        })?;
-    let id: serde_json::Value = serde_json::from_str(&text)
-        .into_diagnostic()
-        .wrap_err_with(|| format!("{}: not a sweep description", path.display()))?;
+    let id = super::stress_cmd::read_identity(dir)?;
     let world = id
         .get("world")
         .and_then(|v| v.as_str())

@@ -129,7 +129,8 @@ fn differing<'a>(
     fields.iter().find(|k| a.get(**k) != b.get(**k)).copied()
 }
 
-fn read_identity(dir: &Path) -> Result<serde_json::Value> {
+/// DIR/sweep.json as written by [`identity`].
+pub(super) fn read_identity(dir: &Path) -> Result<serde_json::Value> {
     let path = dir.join("sweep.json");
     let text = clearance::input::read_text(&path, clearance::input::MAX_SUMMARY_BYTES)
         .into_diagnostic()

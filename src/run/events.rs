@@ -10,7 +10,7 @@ use crate::physics::shape_label;
 use crate::solver::Status;
 use crate::world::World;
 use serde::{Deserialize, Serialize};
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 
 /// A joint counts as at its limit within this of it [rad or m].
 pub const JOINT_LIMIT_BAND: f64 = 1e-3;
@@ -190,6 +190,43 @@ pub enum What {
 }
 
 type PairKey = (usize, usize, usize);
+
+/// What one step of [`stretches`] changed: the keys that began a stretch, with their
+/// value, and those that ended one, with its final state.
+type Changed<K, V, S> = (Vec<(K, V)>, Vec<(K, S)>);
+
+/// One step of the stretches kept in `tracked` (a key per ongoing stretch, with its
+/// state): a key of `now` not tracked yet begins one (state `begin(value)`), a tracked
+/// key still in `now` goes on (`go_on`), a tracked key absent from `now` ends it.
+/// Returns the begun keys with their value and the ended ones with their final state,
+/// each in key order.
+fn stretches<K: Ord + Copy, V: Copy, S>(
+    tracked: &mut BTreeMap<K, S>,
+    now: &BTreeMap<K, V>,
+    begin: impl Fn(V) -> S,
+    go_on: impl Fn(&mut S, V),
+) -> Changed<K, V, S> {
+    let mut begun = Vec::new();
+    for (&k, &v) in now {
+        match tracked.get_mut(&k) {
+            Some(state) => go_on(state, v),
+            None => {
+                tracked.insert(k, begin(v));
+                begun.push((k, v));
+            }
+        }
+    }
+    let gone: Vec<K> = tracked
+        .keys()
+        .filter(|k| !now.contains_key(k))
+        .copied()
+        .collect();
+    let ended = gone
+        .into_iter()
+        .map(|k| (k, tracked.remove(&k).expect("tracked")))
+        .collect();
+    (begun, ended)
+}
 type SelfKey = (usize, usize, usize, usize);
 
 /// Builds the story as the run goes ([`Observer`]); `events` holds it.
@@ -197,8 +234,8 @@ type SelfKey = (usize, usize, usize, usize);
 pub struct EventLog {
     /// The events, in time order.
     pub events: Vec<Event>,
-    in_margin: BTreeSet<PairKey>,
-    self_in_margin: BTreeSet<SelfKey>,
+    in_margin: BTreeMap<PairKey, ()>,
+    self_in_margin: BTreeMap<SelfKey, ()>,
     unsolved: usize,
     action: Option<SafeAction>,
     touching: BTreeMap<PairKey, (f64, f64, usize)>,
@@ -244,27 +281,19 @@ impl EventLog {
             .filter(|p| p.proximity.distance < margin)
             .map(|p| ((p.link, p.shape, p.obstacle), p.proximity.distance))
             .collect();
-        for (&(l, s, o), &d) in &now {
-            if self.in_margin.insert((l, s, o)) {
-                self.push(
-                    t,
-                    What::MarginEnter {
-                        link: robot.links[l].name.clone(),
-                        shape: label(l, s),
-                        obstacle: w.obstacles[o].name.clone(),
-                        clearance: d,
-                    },
-                );
-            }
+        let (entered, left) = stretches(&mut self.in_margin, &now, |_| (), |_, _| ());
+        for ((l, s, o), d) in entered {
+            self.push(
+                t,
+                What::MarginEnter {
+                    link: robot.links[l].name.clone(),
+                    shape: label(l, s),
+                    obstacle: w.obstacles[o].name.clone(),
+                    clearance: d,
+                },
+            );
         }
-        let left: Vec<PairKey> = self
-            .in_margin
-            .iter()
-            .filter(|k| !now.contains_key(k))
-            .copied()
-            .collect();
-        for (l, s, o) in left {
-            self.in_margin.remove(&(l, s, o));
+        for ((l, s, o), ()) in left {
             let d = m
                 .pairs
                 .iter()
@@ -292,28 +321,20 @@ impl EventLog {
                     )
                 })
                 .collect();
-            for (&(l, s, o, os), &d) in &now {
-                if self.self_in_margin.insert((l, s, o, os)) {
-                    self.push(
-                        t,
-                        What::SelfMarginEnter {
-                            link: robot.links[l].name.clone(),
-                            shape: label(l, s),
-                            other: robot.links[o].name.clone(),
-                            other_shape: label(o, os),
-                            clearance: d,
-                        },
-                    );
-                }
+            let (entered, left) = stretches(&mut self.self_in_margin, &now, |_| (), |_, _| ());
+            for ((l, s, o, os), d) in entered {
+                self.push(
+                    t,
+                    What::SelfMarginEnter {
+                        link: robot.links[l].name.clone(),
+                        shape: label(l, s),
+                        other: robot.links[o].name.clone(),
+                        other_shape: label(o, os),
+                        clearance: d,
+                    },
+                );
             }
-            let left: Vec<SelfKey> = self
-                .self_in_margin
-                .iter()
-                .filter(|k| !now.contains_key(k))
-                .copied()
-                .collect();
-            for (l, s, o, os) in left {
-                self.self_in_margin.remove(&(l, s, o, os));
+            for ((l, s, o, os), ()) in left {
                 let d = m
                     .self_pairs
                     .iter()
@@ -331,44 +352,37 @@ impl EventLog {
                 );
             }
         }
-        // contacts
+        // contacts: (deepest, strongest) per shape pair this step; peaks and steps per stretch
         let mut touching: BTreeMap<PairKey, (f64, f64)> = BTreeMap::new();
         for c in &m.touches {
             let e = touching.entry((c.link, c.shape, c.obstacle)).or_default();
             *e = (e.0.max(c.depth), e.1.max(c.force));
         }
-        for (&(l, s, o), &(depth, force)) in &touching {
-            match self.touching.get_mut(&(l, s, o)) {
-                Some(p) => *p = (p.0.max(depth), p.1.max(force), p.2 + 1),
-                None => {
-                    self.touching.insert((l, s, o), (depth, force, 1));
-                    self.push(
-                        t,
-                        What::ContactBegin {
-                            link: robot.links[l].name.clone(),
-                            shape: label(l, s),
-                            obstacle: w.obstacles[o].name.clone(),
-                            depth,
-                            force,
-                        },
-                    );
-                }
-            }
+        let (begun, ended) = stretches(
+            &mut self.touching,
+            &touching,
+            |(d, f)| (d, f, 1),
+            |p, (d, f)| *p = (p.0.max(d), p.1.max(f), p.2 + 1),
+        );
+        for ((l, s, o), (depth, force)) in begun {
+            self.push(
+                t,
+                What::ContactBegin {
+                    link: robot.links[l].name.clone(),
+                    shape: label(l, s),
+                    obstacle: w.obstacles[o].name.clone(),
+                    depth,
+                    force,
+                },
+            );
         }
-        let ended: Vec<PairKey> = self
-            .touching
-            .keys()
-            .filter(|k| !touching.contains_key(k))
-            .copied()
-            .collect();
-        for k in ended {
-            let (peak_depth, peak_force, steps) = self.touching.remove(&k).expect("present");
+        for ((l, s, o), (peak_depth, peak_force, steps)) in ended {
             self.push(
                 t,
                 What::ContactEnd {
-                    link: robot.links[k.0].name.clone(),
-                    shape: label(k.0, k.1),
-                    obstacle: w.obstacles[k.2].name.clone(),
+                    link: robot.links[l].name.clone(),
+                    shape: label(l, s),
+                    obstacle: w.obstacles[o].name.clone(),
                     peak_depth,
                     peak_force,
                     steps,
@@ -382,39 +396,32 @@ impl EventLog {
                 .or_default();
             *e = e.max(c.depth);
         }
-        for (&k, &depth) in &self_touching {
-            match self.self_touching.get_mut(&k) {
-                Some(p) => *p = (p.0.max(depth), p.1 + 1),
-                None => {
-                    self.self_touching.insert(k, (depth, 1));
-                    self.push(
-                        t,
-                        What::SelfContactBegin {
-                            link: robot.links[k.0].name.clone(),
-                            shape: label(k.0, k.1),
-                            other: robot.links[k.2].name.clone(),
-                            other_shape: label(k.2, k.3),
-                            depth,
-                        },
-                    );
-                }
-            }
+        let (begun, ended) = stretches(
+            &mut self.self_touching,
+            &self_touching,
+            |d| (d, 1),
+            |p, d| *p = (p.0.max(d), p.1 + 1),
+        );
+        for ((l, s, o, os), depth) in begun {
+            self.push(
+                t,
+                What::SelfContactBegin {
+                    link: robot.links[l].name.clone(),
+                    shape: label(l, s),
+                    other: robot.links[o].name.clone(),
+                    other_shape: label(o, os),
+                    depth,
+                },
+            );
         }
-        let ended: Vec<SelfKey> = self
-            .self_touching
-            .keys()
-            .filter(|k| !self_touching.contains_key(k))
-            .copied()
-            .collect();
-        for k in ended {
-            let (peak_depth, steps) = self.self_touching.remove(&k).expect("present");
+        for ((l, s, o, os), (peak_depth, steps)) in ended {
             self.push(
                 t,
                 What::SelfContactEnd {
-                    link: robot.links[k.0].name.clone(),
-                    shape: label(k.0, k.1),
-                    other: robot.links[k.2].name.clone(),
-                    other_shape: label(k.2, k.3),
+                    link: robot.links[l].name.clone(),
+                    shape: label(l, s),
+                    other: robot.links[o].name.clone(),
+                    other_shape: label(o, os),
                     peak_depth,
                     steps,
                 },
@@ -814,6 +821,7 @@ pub fn story(events: &[Event], max: usize) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::collections::BTreeSet;
 
     #[test]
     fn kind_is_the_events_jsonl_kind_and_every_kind_has_words() {

@@ -136,6 +136,7 @@ impl<'w> Runner<'w> {
             w.sim.dt,
         );
         verdict.engaged(0.0, guarded_closest(w, &per_obstacle, &last));
+        let task = verdict.finish(false);
         Runner {
             world: w,
             engine,
@@ -153,7 +154,7 @@ impl<'w> Runner<'w> {
             fallback_iterations: 0,
             iterations: Vec::with_capacity(steps),
             tally,
-            verdict: verdict.clone(),
+            verdict,
             done: 0,
             start,
             s: Summary {
@@ -176,7 +177,7 @@ impl<'w> Runner<'w> {
                 rms_tracking_error: 0.0,
                 final_tracking_error: 0.0,
                 max_orientation_error: None,
-                task: verdict.finish(false),
+                task,
                 engaged: false,
                 first_engaged: None,
                 outcome: Outcome::Untested,

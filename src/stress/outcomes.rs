@@ -59,6 +59,7 @@ impl Outcomes {
             .collect();
         let e = engaged.len();
         let contacts = engaged.iter().filter(|r| r.contact()).count();
+        let avoided = counts[&Outcome::Avoided];
         Outcomes {
             classes: counts
                 .into_iter()
@@ -66,7 +67,7 @@ impl Outcomes {
                 .collect(),
             engaged: e,
             engaged_contact: Share::of(contacts, e),
-            engaged_avoided: Share::of(counts_of(runs, Outcome::Avoided), e),
+            engaged_avoided: Share::of(avoided, e),
         }
     }
 
@@ -74,8 +75,4 @@ impl Outcomes {
     pub fn count(&self, o: Outcome) -> usize {
         self.classes.get(o.name()).map_or(0, |s| s.runs)
     }
-}
-
-fn counts_of(runs: &[&RunRecord], o: Outcome) -> usize {
-    runs.iter().filter(|r| r.outcome() == o).count()
 }
