@@ -101,9 +101,9 @@ fn time_steps(w: &World, iters: u64, control_only: bool) -> Duration {
         let cmd = runner.control();
         if control_only {
             total += t0.elapsed();
-            black_box(runner.advance(cmd));
+            black_box(runner.apply(cmd));
         } else {
-            black_box(runner.advance(cmd));
+            black_box(runner.apply(cmd));
             total += t0.elapsed();
         }
     }

@@ -4,7 +4,7 @@
 //!
 //! The modules are layers; each imports only those above it in this list:
 //! [`robot`] and [`trajectory`] and [`qp`] → [`scheme`] and [`solver`] → [`control`]
-//! (one step from a [`Measurement`]) → [`physics`] (the engines) → [`world`] (world
+//! (one step from a [`Sensed`] snapshot) → [`physics`] (the engines, and the judge's [`Truth`]) → [`world`] (world
 //! files) → [`run`] (the loop, judging, outputs) → [`report`] → [`stress`]. Beneath them
 //! all, [`input`] holds the bounds every input file is read within (the physical range
 //! of numbers, each kind of file's size cap) and the one guarded reader.
@@ -39,9 +39,11 @@ pub mod stress;
 pub mod trajectory;
 pub mod world;
 
-pub use control::{Command, Controller, ControllerSpec, Measurement, SafeAction, Sensing};
+pub use control::{
+    Controller, ControllerSpec, QpController, RateCommand, SafeAction, Sensed, Sensing,
+};
 pub use nalgebra::{Point3, Vector3};
-pub use physics::{Body, Engine, EngineKind, Obstacle, ObstacleShape, SimSpec};
+pub use physics::{Body, Engine, EngineKind, Obstacle, ObstacleShape, SimSpec, Truth};
 pub use qp::{Qp, QpError};
 pub use robot::{Robot, RobotError};
 pub use run::{Runner, Summary, run, run_to_dir};

@@ -3,9 +3,9 @@
 //! at random poses), every pair within the range and every obstacle's clearance equal
 //! what the exact query ([`proximity`]) gives on every link-shape/obstacle pair.
 
-use clearance::control::{FAR, Measurement};
+use clearance::control::{FAR, Sensed};
 use clearance::physics::{
-    Body, Obstacle, ObstacleShape, SceneShapes, clearances, measure_pairs, proximity,
+    Body, Obstacle, ObstacleShape, SceneShapes, Truth, clearances, measure_pairs, proximity,
 };
 use clearance::world::World;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
@@ -75,7 +75,7 @@ fn check_scene(w: &World, seed: u64, count: usize, stats: &mut [usize; 2]) {
     let range = rng.random_range(0.01..0.4);
     let shapes = SceneShapes::new(robot, &obstacles);
     let pairs = measure_pairs(&shapes, &links, &poses, range, |_, _| Vector3::zeros());
-    let m = Measurement {
+    let m = Sensed {
         time: 0.0,
         joint_positions: q.clone(),
         joint_rates: vec![0.0; q.len()],
@@ -83,8 +83,11 @@ fn check_scene(w: &World, seed: u64, count: usize, stats: &mut [usize; 2]) {
         obstacle_poses: poses.clone(),
         range,
         pairs,
-        touches: vec![],
         self_pairs: vec![],
+    };
+    let m = Truth {
+        exact: m,
+        touches: vec![],
         self_touches: vec![],
     };
     let clear = clearances(&shapes, &m);
@@ -102,6 +105,7 @@ fn check_scene(w: &World, seed: u64, count: usize, stats: &mut [usize; 2]) {
                     .map_or(f64::INFINITY, |c| c.distance);
                 min = min.min(pair);
                 let got = m
+                    .exact
                     .pairs
                     .iter()
                     .find(|p| p.link == li && p.shape == si && p.obstacle == j);
@@ -175,7 +179,7 @@ fn a_run_reports_the_exact_clearance_of_obstacles_beyond_the_range() {
     let mut lowest = [FAR; 2];
     for _ in 0..100 {
         let r = runner.step();
-        let m = runner.measurement();
+        let m = &runner.truth().exact;
         let shapes = runner.engine().shapes();
         for (k, j) in [n - 2, n - 1].into_iter().enumerate() {
             let (op, ob) = (&m.obstacle_poses[j], &shapes.obstacles[j]);

@@ -68,7 +68,7 @@ fn no_solver_calls_a_feasible_qp_infeasible_or_an_infeasible_one_solved() {
                 }
                 Status::Infeasible => assert!(!feasible, "{at}"),
                 Status::NotConverged => assert!(feasible, "an infeasible QP is proven: {at}"),
-                Status::NotBuilt => panic!("{at}"),
+                Status::NotBuilt | Status::NoQp => panic!("{at}"),
             }
         }
     }

@@ -45,7 +45,7 @@ fn a_constant_rate_command_moves_every_link_as_forward_kinematics_says() {
             .map(|(q0, r)| q0 + t * r)
             .collect();
         let expected = w.robot.forward(&q);
-        let m = e.measure(0.05);
+        let m = e.measure(0.05).exact;
         assert!((m.time - t).abs() < 1e-12, "time {} at step {k}", m.time);
         assert_eq!(m.joint_rates, rates.to_vec());
         for (i, (got, want)) in m.link_poses.iter().zip(&expected.links).enumerate() {
@@ -82,7 +82,7 @@ fn without_obstacles_and_feedback_the_joints_integrate_the_min_norm_rates() {
         let rate = je.transpose() * jjt.try_inverse().unwrap() * rd_dot;
         q += rate * dt;
         let rec = runner.step();
-        let m = runner.measurement();
+        let m = &runner.truth().exact;
         for (a, b) in m.joint_positions.iter().zip(q.iter()) {
             worst = worst.max((a - b).abs());
         }
@@ -123,7 +123,7 @@ velocity = [0.3, 0.8, 1.5]
     for k in 1..=300 {
         e.advance();
         let t = k as f64 * w.sim.dt;
-        let m = e.measure(0.05);
+        let m = e.measure(0.05).exact;
         let want = p0 + v0 * t + g * (0.5 * t * t);
         let got = m.obstacle_poses[0].translation.vector;
         assert!((got - want).norm() < 1e-9, "t {t}: {got:?} vs {want:?}");
@@ -135,10 +135,12 @@ fn both_engines_see_the_same_critical_points_at_the_start() {
     for name in ["paper_circle", "crossing", "orbit", "thrown"] {
         let w = world(name, &[]);
         let margin = 1.0; // wide, so that every pair near the arm is compared
-        let a =
-            RapierEngine::new(&w.robot, &w.initial_joints, &w.obstacles, &w.sim).measure(margin);
-        let b =
-            KinematicEngine::new(&w.robot, &w.initial_joints, &w.obstacles, &w.sim).measure(margin);
+        let a = RapierEngine::new(&w.robot, &w.initial_joints, &w.obstacles, &w.sim)
+            .measure(margin)
+            .exact;
+        let b = KinematicEngine::new(&w.robot, &w.initial_joints, &w.obstacles, &w.sim)
+            .measure(margin)
+            .exact;
         assert_eq!(a.pairs.len(), b.pairs.len(), "{name}");
         assert!(!a.pairs.is_empty(), "{name}: no pairs measured");
         for (p, q) in a.pairs.iter().zip(&b.pairs) {

@@ -2,7 +2,7 @@
 //! the velocity damper's row, deliverable-rate bounds, the capped task feedback, and an
 //! arm that returns to its task once the obstacles have gone.
 
-use clearance::control::{Controller, ControllerSpec, Measurement};
+use clearance::control::{Controller, ControllerSpec, QpController, Sensed};
 use clearance::robot::{JointLimits, Robot};
 use clearance::run::{Summary, run};
 use clearance::scheme::{
@@ -318,11 +318,11 @@ fn the_task_feedback_is_capped_so_a_far_target_asks_for_a_reachable_speed() {
     spec.scheme = Scheme::None;
     spec.feedback_gain = 50.0;
     spec.max_task_speed = 0.05;
-    let mut c = Controller::new(&spec, &w.robot, 0.005);
+    let mut c = QpController::new(&spec, &w.robot, 0.005);
     let q = w.initial_joints.clone();
     let frames = w.robot.forward(&q);
     let tool = Point3::from(frames.links[w.robot.tip()].translation.vector);
-    let m = Measurement {
+    let m = Sensed {
         time: 0.0,
         joint_positions: q.clone(),
         joint_rates: vec![0.0; 7],
@@ -330,13 +330,11 @@ fn the_task_feedback_is_capped_so_a_far_target_asks_for_a_reachable_speed() {
         obstacle_poses: vec![],
         range: 0.0,
         pairs: vec![],
-        touches: vec![],
         self_pairs: vec![],
-        self_touches: vec![],
     };
     // 0.3 m off: K·0.3 = 15 m/s uncapped; the tool may be asked for 0.05 m/s.
     let target = tool + Vector3::new(0.0, 0.3, 0.0);
-    let cmd = c.step(&m, &Goal::position(target, Vector3::zeros()));
+    let cmd = c.command(&m, &Goal::position(target, Vector3::zeros()));
     let je = frames.point_jacobian(w.robot.tip(), &tool);
     let v = je * nalgebra::DVector::from_vec(cmd.rates.clone());
     assert!((v.norm() - 0.05).abs() < 1e-6, "tool speed {}", v.norm());
@@ -367,7 +365,7 @@ fn an_unreachable_task_falls_back_to_best_effort_tracking_toward_it() {
         let r = runner.step();
         track += usize::from(r.command.safe_action == clearance::SafeAction::Track);
     }
-    let end = runner.measurement().tool_position(&w.robot);
+    let end = runner.truth().exact.tool_position(&w.robot);
     assert!(track > 50, "{track} best-effort steps");
     assert!(
         end.x - start.x > 0.05,
@@ -482,7 +480,7 @@ fn a_joint_driven_to_its_limit_stops_within_a_dt_squared_over_8_of_it() {
     let mut closest: f64 = f64::NEG_INFINITY;
     while !runner.finished() {
         runner.step();
-        closest = closest.max(runner.measurement().joint_positions[0] - upper);
+        closest = closest.max(runner.truth().exact.joint_positions[0] - upper);
     }
     assert!(
         closest <= a * dt * dt / 8.0 + 1e-9,

@@ -53,7 +53,7 @@ fn run(w: &World) -> (Summary, UnitQuaternion<f64>) {
     while !r.finished() {
         r.step();
     }
-    let end = r.measurement().link_poses[w.robot.tip()].rotation;
+    let end = r.truth().exact.link_poses[w.robot.tip()].rotation;
     (r.finish(), end)
 }
 
@@ -278,7 +278,7 @@ fn orientation_keys_that_cannot_apply_are_errors_naming_the_key() {
 /// ω = Jω θ̇ has the cap's size (1 rad/s by default) along the error's axis.
 #[test]
 fn the_orientation_feedback_is_capped() {
-    use clearance::control::{Controller, Measurement};
+    use clearance::control::{Controller, QpController, Sensed};
     use clearance::trajectory::Goal;
     let w = panda_world(
         "type = \"hold\"\nduration = 1.0\norientation = \"hold\"",
@@ -288,7 +288,7 @@ fn the_orientation_feedback_is_capped() {
     let q = w.initial_joints.clone();
     let f = w.robot.forward(&q);
     let tip = w.robot.tip();
-    let m = Measurement {
+    let m = Sensed {
         time: 0.0,
         joint_positions: q.clone(),
         joint_rates: vec![0.0; q.len()],
@@ -296,9 +296,7 @@ fn the_orientation_feedback_is_capped() {
         obstacle_poses: vec![],
         range: 0.1,
         pairs: vec![],
-        touches: vec![],
         self_pairs: vec![],
-        self_touches: vec![],
     };
     let start = f.links[tip];
     let axis = Vector3::new(1.0, 2.0, -0.5).normalize();
@@ -308,8 +306,8 @@ fn the_orientation_feedback_is_capped() {
         velocity: Vector3::zeros(),
         orientation: Some((target, Vector3::zeros())),
     };
-    let mut c = Controller::new(&w.controller, &w.robot, w.sim.dt);
-    let cmd = c.step(&m, &goal);
+    let mut c = QpController::new(&w.controller, &w.robot, w.sim.dt);
+    let cmd = c.command(&m, &goal);
     let rates = nalgebra::DVector::from_vec(cmd.rates.clone());
     let omega = f.angular_jacobian(tip) * &rates;
     assert!((omega.norm() - 1.0).abs() < 1e-6, "|ω| = {}", omega.norm());

@@ -61,7 +61,7 @@ fn an_obstacle_beside_a_housing_is_measured_against_the_housing() {
                 body: Body::Fixed,
             };
             let e = KinematicEngine::new(&w.robot, &w.initial_joints, &[o], &w.sim);
-            let m = e.measure(1.0);
+            let m = e.measure(1.0).exact;
             let d = m
                 .pairs
                 .iter()

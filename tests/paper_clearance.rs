@@ -126,7 +126,8 @@ fn each_active_pair_grows_as_fast_as_eq5_asks() {
     let mut lowest = [f64::INFINITY; 2];
     while !runner.finished() {
         let before: Vec<(usize, usize, f64)> = runner
-            .measurement()
+            .truth()
+            .exact
             .pairs
             .iter()
             .filter(|q| q.proximity.distance < p.safety_margin)
@@ -139,7 +140,7 @@ fn each_active_pair_grows_as_fast_as_eq5_asks() {
         {
             continue;
         }
-        let after = &runner.measurement().pairs;
+        let after = &runner.truth().exact.pairs;
         for (link, obstacle, rho0) in before {
             // a pair no longer reported has left the margin: it grew
             let Some(q) = after

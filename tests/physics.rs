@@ -126,7 +126,7 @@ fn simulated_link_poses_match_the_kinematic_model() {
     let robot: &Robot = &w.robot;
     let margin = w.controller.params.safety_margin;
     for step in 0..200 {
-        let m = sim.measure(margin);
+        let m = sim.measure(margin).exact;
         let f = robot.forward(&m.joint_positions);
         for i in 0..robot.links.len() {
             let d = (m.link_poses[i].translation.vector - f.links[i].translation.vector).norm();
@@ -138,7 +138,7 @@ fn simulated_link_poses_match_the_kinematic_model() {
         sim.set_joint_rate_targets(&[0.1, -0.1, 0.2, 0.1, -0.2, 0.3, 0.1]);
         sim.advance();
     }
-    let rates = sim.measure(margin).joint_rates;
+    let rates = sim.measure(margin).exact.joint_rates;
     assert!(
         (rates[0] - 0.1).abs() < 1e-3 && (rates[5] - 0.3).abs() < 1e-3,
         "{rates:?}"
@@ -167,9 +167,10 @@ fn culled_measurement_equals_the_brute_force_one() {
     let mut sim = RapierEngine::new(&w.robot, &w.initial_joints, &w.obstacles, &w.sim);
     let margin = w.controller.params.safety_margin;
     for step in 0..60 {
-        let m = sim.measure(margin);
+        let truth = sim.measure(margin);
+        let clear = clearances(sim.shapes(), &truth);
+        let m = &truth.exact;
         let pairs = &m.pairs;
-        let clear = clearances(sim.shapes(), &m);
         for (j, clear) in clear.iter().enumerate() {
             let (op, os) = (&m.obstacle_poses[j], &sim.shapes().obstacles[j].shape);
             let mut min = FAR;

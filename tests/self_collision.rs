@@ -154,7 +154,7 @@ fn a_self_critical_point_moves_with_the_relative_jacobian() {
     let mut r = Runner::new(&w);
     let mut found = None;
     while !r.finished() && found.is_none() {
-        let q = r.measurement().joint_positions.clone();
+        let q = r.truth().exact.joint_positions.clone();
         let c = r.control();
         found = c
             .critical_points
@@ -162,7 +162,7 @@ fn a_self_critical_point_moves_with_the_relative_jacobian() {
             .find(|p| matches!(p.partner, Partner::Link(_)))
             .cloned()
             .map(|p| (q, p));
-        r.advance(c);
+        r.apply(c);
     }
     let (q, cp) = found.expect("the rows act in this world");
     let Partner::Link(b) = cp.partner else {

@@ -2,7 +2,7 @@
 //! noise on distances, points and obstacle velocities drawn from a seed; the judge sees
 //! the truth.
 
-use clearance::control::Measurement;
+use clearance::control::Sensed;
 use clearance::run::{Runner, Summary};
 use clearance::world::World;
 
@@ -17,13 +17,13 @@ fn world(sets: &[&str]) -> World {
 
 /// Runs `w`, returning the truth after each step, what the controller saw before it, and
 /// the summary.
-fn run(w: &World) -> (Vec<Measurement>, Vec<Measurement>, Summary) {
+fn run(w: &World) -> (Vec<Sensed>, Vec<Sensed>, Summary) {
     let mut r = Runner::new(w);
-    let (mut truth, mut seen) = (vec![r.measurement().clone()], Vec::new());
+    let (mut truth, mut seen) = (vec![r.truth().exact.clone()], Vec::new());
     while !r.finished() {
-        seen.push(r.view().clone());
+        seen.push(r.sensed().clone());
         r.step();
-        truth.push(r.measurement().clone());
+        truth.push(r.truth().exact.clone());
     }
     (truth, seen, r.finish())
 }

@@ -371,7 +371,7 @@ fn the_playback_starts_at_t0_with_the_arm_at_its_initial_joints() {
     }
     // the start as the library's runner measures it, and its first command
     let mut runner = Runner::new(&w);
-    let start = clearances(runner.engine().shapes(), runner.measurement());
+    let start = clearances(runner.engine().shapes(), runner.truth());
     for (j, c) in start.iter().enumerate() {
         assert!(
             (f64::from(f0.clearances[j]) - c).abs() < 1e-6,

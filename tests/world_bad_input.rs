@@ -8,7 +8,7 @@
 
 mod common;
 
-use clearance::control::Measurement;
+use clearance::physics::Truth;
 use clearance::physics::{Engine, EngineKind, KinematicEngine, SceneShapes};
 use clearance::run::{AtomicFile, Runner};
 use clearance::stress::{self, RunRecord, ScenarioParams};
@@ -166,10 +166,10 @@ impl Engine for Diverging {
     fn time(&self) -> f64 {
         self.inner.time()
     }
-    fn measure(&self, range: f64) -> Measurement {
+    fn measure(&self, range: f64) -> Truth {
         let mut m = self.inner.measure(range);
         if self.steps >= self.at {
-            m.joint_positions[2] = f64::NAN;
+            m.exact.joint_positions[2] = f64::NAN;
         }
         m
     }

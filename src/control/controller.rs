@@ -1,354 +1,68 @@
-//! The controller: from one [`Measurement`] and the desired tool motion to the joint
-//! rates sent to the motors.
+//! The controller interface: sensed snapshot + goal → joint-rate command. The paper's
+//! QP controller is one implementation ([`super::QpController`]); a user's own runs in
+//! the same loop ([`crate::Runner::with_controller`]) and is judged the same way.
 
-use super::{ControllerSpec, Measurement, Proximity};
-use crate::robot::{JointLimits, Robot};
-use crate::scheme::{
-    CriticalPoint, JointRateBounds, Partner, Scheme, StepInput, Tracking, build_qp,
-    build_relaxed_qp,
-};
-use crate::solver::{NetworkSettings, SolveReport, Solver, Status};
-use crate::trajectory::{Goal, rotation_error};
-use nalgebra::{DMatrix, DVector, Matrix3xX, Unit, Vector3};
-use serde::Serialize;
+use super::{RateCommand, Sensed};
+use crate::trajectory::Goal;
 
-/// What the arm was told to do when the QP was not solved.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SafeAction {
-    /// The QP was solved; its rates were used.
-    None,
-    /// The task could not be met exactly: the best-effort tracking QP (least tracking
-    /// error under the obstacle rows and bounds) was solved.
-    Track,
-    /// Tracking dropped: the avoidance-only QP (obstacle rows and bounds) was solved.
-    Avoid,
-    /// No rate the motors can reach this step keeps every obstacle row: the relaxed QP
-    /// (`scheme::build_relaxed_qp`) was solved — the rate bounds hard, every row kept
-    /// that can be, the others missed by as little as the window allows, tracking at
-    /// best effort — so the arm turns toward satisfying them at the motors' pace (with
-    /// acceleration bounds the window moves each step) instead of holding still.
-    Relax,
-    /// Nothing was solvable: all joint rates zero (or braking toward zero as fast as the
-    /// acceleration bounds allow).
-    Hold,
-}
+/// Anything that turns what the sensors report into joint-rate targets, once per control
+/// period.
+///
+/// It receives only the [`Sensed`] snapshot (after the world's latency and noise) and the
+/// task's goal at the present time — never an engine, nor the judge's truth: a
+/// [`Sensed`] holds no contacts or forces, so this does not compile:
+///
+/// ```compile_fail
+/// use clearance::control::{Controller, RateCommand, Sensed};
+/// use clearance::Goal;
+///
+/// struct Peek;
+/// impl Controller for Peek {
+///     fn command(&mut self, sensed: &Sensed, _: &Goal) -> RateCommand {
+///         let touching = sensed.touches.len(); // the truth is not there
+///         RateCommand::rates(vec![touching as f64; 7])
+///     }
+/// }
+/// ```
+///
+/// A controller that holds the arm still:
+///
+/// ```
+/// use clearance::control::{Controller, RateCommand, Sensed};
+/// use clearance::{Goal, Runner, World};
+///
+/// struct Hold;
+/// impl Controller for Hold {
+///     fn command(&mut self, sensed: &Sensed, _: &Goal) -> RateCommand {
+///         RateCommand::rates(vec![0.0; sensed.joint_rates.len()])
+///     }
+/// }
+///
+/// let world = World::load_with("worlds/crossing.toml", &["sim.duration=0.2".into()])?;
+/// let mut runner = Runner::new(&world).with_controller(Box::new(Hold));
+/// while !runner.finished() {
+///     runner.step();
+/// }
+/// assert_eq!(runner.finish().controller, "custom");
+/// # Ok::<(), clearance::WorldError>(())
+/// ```
+pub trait Controller {
+    /// The joint-rate command for the next control period [rad/s or m/s per joint].
+    fn command(&mut self, sensed: &Sensed, goal: &Goal) -> RateCommand;
 
-impl SafeAction {
-    /// All actions, from none to the last resort.
-    pub const ALL: [SafeAction; 5] = [
-        SafeAction::None,
-        SafeAction::Track,
-        SafeAction::Avoid,
-        SafeAction::Relax,
-        SafeAction::Hold,
-    ];
-
-    /// The name in trace.csv and reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            SafeAction::None => "none",
-            SafeAction::Track => "track",
-            SafeAction::Avoid => "avoid",
-            SafeAction::Relax => "relax",
-            SafeAction::Hold => "hold",
-        }
+    /// The name summary.json gives the controller: "qp" for the built-in one.
+    fn name(&self) -> &str {
+        "custom"
     }
 }
 
-impl std::fmt::Display for SafeAction {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// The result of one control step.
-#[derive(Debug, Clone)]
-pub struct Command {
-    /// Joint-rate targets sent to the motors.
-    pub rates: Vec<f64>,
-    /// The main QP's report.
-    pub report: SolveReport,
-    /// The fallback QP's report, when the main QP was not solved.
-    pub fallback: Option<SolveReport>,
-    /// Objective ½‖θ̇‖² of the commanded rates.
-    pub objective: f64,
-    /// The fallback taken, if any.
-    pub safe_action: SafeAction,
-    /// Answers of this step's solves (main and fallbacks) that the check rejected: a
-    /// claimed solution or infeasibility it could not confirm.
-    pub rejected: usize,
-    /// Critical points that produced rows this step.
-    pub critical_points: Vec<CriticalPoint>,
-}
-
-/// The critical point of a measured pair (link, its shape, the partner, the partner's
-/// shape), or `None` when its normal is undefined or no joint can move C along it (the
-/// base): such a point gives no usable row.
-fn critical_point(
-    (link, shape, partner, partner_shape): (usize, usize, Partner, usize),
-    p: &Proximity,
-    radius: f64,
-    jacobian: Matrix3xX<f64>,
-    obstacle_velocity: Vector3<f64>,
-) -> Option<CriticalPoint> {
-    let normal = Unit::try_new(p.normal, 1e-12)?;
-    ((normal.transpose() * &jacobian).norm() > 1e-9).then_some(CriticalPoint {
-        link,
-        shape,
-        partner,
-        partner_shape,
-        link_point: p.point1,
-        obstacle_point: p.point2,
-        normal,
-        distance: p.distance,
-        radius,
-        jacobian,
-        obstacle_velocity,
-    })
-}
-
-/// The report of a QP that could not be built: no solver ran.
-fn not_built() -> SolveReport {
-    SolveReport::without_solve(Status::NotBuilt)
-}
-
-/// The controller: scheme, solver (whose state persists), and its settings.
-pub struct Controller {
-    spec: ControllerSpec,
-    robot: Robot,
-    solver: Box<dyn Solver>,
-    fallback: Box<dyn Solver>,
-    limits: Vec<JointLimits>,
-    dt: f64,
-    /// The last command (the motors' present target), for acceleration bounds.
-    prev: Option<Vec<f64>>,
-}
-
-impl std::fmt::Debug for Controller {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Controller")
-            .field("spec", &self.spec)
-            .field("solver", &self.solver.name())
-            .field("dt", &self.dt)
-            .finish_non_exhaustive()
-    }
-}
-
-impl Controller {
-    /// The hold command: all rates zero, or as near zero as the acceleration bounds let
-    /// the motors brake from the previous command in one step.
-    fn hold(&self) -> DVector<f64> {
-        let n = self.robot.dof();
-        match (&self.spec.max_joint_acceleration, &self.prev) {
-            (Some(a), Some(prev)) => DVector::from_fn(n, |k, _| {
-                let dv = a[k] * self.dt;
-                0.0_f64.clamp(prev[k] - dv, prev[k] + dv)
-            }),
-            _ => DVector::zeros(n),
-        }
+/// A borrowed controller runs as itself (the caller keeps it, to look at after the run).
+impl<C: Controller + ?Sized> Controller for &mut C {
+    fn command(&mut self, sensed: &Sensed, goal: &Goal) -> RateCommand {
+        (**self).command(sensed, goal)
     }
 
-    /// A controller for `robot` (its joint limits bound the rates) and time step `dt`.
-    /// The networks get dt/ε Euler steps (τ = 1 each) per control period: the network
-    /// time the analog circuit would have had.
-    pub fn new(spec: &ControllerSpec, robot: &Robot, dt: f64) -> Self {
-        let settings = NetworkSettings {
-            max_iterations: ((dt / spec.epsilon).ceil() as usize).clamp(50, 100_000),
-            polish: spec.polish,
-            accelerate: spec.momentum,
-            ..NetworkSettings::default()
-        };
-        let mut spec = spec.clone();
-        // The rows are held for dt: their discrete-time form (SchemeParams::period).
-        spec.params.period = Some(dt);
-        Controller {
-            solver: spec.solver.build(settings),
-            fallback: spec.solver.build(settings),
-            spec,
-            robot: robot.clone(),
-            limits: robot.limits(),
-            dt,
-            prev: None,
-        }
-    }
-
-    /// Joint rates from one measurement and the goal: ṙe = ṙd + K(rd − re), the feedback
-    /// capped at `max_task_speed`, and with an orientation goal ω = ω_d + K·log(R_d R_eᵀ)
-    /// (m = 6, the feedback capped at `max_task_angular_speed`); the critical points are the measured pairs within the scheme's activation
-    /// distance on the checked links. Safe actions, in order: best-effort tracking,
-    /// avoidance only, the relaxed QP, hold.
-    pub fn step(&mut self, m: &Measurement, goal: &Goal) -> Command {
-        let robot = &self.robot;
-        let q = &m.joint_positions;
-        let frames = robot.forward(q);
-        let tip = robot.tip();
-        let jp = frames.point_jacobian(tip, &frames.link_origin(tip));
-        let re = m.tool_position(robot);
-        let k = self.spec.feedback_gain;
-        let mut feedback = (goal.position - re) * k;
-        let speed = feedback.norm();
-        if speed > self.spec.max_task_speed {
-            feedback *= self.spec.max_task_speed / speed;
-        }
-        let linear = goal.velocity + feedback;
-        let n = robot.dof();
-        let (je, re_dot) = match &goal.orientation {
-            None => (
-                DMatrix::from_fn(3, n, |i, j| jp[(i, j)]),
-                DVector::from_column_slice(linear.as_slice()),
-            ),
-            Some((rd, wd)) => {
-                let jw = frames.angular_jacobian(tip);
-                let mut turn = rotation_error(rd, &m.link_poses[tip].rotation) * k;
-                let rate = turn.norm();
-                if rate > self.spec.max_task_angular_speed {
-                    turn *= self.spec.max_task_angular_speed / rate;
-                }
-                let w = wd + turn;
-                (
-                    DMatrix::from_fn(6, n, |i, j| if i < 3 { jp[(i, j)] } else { jw[(i - 3, j)] }),
-                    DVector::from_fn(6, |i, _| if i < 3 { linear[i] } else { w[i - 3] }),
-                )
-            }
-        };
-        let scheme = self.spec.scheme;
-        let mut points = Vec::new();
-        // Without a scheme no point produces rows.
-        let pairs = if scheme == Scheme::None {
-            &[][..]
-        } else {
-            &m.pairs[..]
-        };
-        for pd in pairs {
-            if !self.spec.params.is_active(scheme, pd.proximity.distance)
-                || !self.spec.links.contains(&pd.link)
-            {
-                continue;
-            }
-            let jacobian = frames.point_jacobian(pd.link, &pd.proximity.point1);
-            points.extend(critical_point(
-                (pd.link, pd.shape, Partner::Obstacle(pd.obstacle), 0),
-                &pd.proximity,
-                pd.radius,
-                jacobian,
-                pd.obstacle_velocity,
-            ));
-        }
-        // Self-collision: link a kept from link b by the relative motion of C (on a)
-        // and O (on b), J_a(C) − J_b(O); at least one of them a checked link.
-        let self_pairs = if self.spec.self_collision && scheme != Scheme::None {
-            &m.self_pairs[..]
-        } else {
-            &[][..]
-        };
-        for sd in self_pairs {
-            let checked = |l: usize| self.spec.links.contains(&l);
-            if !self.spec.params.is_active(scheme, sd.proximity.distance)
-                || !(checked(sd.link) || checked(sd.other))
-            {
-                continue;
-            }
-            let jacobian = frames.point_jacobian(sd.link, &sd.proximity.point1)
-                - frames.point_jacobian(sd.other, &sd.proximity.point2);
-            points.extend(critical_point(
-                (sd.link, sd.shape, Partner::Link(sd.other), sd.other_shape),
-                &sd.proximity,
-                sd.radius,
-                jacobian,
-                Vector3::zeros(),
-            ));
-        }
-        let bounds = match &self.spec.max_joint_acceleration {
-            None => JointRateBounds::with_positions(&self.limits, q, self.dt),
-            Some(a) => {
-                let prev = self.prev.as_deref().unwrap_or(&m.joint_rates);
-                JointRateBounds::deliverable(&self.limits, q, self.dt, prev, a)
-            }
-        };
-        let mut input = StepInput {
-            je: &je,
-            re_dot,
-            points: &points,
-            bounds: &bounds,
-            tracking: Tracking::Exact,
-        };
-        let params = &self.spec.params;
-        let main = build_qp(scheme, &input, params).map(|qp| self.solver.solve(&qp));
-        let report = match &main {
-            Ok(s) => s.report,
-            Err(_) => not_built(),
-        };
-        let mut rejected = usize::from(report.rejected());
-        let (rates, safe_action, fallback) = match main {
-            Ok(s) if s.report.status == Status::Solved => (s.x, SafeAction::None, None),
-            _ => {
-                let mut last = not_built();
-                let mut chosen = None;
-                let fallbacks = [
-                    (
-                        Tracking::BestEffort {
-                            damping: self.spec.best_effort_damping,
-                        },
-                        SafeAction::Track,
-                    ),
-                    (Tracking::Off, SafeAction::Avoid),
-                ];
-                for (tracking, action) in fallbacks {
-                    input.tracking = tracking;
-                    match build_qp(scheme, &input, params).map(|qp| self.fallback.solve(&qp)) {
-                        Ok(s) if s.report.status == Status::Solved => {
-                            chosen = Some((s.x, action, Some(s.report)));
-                            break;
-                        }
-                        Ok(s) => {
-                            rejected += usize::from(s.report.rejected());
-                            last = s.report;
-                        }
-                        Err(_) => last = not_built(),
-                    }
-                }
-                if chosen.is_none() {
-                    let damping = self.spec.best_effort_damping;
-                    match build_relaxed_qp(scheme, &input, params, damping) {
-                        Ok(Some(qp)) => {
-                            let s = self.fallback.solve(&qp);
-                            rejected += usize::from(s.report.rejected());
-                            if s.report.status == Status::Solved {
-                                let rates = s.x.rows(0, n).into_owned();
-                                chosen = Some((rates, SafeAction::Relax, Some(s.report)));
-                            } else {
-                                last = s.report;
-                            }
-                        }
-                        Ok(None) => {}
-                        Err(_) => last = not_built(),
-                    }
-                }
-                chosen.unwrap_or((self.hold(), SafeAction::Hold, Some(last)))
-            }
-        };
-        // The check accepts an answer up to its tolerance outside a row; the rate
-        // bounds are what the motors can deliver, so the command is put inside them.
-        let rates: Vec<f64> = rates
-            .iter()
-            .enumerate()
-            .map(|(j, v)| {
-                let v = if v.is_finite() { *v } else { 0.0 };
-                let (lo, hi) = (bounds.lower[j], bounds.upper[j]);
-                if lo <= hi { v.clamp(lo, hi) } else { v }
-            })
-            .collect();
-        self.prev = Some(rates.clone());
-        let objective = 0.5 * rates.iter().map(|v| v * v).sum::<f64>();
-        Command {
-            rates,
-            report,
-            fallback,
-            objective,
-            safe_action,
-            rejected,
-            critical_points: points,
-        }
+    fn name(&self) -> &str {
+        (**self).name()
     }
 }

@@ -1,12 +1,17 @@
-//! One control step from a measurement: critical points → the scheme's QP → joint
-//! rates, with a defined safe action when the QP cannot be solved.
+//! One control step from what the sensors report: the [`Controller`] interface, and the
+//! paper's QP controller (critical points → the scheme's QP → joint rates, with a
+//! defined safe action when the QP cannot be solved).
 
+mod command;
 mod controller;
-mod measurement;
+mod qp_controller;
+mod sensed;
 mod sensing;
 mod spec;
 
-pub use controller::{Command, Controller, SafeAction};
-pub use measurement::{FAR, Measurement, PairDistance, Proximity, SelfDistance, SelfTouch, Touch};
+pub use command::{RateCommand, SafeAction};
+pub use controller::Controller;
+pub use qp_controller::QpController;
+pub use sensed::{FAR, PairDistance, Proximity, SelfDistance, Sensed};
 pub use sensing::Sensing;
 pub use spec::ControllerSpec;

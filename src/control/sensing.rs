@@ -2,7 +2,7 @@
 //! Gaussian noise on the measured distances, points and obstacle velocities. The judge
 //! always sees the truth.
 
-use super::Measurement;
+use super::Sensed;
 use nalgebra::Vector3;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -41,7 +41,7 @@ impl Sensing {
     /// The measurement as the sensors report it: `m` with noise from `rng` on every
     /// link–obstacle and link–link distance, their closest points, and obstacle
     /// velocities. Joint positions and rates (encoders) are exact.
-    pub fn corrupt(&self, m: &Measurement, rng: &mut ChaCha8Rng) -> Measurement {
+    pub fn corrupt(&self, m: &Sensed, rng: &mut ChaCha8Rng) -> Sensed {
         let mut out = m.clone();
         if self.distance_noise > 0.0 {
             let s = self.distance_noise;

@@ -5,7 +5,8 @@
 use super::SceneShapes;
 use super::broad_phase::LinkBounds;
 use super::exact_distance::{exact_proximity, needs_exact, parry_contact};
-use crate::control::{FAR, Measurement, PairDistance, Proximity, Touch};
+use super::{Touch, Truth};
+use crate::control::{FAR, PairDistance, Proximity};
 use nalgebra::{Isometry3, Point3, Vector3};
 use rapier3d_f64::parry::shape::SharedShape;
 
@@ -84,7 +85,8 @@ pub fn measure_pairs(
 /// exact queries on the unmeasured shapes in the order of their bounds, until no bound
 /// is below the closest found. Far obstacles thus cost their queries only where a
 /// clearance is reported, not in the control step.
-pub fn clearances(shapes: &SceneShapes, m: &Measurement) -> Vec<f64> {
+pub fn clearances(shapes: &SceneShapes, truth: &Truth) -> Vec<f64> {
+    let m = &truth.exact;
     let mut clear = vec![FAR; m.obstacle_poses.len()];
     for pd in &m.pairs {
         clear[pd.obstacle] = clear[pd.obstacle].min(pd.proximity.distance);

@@ -1,7 +1,7 @@
 //! The engine interface: what the control loop needs from whatever moves the bodies.
 
+use super::Truth;
 use super::{KinematicEngine, Obstacle, RapierEngine, SceneShapes, SimSpec, spec::EngineKind};
-use crate::control::Measurement;
 use crate::robot::Robot;
 
 /// Something that moves the arm and the obstacles by dt and reports what it sees.
@@ -15,7 +15,7 @@ pub trait Engine {
     /// A snapshot of the current state; every link–obstacle pair closer than `range`
     /// [m] is measured, exactly ([`super::measure_pairs`]); per-obstacle clearance:
     /// [`super::clearances`].
-    fn measure(&self, range: f64) -> Measurement;
+    fn measure(&self, range: f64) -> Truth;
     /// Sets the joint-rate targets for the next step (rad/s or m/s); non-finite values
     /// become 0.
     fn set_joint_rate_targets(&mut self, rates: &[f64]);

@@ -4,10 +4,10 @@
 //! signed distance ≤ 0 on the same parry shapes Rapier uses.
 
 use super::{
-    Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, measure_arm, measure_pairs,
+    Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, Truth, measure_arm, measure_pairs,
     touches_of,
 };
-use crate::control::Measurement;
+use crate::control::Sensed;
 use crate::robot::Robot;
 use nalgebra::{Isometry3, Point3, Vector3};
 
@@ -67,7 +67,7 @@ impl Engine for KinematicEngine {
         self.time
     }
 
-    fn measure(&self, range: f64) -> Measurement {
+    fn measure(&self, range: f64) -> Truth {
         let link_poses = self.robot.forward(&self.q).links;
         let states: Vec<(Point3<f64>, Vector3<f64>)> = self
             .obstacles
@@ -84,16 +84,18 @@ impl Engine for KinematicEngine {
         });
         let touches = touches_of(&pairs);
         let (self_pairs, self_touches) = measure_arm(&self.shapes, &link_poses, range);
-        Measurement {
-            time: self.time,
-            joint_positions: self.q.clone(),
-            joint_rates: self.rates.clone(),
-            link_poses,
-            obstacle_poses,
-            range,
-            pairs,
+        Truth {
+            exact: Sensed {
+                time: self.time,
+                joint_positions: self.q.clone(),
+                joint_rates: self.rates.clone(),
+                link_poses,
+                obstacle_poses,
+                range,
+                pairs,
+                self_pairs,
+            },
             touches,
-            self_pairs,
             self_touches,
         }
     }

@@ -12,6 +12,7 @@ mod rapier;
 mod self_distance;
 mod shapes;
 mod spec;
+mod truth;
 
 pub use distance::{clearances, measure_pairs, proximity, touches_of};
 pub use engine::{Engine, build_engine};
@@ -26,5 +27,6 @@ pub use shapes::{
     link_radius, link_shape, obstacle_shape, shape_label, too_large_to_decompose,
 };
 pub use spec::{EngineKind, SimSpec};
+pub use truth::{SelfTouch, Touch, Truth};
 
 pub(crate) use convert::from_vec;

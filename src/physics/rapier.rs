@@ -4,10 +4,10 @@
 
 use super::convert::{from_pose, from_vec, to_pose, to_vec};
 use super::{
-    Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, measure_arm, measure_pairs,
-    touches_of,
+    Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, Touch, Truth, measure_arm,
+    measure_pairs, touches_of,
 };
-use crate::control::{Measurement, Touch};
+use crate::control::Sensed;
 use crate::robot::{JointKind, Robot};
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::*;
@@ -322,7 +322,7 @@ impl Engine for RapierEngine {
         self.time
     }
 
-    fn measure(&self, range: f64) -> Measurement {
+    fn measure(&self, range: f64) -> Truth {
         let link_poses: Vec<Isometry3<f64>> = self
             .links
             .iter()
@@ -355,16 +355,18 @@ impl Engine for RapierEngine {
             }
         }
         let (self_pairs, self_touches) = measure_arm(&self.shapes, &link_poses, range);
-        Measurement {
-            time: self.time,
-            joint_positions: self.joint_positions(),
-            joint_rates: self.joint_rates(),
-            link_poses,
-            obstacle_poses,
-            range,
-            pairs,
+        Truth {
+            exact: Sensed {
+                time: self.time,
+                joint_positions: self.joint_positions(),
+                joint_rates: self.joint_rates(),
+                link_poses,
+                obstacle_poses,
+                range,
+                pairs,
+                self_pairs,
+            },
             touches,
-            self_pairs,
             self_touches,
         }
     }

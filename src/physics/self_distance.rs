@@ -1,9 +1,10 @@
 //! Distances between the arm's own links: which pairs can collide, and their signed
 //! distances on the measured link poses each step.
 
+use super::SelfTouch;
 use super::distance::proximity;
 use super::{PlacedShape, SceneShapes};
-use crate::control::{FAR, Proximity, SelfDistance, SelfTouch};
+use crate::control::{FAR, Proximity, SelfDistance};
 use crate::robot::Robot;
 use nalgebra::Isometry3;
 

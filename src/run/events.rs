@@ -5,7 +5,8 @@
 
 use super::observer::{Moment, Observer};
 use super::{StepRecord, Summary};
-use crate::control::{Measurement, SafeAction};
+use crate::control::SafeAction;
+use crate::physics::Truth;
 use crate::physics::shape_label;
 use crate::solver::Status;
 use crate::world::World;
@@ -269,7 +270,8 @@ impl EventLog {
         self.events.push(Event { time, what });
     }
 
-    fn observe(&mut self, w: &World, m: &Measurement, r: Option<&StepRecord>) {
+    fn observe(&mut self, w: &World, truth: &Truth, r: Option<&StepRecord>) {
+        let m = &truth.exact;
         let t = m.time;
         let robot = &w.robot;
         let margin = w.controller.params.safety_margin;
@@ -354,7 +356,7 @@ impl EventLog {
         }
         // contacts: (deepest, strongest) per shape pair this step; peaks and steps per stretch
         let mut touching: BTreeMap<PairKey, (f64, f64)> = BTreeMap::new();
-        for c in &m.touches {
+        for c in &truth.touches {
             let e = touching.entry((c.link, c.shape, c.obstacle)).or_default();
             *e = (e.0.max(c.depth), e.1.max(c.force));
         }
@@ -390,7 +392,7 @@ impl EventLog {
             );
         }
         let mut self_touching: BTreeMap<SelfKey, f64> = BTreeMap::new();
-        for c in &m.self_touches {
+        for c in &truth.self_touches {
             let e = self_touching
                 .entry((c.link, c.shape, c.other, c.other_shape))
                 .or_default();
@@ -465,7 +467,8 @@ impl EventLog {
         let Some(r) = r else { return };
         // the main QP's status stretches
         let status = r.command.report.status;
-        if status == Status::Solved {
+        // a controller without a QP has no solve to lose
+        if matches!(status, Status::Solved | Status::NoQp) {
             if self.unsolved > 0 {
                 let steps = std::mem::take(&mut self.unsolved);
                 self.push(t, What::Solved { steps });
@@ -538,12 +541,12 @@ impl EventLog {
 
 impl Observer for EventLog {
     fn start(&mut self, at: &Moment) -> std::io::Result<()> {
-        self.observe(at.world, at.measurement, None);
+        self.observe(at.world, at.truth, None);
         Ok(())
     }
 
     fn step(&mut self, at: &Moment) -> std::io::Result<()> {
-        self.observe(at.world, at.measurement, Some(at.record));
+        self.observe(at.world, at.truth, Some(at.record));
         Ok(())
     }
 

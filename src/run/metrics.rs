@@ -2,7 +2,7 @@
 //! how hard the commands jump, whether the motors could follow, and how long the arm
 //! was off its task.
 
-use crate::control::{Command, Measurement, SafeAction};
+use crate::control::{RateCommand, SafeAction, Sensed};
 use crate::scheme::Partner;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -80,7 +80,7 @@ impl Tally {
     }
 
     /// Counts one step: its command and the measurement after it.
-    pub(super) fn step(&mut self, c: &Command, after: &Measurement) -> StepMetrics {
+    pub(super) fn step(&mut self, c: &RateCommand, after: &Sensed) -> StepMetrics {
         let mut rows: Vec<(usize, Partner)> = c
             .critical_points
             .iter()

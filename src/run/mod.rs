@@ -16,9 +16,10 @@ mod verdict;
 pub use events::{Event, EventLog, JOINT_LIMIT_BAND, What, describe, describe_what, short, story};
 pub use files::{AtomicFile, named as named_io, write_atomic};
 pub use metrics::{HardMoments, SATURATION_RATE_ERROR, StepMetrics};
-pub use observer::{Moment, Observer, run_observed};
+pub use observer::{Moment, Observer, run_observed, run_with};
 pub use outputs::{
-    PlaybackRecorder, TraceWriter, run, run_recorded, run_to_dir, run_to_dir_with_events,
+    EVENTS, OpenRunFile, PLAYBACK, PlaybackRecorder, RUN_FILES, RunFile, SUMMARY, TRACE,
+    TraceWriter, run, run_into, run_recorded, run_to_dir, run_to_dir_with_events,
 };
 pub use playback::{BodyView, Frame, PackedPose, Playback, ShapeView};
 pub use quantile::quantile;

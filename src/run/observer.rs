@@ -3,8 +3,7 @@
 //! A new output is one type implementing [`Observer`], attached to [`run_observed`].
 
 use super::{Runner, StepRecord, Summary};
-use crate::control::Measurement;
-use crate::physics::SceneShapes;
+use crate::physics::{SceneShapes, Truth};
 use crate::world::World;
 
 /// What an observer sees of a run at each of its moments.
@@ -14,8 +13,8 @@ pub struct Moment<'a> {
     pub world: &'a World,
     /// The engine's shapes (links and obstacles).
     pub shapes: &'a SceneShapes,
-    /// The engine's measurement: at the start, or after the step (the judge's truth).
-    pub measurement: &'a Measurement,
+    /// The judge's truth: the engine's snapshot at the start, or after the step.
+    pub truth: &'a Truth,
     /// The start's record, or the step's.
     pub record: &'a StepRecord,
 }
@@ -34,13 +33,22 @@ pub trait Observer {
 
 /// Runs the world, telling every observer of the start, each step and the summary.
 pub fn run_observed(w: &World, observers: &mut [&mut dyn Observer]) -> std::io::Result<Summary> {
-    let mut runner = Runner::new(w);
+    run_with(Runner::new(w), observers)
+}
+
+/// Runs `runner` (e.g. one with a controller of the caller's, [`Runner::with_controller`])
+/// to its end, telling every observer of the start, each step and the summary.
+pub fn run_with(
+    mut runner: Runner,
+    observers: &mut [&mut dyn Observer],
+) -> std::io::Result<Summary> {
+    let w = runner.world();
     let start = runner.start_record();
     for o in observers.iter_mut() {
         o.start(&Moment {
             world: w,
             shapes: runner.engine().shapes(),
-            measurement: runner.measurement(),
+            truth: runner.truth(),
             record: &start,
         })?;
     }
@@ -53,7 +61,7 @@ pub fn run_observed(w: &World, observers: &mut [&mut dyn Observer]) -> std::io::
             o.step(&Moment {
                 world: w,
                 shapes: runner.engine().shapes(),
-                measurement: runner.measurement(),
+                truth: runner.truth(),
                 record: &r,
             })?;
         }

@@ -5,7 +5,7 @@
 //! `playback.json`.
 
 use super::StepRecord;
-use crate::control::{FAR, Measurement, SafeAction};
+use crate::control::{FAR, SafeAction, Sensed};
 use crate::physics::{ObstacleShape, SceneShapes, from_vec};
 use crate::solver::Status;
 use crate::world::World;
@@ -272,12 +272,7 @@ impl Playback {
     /// As [`Playback::new`], with the start frame: `m`, the measurement at t = 0 before
     /// any step, judged in `start` ([`Runner::start_record`](super::Runner::start_record));
     /// its critical points come with the first [`Playback::record`].
-    pub fn starting(
-        w: &World,
-        scene: &SceneShapes,
-        m: &Measurement,
-        start: &StepRecord,
-    ) -> Playback {
+    pub fn starting(w: &World, scene: &SceneShapes, m: &Sensed, start: &StepRecord) -> Playback {
         let mut p = Playback::new(w, scene);
         let frame = p.frame(
             m,
@@ -296,7 +291,7 @@ impl Playback {
     }
 
     /// Records the state measured after a step (every n-th step, and every touching one).
-    pub fn record(&mut self, m: &Measurement, r: &StepRecord) {
+    pub fn record(&mut self, m: &Sensed, r: &StepRecord) {
         self.step += 1;
         let critical = r.command.critical_points.iter().map(|c| {
             let (a, b) = (c.link_point, c.obstacle_point);
@@ -333,7 +328,7 @@ impl Playback {
     /// A frame of `m` with what the run judged of it.
     fn frame(
         &self,
-        m: &Measurement,
+        m: &Sensed,
         desired: &Point3<f64>,
         actual: &Point3<f64>,
         critical: &[[f32; 6]],

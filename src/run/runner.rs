@@ -8,8 +8,8 @@ use super::summary::{
     expectations,
 };
 use super::verdict::{Outcome, VerdictTally};
-use crate::control::{Command, Controller, FAR, Measurement, SafeAction};
-use crate::physics::{Engine, build_engine, clearances, shape_label};
+use crate::control::{Controller, FAR, QpController, RateCommand, SafeAction, Sensed};
+use crate::physics::{Engine, Truth, build_engine, clearances, shape_label};
 use crate::solver::{SolveReport, Status};
 use crate::trajectory::{Goal, Orientation, rotation_error};
 use crate::world::World;
@@ -25,7 +25,7 @@ pub struct StepRecord {
     /// Simulated time after the step [s].
     pub time: f64,
     /// The controller's command for the step.
-    pub command: Command,
+    pub command: RateCommand,
     /// Desired end-effector position at `time`.
     pub desired: Point3<f64>,
     /// Simulated end-effector position at `time`.
@@ -66,15 +66,16 @@ pub struct StepRecord {
 pub struct Runner<'w> {
     world: &'w World,
     engine: Box<dyn Engine>,
-    ctrl: Controller,
+    ctrl: Box<dyn Controller + 'w>,
     start_pose: Isometry3<f64>,
     max_orientation_error: f64,
     min_self_clearance: f64,
-    last: Measurement,
+    /// The judge's truth: the engine's last snapshot.
+    last: Truth,
     /// What the controller sees: the sensed measurements of the last latency + 1 steps,
     /// empty when sensing is exact (the controller then sees `last` itself),
     /// oldest first.
-    sensed: VecDeque<Measurement>,
+    sensed: VecDeque<Sensed>,
     noise: ChaCha8Rng,
     control_times: Vec<f64>,
     measure_times: Vec<f64>,
@@ -111,23 +112,23 @@ impl<'w> Runner<'w> {
     /// joints and obstacles).
     pub fn with_engine(w: &'w World, engine: Box<dyn Engine>) -> Self {
         let start = Instant::now();
-        let ctrl = Controller::new(&w.controller, &w.robot, w.sim.dt);
+        let ctrl = Box::new(QpController::new(&w.controller, &w.robot, w.sim.dt));
         let steps = (w.sim.duration / w.sim.dt).round() as usize;
         let last = engine.measure(w.controller.params.measuring_range());
-        let start_pose = last.link_poses[w.robot.tip()];
-        let tally = Tally::new(w.sim.dt, &last.joint_rates);
+        let start_pose = last.exact.link_poses[w.robot.tip()];
+        let tally = Tally::new(w.sim.dt, &last.exact.joint_rates);
         // Stream 1 of the seed: independent of the scenario drawn from stream 0.
         let mut noise = ChaCha8Rng::seed_from_u64(w.sensing.seed);
         noise.set_stream(1);
         let sensed = if w.sensing.is_exact() {
             VecDeque::new()
         } else {
-            let first = w.sensing.corrupt(&last, &mut noise);
+            let first = w.sensing.corrupt(&last.exact, &mut noise);
             std::iter::repeat_n(first, w.sensing.latency_steps + 1).collect()
         };
         // The run's minima start at the start state, the t = 0 row of the trace.
         let per_obstacle = clearances(engine.shapes(), &last);
-        let min_self_clearance = last.self_clearance();
+        let min_self_clearance = last.exact.self_clearance();
         let judge = w.judge;
         let mut verdict = VerdictTally::new(
             judge.engaged_within(w.controller.params.safety_margin),
@@ -135,7 +136,7 @@ impl<'w> Runner<'w> {
             w.orientation != Orientation::Free,
             w.sim.dt,
         );
-        verdict.engaged(0.0, guarded_closest(w, &per_obstacle, &last));
+        verdict.engaged(0.0, guarded_closest(w, &per_obstacle, &last.exact));
         let task = verdict.finish(false);
         Runner {
             world: w,
@@ -162,6 +163,7 @@ impl<'w> Runner<'w> {
                 scheme: w.controller.scheme.to_string(),
                 solver: w.controller.solver.to_string(),
                 engine: w.sim.engine.to_string(),
+                controller: "qp".into(),
                 joints: w.robot.movable_joints().map(|j| j.name.clone()).collect(),
                 steps,
                 dt: w.sim.dt,
@@ -224,32 +226,44 @@ impl<'w> Runner<'w> {
         self.s.divergence.is_some()
     }
 
+    /// The world being run.
+    pub fn world(&self) -> &'w World {
+        self.world
+    }
+
     /// The engine (for its shapes and kind).
     pub fn engine(&self) -> &dyn Engine {
         self.engine.as_ref()
     }
 
-    /// The last measurement: taken at the start, then after every step.
-    pub fn measurement(&self) -> &Measurement {
+    /// The judge's truth: the engine's snapshot at the start, then after every step.
+    pub fn truth(&self) -> &Truth {
         &self.last
+    }
+
+    /// The run with `controller` in the loop instead of the world's QP controller: it is
+    /// given what the sensors report and the goal, and judged as the built-in one is.
+    pub fn with_controller(mut self, controller: Box<dyn Controller + 'w>) -> Self {
+        self.ctrl = controller;
+        self
     }
 
     /// The control part of a step: the controller's command from what it sees (the
     /// measurement `latency_steps` ago, with sensing noise) and the task at the present
     /// time. Moves nothing.
-    pub fn control(&mut self) -> Command {
+    pub fn control(&mut self) -> RateCommand {
         // The goal runs on the controller's own clock: the present.
-        let view = self.sensed.front().unwrap_or(&self.last);
-        let goal = self.goal(self.last.time);
+        let view = self.sensed.front().unwrap_or(&self.last.exact);
+        let goal = self.goal(self.last.exact.time);
         let t = Instant::now();
-        let c = self.ctrl.step(view, &goal);
+        let c = self.ctrl.command(view, &goal);
         self.control_times.push(t.elapsed().as_secs_f64());
         c
     }
 
     /// The physics part: sends `command` to the motors, advances the engine, measures,
     /// and judges the result on the simulated bodies (tracking, clearance, contact).
-    pub fn advance(&mut self, command: Command) -> StepRecord {
+    pub fn apply(&mut self, command: RateCommand) -> StepRecord {
         let (w, robot) = (self.world, &self.world.robot);
         self.engine.set_joint_rate_targets(&command.rates);
         self.engine.advance();
@@ -262,21 +276,21 @@ impl<'w> Runner<'w> {
             self.s.status = DIVERGED.into();
             self.s.collision_free = false;
             self.s.divergence = Some(Divergence {
-                time: measured.time,
+                time: measured.exact.time,
                 what,
             });
             return self.record_of_last(command);
         }
         if self.sensed.pop_front().is_some() {
             self.sensed
-                .push_back(self.world.sensing.corrupt(&measured, &mut self.noise));
+                .push_back(self.world.sensing.corrupt(&measured.exact, &mut self.noise));
         }
         self.last = measured;
         self.done += 1;
-        let goal = self.goal(self.last.time);
+        let goal = self.goal(self.last.exact.time);
         let s = &mut self.s;
         match command.report.status {
-            Status::Solved => {}
+            Status::Solved | Status::NoQp => {}
             Status::Infeasible => s.infeasible_steps += 1,
             Status::NotConverged => s.not_converged_steps += 1,
             Status::NotBuilt => s.not_built_steps += 1,
@@ -298,7 +312,8 @@ impl<'w> Runner<'w> {
         s.mean_iterations += command.report.iterations as f64;
         s.max_iterations = s.max_iterations.max(command.report.iterations);
         self.iterations.push(command.report.iterations);
-        let m = &self.last;
+        let truth = &self.last;
+        let m = &truth.exact;
         let time = m.time;
         let actual = m.tool_position(robot);
         let desired = goal.position;
@@ -312,8 +327,8 @@ impl<'w> Runner<'w> {
         s.max_tracking_error = s.max_tracking_error.max(err);
         s.final_tracking_error = err;
         self.sum_sq += err * err;
-        let clear = clearances(self.engine.shapes(), m);
-        if let Some(t) = m.touches.first() {
+        let clear = clearances(self.engine.shapes(), truth);
+        if let Some(t) = truth.touches.first() {
             s.contact_steps += 1;
             s.collision_free = false;
             s.first_contact.get_or_insert_with(|| Contact {
@@ -326,10 +341,10 @@ impl<'w> Runner<'w> {
                 force: t.force,
             });
         }
-        for t in &m.touches {
+        for t in &truth.touches {
             s.max_penetration = s.max_penetration.max(t.depth);
         }
-        if let Some(t) = m.self_touches.first() {
+        if let Some(t) = truth.self_touches.first() {
             s.self_contact_steps += 1;
             s.self_collision_free = false;
             s.first_self_contact.get_or_insert_with(|| SelfContact {
@@ -342,7 +357,7 @@ impl<'w> Runner<'w> {
             });
         }
         self.min_self_clearance = self.min_self_clearance.min(m.self_clearance());
-        let contacts = contacts_of(m);
+        let contacts = contacts_of(truth);
         for (lo, c) in self.per_obstacle.iter_mut().zip(&clear) {
             *lo = lo.min(*c);
         }
@@ -367,7 +382,7 @@ impl<'w> Runner<'w> {
     /// command — zero, as both engines start their motors at rest — with no solve.
     pub fn start_record(&self) -> StepRecord {
         let n = self.world.robot.dof();
-        self.record_of_last(Command {
+        self.record_of_last(RateCommand {
             rates: vec![0.0; n],
             report: SolveReport::without_solve(Status::Solved),
             fallback: None,
@@ -381,11 +396,12 @@ impl<'w> Runner<'w> {
     /// The record of the last measurement under `command`, with no step to judge: the
     /// tracking error, clearances and contacts of that state, no row switch, no jump,
     /// and the rate error of `command` against the measured rates.
-    fn record_of_last(&self, command: Command) -> StepRecord {
-        let m = &self.last;
+    fn record_of_last(&self, command: RateCommand) -> StepRecord {
+        let truth = &self.last;
+        let m = &truth.exact;
         let actual = m.tool_position(&self.world.robot);
         let desired = self.goal(m.time).position;
-        let contacts = contacts_of(m);
+        let contacts = contacts_of(truth);
         let n = command.rates.len().max(1) as f64;
         let sq: f64 = command
             .rates
@@ -399,7 +415,7 @@ impl<'w> Runner<'w> {
             actual,
             tracking_error: (desired - actual).norm(),
             orientation_error: 0.0,
-            clearance: clearances(self.engine.shapes(), m),
+            clearance: clearances(self.engine.shapes(), truth),
             contacts,
             metrics: StepMetrics {
                 row_switch: false,
@@ -411,10 +427,10 @@ impl<'w> Runner<'w> {
         }
     }
 
-    /// What the controller sees at its next step: the measurement of `latency_steps`
-    /// steps ago, with the sensing noise.
-    pub fn view(&self) -> &Measurement {
-        self.sensed.front().unwrap_or(&self.last)
+    /// What the controller sees at its next step: the snapshot of `latency_steps` steps
+    /// ago, with the sensing noise.
+    pub fn sensed(&self) -> &Sensed {
+        self.sensed.front().unwrap_or(&self.last.exact)
     }
 
     /// The world's goal at `t`, from the tool's measured start pose.
@@ -427,15 +443,16 @@ impl<'w> Runner<'w> {
         )
     }
 
-    /// One whole step: [`Runner::control`] then [`Runner::advance`].
+    /// One whole step: [`Runner::control`] then [`Runner::apply`].
     pub fn step(&mut self) -> StepRecord {
         let c = self.control();
-        self.advance(c)
+        self.apply(c)
     }
 
     /// The summary of the steps taken, with the world's expectations checked.
     pub fn finish(self) -> Summary {
         let mut s = self.s;
+        s.controller = self.ctrl.name().to_string();
         let n = self.done.max(1) as f64;
         s.steps = self.done;
         s.duration = self.done as f64 * self.world.sim.dt;
@@ -478,7 +495,7 @@ impl<'w> Runner<'w> {
 
 /// The closest guarded pair's clearance [m] in `m`: the closest obstacle (`clear`, one
 /// per obstacle), and the closest self pair when self-collision is guarded.
-fn guarded_closest(w: &World, clear: &[f64], m: &Measurement) -> f64 {
+fn guarded_closest(w: &World, clear: &[f64], m: &Sensed) -> f64 {
     let obstacles = clear.iter().copied().fold(FAR, f64::min);
     if w.controller.self_collision {
         obstacles.min(m.self_clearance())
@@ -489,7 +506,7 @@ fn guarded_closest(w: &World, clear: &[f64], m: &Measurement) -> f64 {
 
 /// The touching (link, obstacle) pairs of a measurement, sorted, each once (however
 /// many of the link's shapes touch).
-fn contacts_of(m: &Measurement) -> Vec<(usize, usize)> {
+fn contacts_of(m: &Truth) -> Vec<(usize, usize)> {
     let mut contacts: Vec<(usize, usize)> =
         m.touches.iter().map(|t| (t.link, t.obstacle)).collect();
     contacts.sort_unstable();

@@ -114,6 +114,9 @@ pub struct Summary {
     pub solver: String,
     /// Engine that moved the bodies ("rapier" or "kinematic").
     pub engine: String,
+    /// The controller in the loop: "qp" (the world's scheme and solver), or the name of a
+    /// user's own ([`crate::control::Controller::name`]).
+    pub controller: String,
     /// The URDF's movable joint names, base to tip: the order of every per-joint list
     /// (and of trace.csv's joint columns).
     pub joints: Vec<String>,

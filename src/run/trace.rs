@@ -1,7 +1,7 @@
 //! `trace.csv`: its columns, defined once; the writer; and the reader by column name.
 
 use super::StepRecord;
-use crate::control::Measurement;
+use crate::physics::Truth;
 use crate::world::World;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -127,13 +127,13 @@ pub(super) fn header(w: &World) -> String {
 
 /// Formats one step's trace row (columns as in [`header`]) into `line`, from the step's
 /// record and the measurement taken after it.
-pub(super) fn row(line: &mut String, w: &World, r: &StepRecord, m: &Measurement) {
+pub(super) fn row(line: &mut String, w: &World, r: &StepRecord, m: &Truth) {
     write_row(line, w, r, m, &r.command.report.status);
 }
 
 /// Formats the t = 0 row into `line`, from the start record and the first measurement
 /// (status [`col::START`]: no solve yet).
-pub(super) fn start_row(line: &mut String, w: &World, r: &StepRecord, m: &Measurement) {
+pub(super) fn start_row(line: &mut String, w: &World, r: &StepRecord, m: &Truth) {
     write_row(line, w, r, m, &col::START);
 }
 
@@ -141,9 +141,10 @@ fn write_row(
     line: &mut String,
     w: &World,
     r: &StepRecord,
-    m: &Measurement,
+    truth: &Truth,
     status: &dyn std::fmt::Display,
 ) {
+    let m = &truth.exact;
     use std::fmt::Write as _;
     line.clear();
     let _ = write!(line, "{:.6}", r.time);
@@ -177,7 +178,7 @@ fn write_row(
         c.rejected
     );
     line.push(',');
-    for (k, t) in m.touches.iter().enumerate() {
+    for (k, t) in truth.touches.iter().enumerate() {
         let sep = if k > 0 { ";" } else { "" };
         let link = &w.robot.links[t.link].name;
         let obstacle = &w.obstacles[t.obstacle].name;

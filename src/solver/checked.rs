@@ -55,6 +55,8 @@ impl Solver for Checked {
                 None => false,
             },
             Status::NotConverged | Status::NotBuilt => true,
+            // a solver has a QP: this claim is not one it can make
+            Status::NoQp => false,
         };
         if !confirmed {
             if let Ok(path) = std::env::var("CLEARANCE_DUMP_REJECTED") {

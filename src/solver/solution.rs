@@ -19,6 +19,10 @@ pub enum Status {
     /// The QP could not be built (e.g. dependent equality rows, as eq. 2 with two
     /// points on one link): no solver ran, and no certificate says it is infeasible.
     NotBuilt,
+    /// No QP: the command came from a controller of the user's own
+    /// ([`crate::control::RateCommand::rates`]); its rates were sent as given, and only
+    /// the judge's verdict on the motion says anything about them.
+    NoQp,
 }
 
 impl fmt::Display for Status {
@@ -28,6 +32,7 @@ impl fmt::Display for Status {
             Status::Infeasible => "infeasible",
             Status::NotConverged => "not_converged",
             Status::NotBuilt => "not_built",
+            Status::NoQp => "no_qp",
         })
     }
 }

@@ -1,5 +1,6 @@
-//! What the controller and the judge see at one instant: one snapshot per step, taken
-//! from an engine's simulated bodies. The controller sees this, never an engine.
+//! What the controller's sensors report at one instant: joint encoders, link and obstacle
+//! poses, and the measured distances. The controller sees this and nothing else — never
+//! an engine, nor the judge's truth (`physics::Truth`: contacts and forces).
 
 use crate::robot::Robot;
 use nalgebra::{Isometry3, Point3, Vector3};
@@ -39,22 +40,6 @@ pub struct PairDistance {
     pub obstacle_velocity: Vector3<f64>,
 }
 
-/// A link–obstacle touch: a signed distance ≤ 0, or a contact through which the engine
-/// pushed.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Touch {
-    /// Chain link index.
-    pub link: usize,
-    /// Index of the touching shape among the link's collision shapes.
-    pub shape: usize,
-    /// Obstacle index.
-    pub obstacle: usize,
-    /// Penetration depth [m] (≥ 0; 0 when the engine held the shapes apart).
-    pub depth: f64,
-    /// Contact force over the last step [N] (0 when only the distance showed it).
-    pub force: f64,
-}
-
 /// The signed distance between two links of a self-collision pair (see
 /// [`crate::physics::self_collision_pairs`]; shape 1 on `link`, shape 2 on `other`).
 #[derive(Debug, Clone, PartialEq)]
@@ -73,24 +58,10 @@ pub struct SelfDistance {
     pub radius: f64,
 }
 
-/// Two links of the arm touching: signed distance ≤ 0.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SelfTouch {
-    /// Chain index of the first link.
-    pub link: usize,
-    /// Index of the touching shape among `link`'s.
-    pub shape: usize,
-    /// Chain index of the second link.
-    pub other: usize,
-    /// Index of the touching shape among `other`'s.
-    pub other_shape: usize,
-    /// Penetration depth [m] (≥ 0).
-    pub depth: f64,
-}
-
-/// One snapshot of the arm and the obstacles.
+/// One sensed snapshot of the arm and the obstacles: what the controller receives (after
+/// the sensors' latency and noise, [`super::Sensing`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Measurement {
+pub struct Sensed {
     /// Simulated time [s].
     pub time: f64,
     /// Joint positions (joint-vector order) [rad or m].
@@ -107,17 +78,13 @@ pub struct Measurement {
     /// than `range` is here; those whose bounds stay `range` apart are not (an obstacle's
     /// clearance: `physics::clearances`).
     pub pairs: Vec<PairDistance>,
-    /// Touching pairs, one entry per (link, shape, obstacle).
-    pub touches: Vec<Touch>,
     /// Distances of the shapes of the self-collision pairs whose bounds come within the
     /// measuring range, one per shape pair, each exact (every shape pair closer than the
     /// range is here).
     pub self_pairs: Vec<SelfDistance>,
-    /// Links of the arm touching each other.
-    pub self_touches: Vec<SelfTouch>,
 }
 
-impl Measurement {
+impl Sensed {
     /// The tool (the chain's last link origin) position [m].
     pub fn tool_position(&self, robot: &Robot) -> Point3<f64> {
         Point3::from(self.link_poses[robot.tip()].translation.vector)
@@ -174,9 +141,6 @@ impl Measurement {
                 return Some(format!("distance of link {} to link {}", p.link, p.other));
             }
         }
-        self.touches
-            .iter()
-            .find(|t| !(t.depth.is_finite() && t.force.is_finite()))
-            .map(|t| format!("contact of link {} with obstacle {}", t.link, t.obstacle))
+        None
     }
 }
