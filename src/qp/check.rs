@@ -36,6 +36,17 @@ impl SolutionCheck {
 /// bound excess over ‖f‖ for inequalities (a zero row: its raw excess). Infinite for a
 /// non-finite x.
 pub fn row_violation(qp: &Qp, x: &DVector<f64>) -> f64 {
+    violation_with(qp, x, &f_norms(qp))
+}
+
+/// ‖fᵢ‖ of every inequality row of `qp`.
+fn f_norms(qp: &Qp) -> Vec<f64> {
+    (0..qp.p()).map(|i| qp.f.row(i).norm()).collect()
+}
+
+/// [`row_violation`] with the inequality rows' norms `norms` given (the check needs
+/// them twice: here and in the KKT residual).
+fn violation_with(qp: &Qp, x: &DVector<f64>, norms: &[f64]) -> f64 {
     if !x.iter().all(|v| v.is_finite()) {
         return f64::INFINITY;
     }
@@ -49,7 +60,7 @@ pub fn row_violation(qp: &Qp, x: &DVector<f64>) -> f64 {
         let row = qp.f.row(i);
         let v = (row * x)[0];
         let excess = (qp.lower[i] - v).max(v - qp.upper[i]).max(0.0);
-        worst = worst.max(per_norm(excess, row.norm()));
+        worst = worst.max(per_norm(excess, norms[i]));
     }
     worst
 }
@@ -72,12 +83,13 @@ pub fn check_solution(
 ) -> SolutionCheck {
     let xmax = x.amax();
     let allowed = TOLERANCE * (1.0 + 1e-3 * (xmax - 1000.0).max(0.0));
+    let norms = f_norms(qp);
     let violation = if x.len() == qp.n() {
-        row_violation(qp, x)
+        violation_with(qp, x, &norms)
     } else {
         f64::INFINITY
     };
-    let kkt = multipliers.map(|m| kkt_residual(qp, x, &m.inequality));
+    let kkt = multipliers.map(|m| kkt_residual(qp, x, &m.inequality, &norms));
     SolutionCheck {
         violation,
         allowed,
@@ -103,7 +115,7 @@ fn least_squares(a: &nalgebra::DMatrix<f64>, g: &DVector<f64>) -> DVector<f64> {
 }
 
 /// The relative KKT residual of x with inequality multipliers μ (see [`check_solution`]).
-fn kkt_residual(qp: &Qp, x: &DVector<f64>, mu: &DVector<f64>) -> f64 {
+fn kkt_residual(qp: &Qp, x: &DVector<f64>, mu: &DVector<f64>, norms: &[f64]) -> f64 {
     if mu.len() != qp.p() || x.len() != qp.n() || !mu.iter().all(|v| v.is_finite()) {
         return f64::INFINITY;
     }
@@ -111,11 +123,10 @@ fn kkt_residual(qp: &Qp, x: &DVector<f64>, mu: &DVector<f64>) -> f64 {
     if let Some(q) = &qp.linear {
         grad += q;
     }
-    let norms: Vec<f64> = (0..qp.p()).map(|i| qp.f.row(i).norm()).collect();
     let scale = 1.0
         + grad.amax()
         + mu.iter()
-            .zip(&norms)
+            .zip(norms)
             .map(|(m, n)| m.abs() * n)
             .fold(0.0, f64::max);
     // g = Qx + q − Fᵀμ must lie in the range of Aᵀ.

@@ -143,6 +143,16 @@ fn in_range(what: &'static str, v: impl Iterator<Item = f64>, bounds: bool) -> R
     Ok(())
 }
 
+/// [`in_range`] on a matrix's entries, row-major (the error names the first bad entry in
+/// that order). Scans the storage in place first: a matrix that passes (every step's
+/// QP) costs no transposed copy; only a failing one is scanned again row-major.
+fn matrix_in_range(what: &'static str, m: &DMatrix<f64>) -> Result<(), QpError> {
+    if m.iter().all(|v| v.is_finite() && v.abs() <= MAX_MAGNITUDE) {
+        return Ok(());
+    }
+    in_range(what, m.transpose().iter().copied(), false)
+}
+
 fn at_most(what: &'static str, got: usize, limit: usize) -> Result<(), QpError> {
     if got > limit {
         Err(QpError::TooLarge { what, got, limit })
@@ -214,6 +224,30 @@ impl Qp {
         self.validated()
     }
 
+    /// Validates and builds a QP with its cost in one pass: what [`Qp::new`] followed by
+    /// [`Qp::with_cost`] accepts, without validating A, b, F and the bounds twice (the
+    /// controller's fallback QPs, built every step that needs them).
+    pub(crate) fn with_parts(
+        cost: Option<DMatrix<f64>>,
+        linear: Option<DVector<f64>>,
+        a: DMatrix<f64>,
+        b: DVector<f64>,
+        f: DMatrix<f64>,
+        lower: DVector<f64>,
+        upper: DVector<f64>,
+    ) -> Result<Qp, QpError> {
+        Qp {
+            cost,
+            linear,
+            a,
+            b,
+            f,
+            lower,
+            upper,
+        }
+        .validated()
+    }
+
     /// Number of variables n.
     pub fn n(&self) -> usize {
         self.a.ncols()
@@ -243,9 +277,9 @@ impl Qp {
         let p = self.f.nrows();
         shape("lower", "entries", p, self.lower.len())?;
         shape("upper", "entries", p, self.upper.len())?;
-        in_range("A", self.a.transpose().iter().copied(), false)?;
+        matrix_in_range("A", &self.a)?;
         in_range("b", self.b.iter().copied(), false)?;
-        in_range("F", self.f.transpose().iter().copied(), false)?;
+        matrix_in_range("F", &self.f)?;
         for row in 0..p {
             let (lower, upper) = (self.lower[row], self.upper[row]);
             if !(lower <= upper) || lower == f64::INFINITY || upper == f64::NEG_INFINITY {
@@ -262,9 +296,16 @@ impl Qp {
                     got: format!("{}×{}", q.nrows(), q.ncols()),
                 });
             }
-            in_range("Q", q.transpose().iter().copied(), false)?;
-            let asym = (q - q.transpose()).abs().max();
-            if asym > 1e-12 * q.abs().max().max(1.0) || q.clone().cholesky().is_none() {
+            matrix_in_range("Q", q)?;
+            // max |Qᵢⱼ − Qⱼᵢ| and max |Qᵢⱼ|, without the two temporaries.
+            let (mut asym, mut big) = (0.0_f64, 0.0_f64);
+            for j in 0..n {
+                for i in 0..n {
+                    asym = asym.max((q[(i, j)] - q[(j, i)]).abs());
+                    big = big.max(q[(i, j)].abs());
+                }
+            }
+            if asym > 1e-12 * big.max(1.0) || q.clone().cholesky().is_none() {
                 return Err(QpError::NotPositiveDefinite);
             }
         }

@@ -123,16 +123,17 @@ pub fn build_qp(scheme: Scheme, input: &StepInput, params: &SchemeParams) -> Res
         lower[o + j] = input.bounds.lower[j];
         upper[o + j] = input.bounds.upper[j];
     }
-    let qp = Qp::new(a, b, f, lower, upper)?;
-    Ok(match input.tracking {
+    // Validated once, with its cost (not once without and again with it).
+    let (cost, linear) = match input.tracking {
         Tracking::BestEffort { damping } => {
             let je = input.je;
             let cost = je.transpose() * je + DMatrix::identity(n, n) * damping;
             let linear = -(je.transpose() * &input.re_dot);
-            qp.with_cost(Some(cost), Some(linear))?
+            (Some(cost), Some(linear))
         }
-        _ => qp,
-    })
+        _ => (None, None),
+    };
+    Qp::with_parts(cost, linear, a, b, f, lower, upper)
 }
 
 /// Weight ρ of the shortfalls in the relaxed QP's cost ½ρ‖s‖² (per (m/s)², against the
@@ -218,7 +219,14 @@ pub fn build_relaxed_qp(
     linear
         .rows_mut(0, n)
         .copy_from(&(-(je.transpose() * &input.re_dot)));
-    let qp = Qp::new(DMatrix::zeros(0, nv), DVector::zeros(0), f, lower, upper)?
-        .with_cost(Some(cost), Some(linear))?;
+    let qp = Qp::with_parts(
+        Some(cost),
+        Some(linear),
+        DMatrix::zeros(0, nv),
+        DVector::zeros(0),
+        f,
+        lower,
+        upper,
+    )?;
     Ok(Some(qp))
 }

@@ -99,10 +99,21 @@ impl Solver for Sdnn {
             };
             return Solution::solved(qp, s, 0, 0.0, Some(none));
         }
-        let (f, mut lo, mut hi, mut norms) = qp.normalized_rows();
-        // Rows as columns: the products below are dot products of length n or n − m,
-        // too small for a blocked matrix product to pay off.
-        let mut ft = f.transpose();
+        // F̂ (`Qp::normalized_rows`: each row over its norm, a zero row kept), built
+        // directly as rows in columns: the products below are dot products of length n
+        // or n − m, too small for a blocked matrix product to pay off.
+        let mut ft = qp.f.transpose();
+        let (mut lo, mut hi) = (qp.lower.clone(), qp.upper.clone());
+        let mut norms = DVector::from_element(p, 1.0);
+        for i in 0..p {
+            let nrm = qp.f.row(i).norm();
+            if nrm > 0.0 {
+                ft.column_mut(i).unscale_mut(nrm);
+                lo[i] /= nrm;
+                hi[i] /= nrm;
+                norms[i] = nrm;
+            }
+        }
         // W = Nᵀ F̂ᵀ, (n − m)×p: F̂MF̂ᵀ = WᵀW and MF̂ᵀ = N W.
         let mut w = basis.tr_mul(&ft);
         let floor = span::floor(qp);
