@@ -51,11 +51,16 @@ impl Aabb {
     }
 }
 
-/// The links' bounding volumes at one set of poses.
+/// The links' bounding volumes at one set of poses. Flat (one buffer of spheres, one
+/// of boxes): built twice a step (the measurement and the clearances), so per-link
+/// vectors were most of its cost.
 #[derive(Debug, Clone)]
 pub(crate) struct LinkBounds {
-    /// World bounding sphere (centre, radius) of each shape of each link.
-    spheres: Vec<Vec<(Point3<f64>, f64)>>,
+    /// World bounding sphere (centre, radius) of every shape, link by link: link i's
+    /// shapes are `spheres[start[i]..start[i + 1]]`.
+    spheres: Vec<(Point3<f64>, f64)>,
+    /// Where each link's spheres begin (one entry more than links).
+    start: Vec<usize>,
     /// Box around each link's spheres.
     boxes: Vec<Aabb>,
     /// Box around every link.
@@ -65,27 +70,29 @@ pub(crate) struct LinkBounds {
 impl LinkBounds {
     /// The bounds of `shapes`' links at `link_poses`.
     pub(crate) fn new(shapes: &SceneShapes, link_poses: &[Isometry3<f64>]) -> Self {
-        let spheres: Vec<Vec<(Point3<f64>, f64)>> = link_poses
-            .iter()
-            .zip(&shapes.links)
-            .map(|(pose, link)| link.iter().map(|s| (pose * s.bound.0, s.bound.1)).collect())
-            .collect();
-        let boxes: Vec<Aabb> = spheres
-            .iter()
-            .map(|link| {
-                let mut b = Aabb::EMPTY;
-                for (c, r) in link {
-                    b.add_sphere(c, *r);
-                }
-                b
-            })
-            .collect();
+        let links = link_poses.len().min(shapes.links.len());
+        let total = shapes.links[..links].iter().map(Vec::len).sum();
+        let mut spheres = Vec::with_capacity(total);
+        let mut start = Vec::with_capacity(links + 1);
+        let mut boxes = Vec::with_capacity(links);
         let mut arm = Aabb::EMPTY;
+        for (pose, link) in link_poses.iter().zip(&shapes.links) {
+            start.push(spheres.len());
+            let mut b = Aabb::EMPTY;
+            for s in link {
+                let c = pose * s.bound.0;
+                b.add_sphere(&c, s.bound.1);
+                spheres.push((c, s.bound.1));
+            }
+            boxes.push(b);
+        }
+        start.push(spheres.len());
         for b in &boxes {
             arm.add(b);
         }
         LinkBounds {
             spheres,
+            start,
             boxes,
             arm,
         }
@@ -109,7 +116,7 @@ impl LinkBounds {
         c: &'a Point3<f64>,
         r: f64,
     ) -> impl Iterator<Item = f64> + 'a {
-        self.spheres[li]
+        self.spheres[self.start[li]..self.start[li + 1]]
             .iter()
             .map(move |(sc, sr)| (sc - c).norm() - sr - r)
     }

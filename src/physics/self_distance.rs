@@ -102,26 +102,31 @@ pub fn measure_self(
     pairs: &[(usize, usize)],
     range: f64,
 ) -> Vec<SelfDistance> {
-    // Each shape's world pose and bounding-sphere centre, once.
-    let world: Vec<Vec<(Isometry3<f64>, nalgebra::Point3<f64>)>> = links
-        .iter()
-        .zip(poses)
-        .map(|(shapes, pose)| {
-            shapes
-                .iter()
-                .map(|s| (pose * s.local, pose * s.bound.0))
-                .collect()
-        })
-        .collect();
+    // Each shape's bounding-sphere centre in the world, once, flat (link i's shapes
+    // from start[i]); a shape's world pose only where a pair passes the sphere test.
+    let mut start = Vec::with_capacity(links.len() + 1);
+    let mut centres = Vec::new();
+    for (shapes, pose) in links.iter().zip(poses) {
+        start.push(centres.len());
+        centres.extend(shapes.iter().map(|s| pose * s.bound.0));
+    }
+    start.push(centres.len());
     let mut out = Vec::new();
     for &(a, b) in pairs {
-        for (si, (sa, (pa, ca))) in links[a].iter().zip(&world[a]).enumerate() {
-            for (oi, (sb, (pb, cb))) in links[b].iter().zip(&world[b]).enumerate() {
+        let (ca, cb) = (
+            &centres[start[a]..start[a + 1]],
+            &centres[start[b]..start[b + 1]],
+        );
+        for (si, (sa, ca)) in links[a].iter().zip(ca).enumerate() {
+            let mut pa = None;
+            for (oi, (sb, cb)) in links[b].iter().zip(cb).enumerate() {
                 let lb = (ca - cb).norm() - sa.bound.1 - sb.bound.1;
                 if lb >= range {
                     continue;
                 }
-                if let Some(p) = proximity(pa, &sa.shape, pb, &sb.shape, FAR) {
+                let pa = pa.get_or_insert_with(|| poses[a] * sa.local);
+                let pb = poses[b] * sb.local;
+                if let Some(p) = proximity(pa, &sa.shape, &pb, &sb.shape, FAR) {
                     out.push(SelfDistance {
                         link: a,
                         shape: si,
