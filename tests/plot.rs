@@ -628,7 +628,7 @@ fn compare_on_the_paper_world_gives_the_table() {
     let dir = tempfile::tempdir().unwrap();
     let schemes = clearance::scheme::Scheme::ALL;
     let path = format!("{}/worlds/paper_circle.toml", env!("CARGO_MANIFEST_DIR"));
-    let c = clearance::report::compare::compare(
+    let c = clearance::report::compare::compare_schemes(
         Path::new(&path),
         &[],
         &schemes,

@@ -72,7 +72,7 @@ pub(crate) fn run(a: CompareArgs) -> Result<ExitCode> {
     let out = a
         .out
         .unwrap_or_else(|| PathBuf::from("out").join(format!("{stem}-compare")));
-    let c = compare::compare(
+    let c = compare::compare_schemes(
         &a.world, &a.sets, &schemes, &engines, solver, &out, a.format,
     )
     .map_err(|e| match e {

@@ -2,7 +2,9 @@
 //! figures (Fig. 7 and Fig. 9 with one line per run), and a markdown table of what each
 //! engine's simulated bodies showed.
 
-use super::plot::{self, Format, PlotError, RunOutputs};
+#[cfg(feature = "cli")]
+use super::plot;
+use super::plot::{PlotError, RunOutputs};
 use crate::control::SafeAction;
 use crate::physics::EngineKind;
 use crate::run::trace::col;
@@ -29,7 +31,7 @@ pub enum CompareError {
 
 /// One run of the comparison: a scheme on an engine.
 #[derive(Debug, Clone)]
-pub struct Row {
+pub struct SchemeRun {
     /// The scheme.
     pub scheme: Scheme,
     /// The engine.
@@ -57,22 +59,30 @@ pub struct CostShare {
     pub before_fallback: Option<(f64, f64)>,
 }
 
-/// The comparison.
+/// One world's runs under several schemes and engines, and what they showed.
 #[derive(Debug, Clone)]
-pub struct Comparison {
+pub struct SchemeComparison {
     /// World name.
     pub world: String,
     /// Solver used for every run.
     pub solver: String,
-    /// One row per (scheme, engine), schemes outermost, in the order asked.
-    pub rows: Vec<Row>,
+    /// One run per (scheme, engine), schemes outermost, in the order asked.
+    pub runs: Vec<SchemeRun>,
     /// The paper's Fig. 9 claim per engine on which both inequality and sign ran.
     pub cost: Vec<CostShare>,
     /// Files written (overlays and the table).
     pub files: Vec<PathBuf>,
 }
 
-impl Comparison {
+impl SchemeComparison {
+    /// Writes [`Self::markdown`] to `out/comparison.md` and lists it in `files`.
+    fn write_markdown(&mut self, out: &Path) -> Result<(), CompareError> {
+        let md = out.join("comparison.md");
+        write_atomic(&md, self.markdown())?;
+        self.files.push(md);
+        Ok(())
+    }
+
     /// The markdown table.
     pub fn markdown(&self) -> String {
         let mut s = format!(
@@ -81,7 +91,7 @@ impl Comparison {
              |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
             self.world, self.solver
         );
-        for r in &self.rows {
+        for r in &self.runs {
             let m = &r.summary;
             let h = &m.hard_moments;
             s += &format!(
@@ -152,17 +162,70 @@ impl Comparison {
 
 /// Runs `world` (with `sets`) once per scheme and engine into `out/<label>/`, then
 /// writes `out/fig7_clearance.<ext>`, `out/fig9_objective.<ext>` and
-/// `out/comparison.md`. An empty `engines` runs the world's own engine.
-pub fn compare(
+/// `out/comparison.md`. An empty `engines` runs the world's own engine. Without the
+/// feature `cli` (no figures), [`run_schemes`] does the rest.
+#[cfg(feature = "cli")]
+pub fn compare_schemes(
     world: &Path,
     sets: &[String],
     schemes: &[Scheme],
     engines: &[EngineKind],
     solver: Option<SolverKind>,
     out: &Path,
-    format: Format,
-) -> Result<Comparison, CompareError> {
-    let mut rows = Vec::new();
+    format: super::plot::Format,
+) -> Result<SchemeComparison, CompareError> {
+    let (mut c, outputs) = run_all(world, sets, schemes, engines, solver, out)?;
+    let labelled: Vec<(&str, &RunOutputs)> = c
+        .runs
+        .iter()
+        .zip(&outputs)
+        .map(|(r, o)| (r.label.as_str(), o))
+        .collect();
+    let ext = format.ext();
+    for (file, mut chart) in [
+        ("fig7_clearance", plot::clearance_chart(&labelled)?),
+        ("fig9_objective", plot::objective_chart(&labelled)?),
+    ] {
+        chart.title = format!(
+            "{} — {name}, solver {solver}",
+            chart.title,
+            name = c.world,
+            solver = c.solver
+        );
+        let p = out.join(format!("{file}.{ext}"));
+        plot::render(&chart, &p, format)?;
+        c.files.push(p);
+    }
+    c.write_markdown(out)?;
+    Ok(c)
+}
+
+/// Runs `world` (with `sets`) once per scheme and engine into `out/<label>/`, then
+/// writes `out/comparison.md` (no figures: [`compare_schemes`] draws them too). An
+/// empty `engines` runs the world's own engine.
+pub fn run_schemes(
+    world: &Path,
+    sets: &[String],
+    schemes: &[Scheme],
+    engines: &[EngineKind],
+    solver: Option<SolverKind>,
+    out: &Path,
+) -> Result<SchemeComparison, CompareError> {
+    let (mut c, _) = run_all(world, sets, schemes, engines, solver, out)?;
+    c.write_markdown(out)?;
+    Ok(c)
+}
+
+/// The runs and the cost shares, with each run's outputs read back.
+fn run_all(
+    world: &Path,
+    sets: &[String],
+    schemes: &[Scheme],
+    engines: &[EngineKind],
+    solver: Option<SolverKind>,
+    out: &Path,
+) -> Result<(SchemeComparison, Vec<RunOutputs>), CompareError> {
+    let mut runs = Vec::new();
     let mut name = String::new();
     let mut solver_name = String::new();
     let engine_sets: Vec<Option<EngineKind>> = if engines.is_empty() {
@@ -189,7 +252,7 @@ pub fn compare(
             };
             let dir = out.join(&label);
             let summary = run_to_dir(&w, &dir)?;
-            rows.push(Row {
+            runs.push(SchemeRun {
                 scheme,
                 engine: w.sim.engine,
                 label,
@@ -198,35 +261,19 @@ pub fn compare(
             });
         }
     }
-    let outputs: Vec<RunOutputs> = rows
+    let outputs: Vec<RunOutputs> = runs
         .iter()
         .map(|r| RunOutputs::read(&r.dir))
         .collect::<Result<_, _>>()?;
-    let labelled: Vec<(&str, &RunOutputs)> = rows
-        .iter()
-        .zip(&outputs)
-        .map(|(r, o)| (r.label.as_str(), o))
-        .collect();
-    let ext = format.ext();
-    let mut files = Vec::new();
-    for (file, mut chart) in [
-        ("fig7_clearance", plot::clearance_chart(&labelled)?),
-        ("fig9_objective", plot::objective_chart(&labelled)?),
-    ] {
-        chart.title = format!("{} — {name}, solver {solver_name}", chart.title);
-        let p = out.join(format!("{file}.{ext}"));
-        plot::render(&chart, &p, format)?;
-        files.push(p);
-    }
     let mut cost = Vec::new();
     let mut seen: Vec<EngineKind> = Vec::new();
-    for r in &rows {
+    for r in &runs {
         if seen.contains(&r.engine) {
             continue;
         }
         seen.push(r.engine);
         let find = |s: Scheme| {
-            rows.iter()
+            runs.iter()
                 .position(|q| q.scheme == s && q.engine == r.engine)
         };
         if let (Some(i), Some(j)) = (find(Scheme::Inequality), find(Scheme::Sign))
@@ -235,17 +282,14 @@ pub fn compare(
             cost.push(c);
         }
     }
-    let mut c = Comparison {
+    let c = SchemeComparison {
         world: name,
         solver: solver_name,
-        rows,
+        runs,
         cost,
-        files,
+        files: Vec::new(),
     };
-    let md = out.join("comparison.md");
-    write_atomic(&md, c.markdown())?;
-    c.files.push(md);
-    Ok(c)
+    Ok((c, outputs))
 }
 
 /// The share of steps with ½‖θ̇‖² of `ineq` ≤ that of `sign` (see [`CostShare`]).

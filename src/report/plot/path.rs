@@ -1,7 +1,8 @@
 //! Fig. 5: the desired and simulated end-effector paths, the arm at a few instants and
 //! the obstacles, seen from above (x–y) and from the side (x–z) at one scale per view.
 
-use super::chart::{self, Format};
+use super::Format;
+use super::draw as chart;
 use super::png_text::PngBackend;
 use super::{PlotError, RunOutputs};
 use crate::run::trace::col;
