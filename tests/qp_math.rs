@@ -240,6 +240,8 @@ fn the_symmetry_tolerance_scales_with_q() {
     ));
 }
 
+/// A QP with equality matrix `a`, passed through the full-row-rank test the controller's
+/// builder applies ([`Qp::full_row_rank`]).
 fn with_a(rows: usize, a: &[f64]) -> Result<Qp, QpError> {
     Qp::new(
         DMatrix::from_row_slice(rows, 2, a),
@@ -248,6 +250,7 @@ fn with_a(rows: usize, a: &[f64]) -> Result<Qp, QpError> {
         DVector::zeros(0),
         DVector::zeros(0),
     )
+    .and_then(Qp::full_row_rank)
 }
 
 #[test]

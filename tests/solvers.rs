@@ -260,8 +260,11 @@ fn qp_validation_names_the_problem() {
         DVector::from_element(2, -1.0),
         DVector::from_element(2, 1.0),
     );
+    // Dependent rows are a QP (the solvers reduce them), but not one of full row rank.
+    let e = e.expect("dependent equality rows are a valid QP");
+    assert!(!e.has_full_row_rank());
     assert!(matches!(
-        e,
+        e.full_row_rank(),
         Err(QpError::RankDeficient { rows: 2, cols: 2 })
     ));
     let e = Qp::new(

@@ -109,7 +109,7 @@ pub fn proves_infeasible(qp: &Qp, cert: &Multipliers) -> bool {
 /// [`proves_infeasible`]: the direction as given, then with each entry replaced by the
 /// nearest fraction of small denominator relative to the largest (a direction that
 /// should cancel exactly, e.g. μ = (1, −1) on two parallel rows, often does only after
-/// that), with λ re-fitted. `None` when neither is a proof.
+/// that), with λ re-fitted (or, when μ is zero, λ cleaned the same way). `None` when neither is a proof.
 pub fn certify(qp: &Qp, direction: &Multipliers) -> Option<Multipliers> {
     if proves_infeasible(qp, direction) {
         return Some(direction.clone());
@@ -119,7 +119,13 @@ pub fn certify(qp: &Qp, direction: &Multipliers) -> Option<Multipliers> {
         return None;
     }
     let mu = direction.inequality.map(|v| rational(v / scale));
-    let lambda = equality_fit(qp, &mu).map(rational);
+    // With no inequality part (contradictory equality rows) λ is the direction itself,
+    // cleaned; otherwise λ is re-fitted to the cleaned μ.
+    let lambda = if mu.iter().all(|v| *v == 0.0) {
+        direction.equality.map(|v| rational(v / scale))
+    } else {
+        equality_fit(qp, &mu).map(rational)
+    };
     let cleaned = Multipliers {
         equality: lambda,
         inequality: mu,

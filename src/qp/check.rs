@@ -56,11 +56,11 @@ fn violation_with(qp: &Qp, x: &DVector<f64>, norms: &[f64]) -> f64 {
         let r = (row * x)[0] - qp.b[i];
         worst = worst.max(per_norm(r.abs(), row.norm()));
     }
-    for i in 0..qp.p() {
+    for (i, &norm) in norms.iter().enumerate().take(qp.p()) {
         let row = qp.f.row(i);
         let v = (row * x)[0];
         let excess = (qp.lower[i] - v).max(v - qp.upper[i]).max(0.0);
-        worst = worst.max(per_norm(excess, norms[i]));
+        worst = worst.max(per_norm(excess, norm));
     }
     worst
 }
@@ -99,7 +99,9 @@ pub fn check_solution(
 
 /// λ minimizing ‖Aᵀλ − g‖: by the normal equations A Aᵀ λ = A g where A Aᵀ is well
 /// conditioned (‖(AAᵀ)⁻¹‖_F‖AAᵀ‖_F ≤ 1e8, so rounding costs at most ~1e-8 of ‖g‖),
-/// otherwise by a QR of Aᵀ.
+/// otherwise by a QR of Aᵀ, and by an SVD (singular values below 1e-10 of the largest
+/// dropped) where A has dependent rows: more rows than columns, or a pivot of R below
+/// 1e-10 of the largest.
 fn least_squares(a: &nalgebra::DMatrix<f64>, g: &DVector<f64>) -> DVector<f64> {
     let gram = a * a.transpose();
     if let Some(c) = gram.clone().cholesky()
@@ -107,11 +109,21 @@ fn least_squares(a: &nalgebra::DMatrix<f64>, g: &DVector<f64>) -> DVector<f64> {
     {
         return c.solve(&(a * g));
     }
-    let qr = a.transpose().qr();
-    let rhs = qr.q().tr_mul(g);
-    qr.r()
-        .solve_upper_triangular(&rhs)
-        .unwrap_or_else(|| DVector::zeros(a.nrows()))
+    if a.nrows() <= a.ncols() {
+        let qr = a.transpose().qr();
+        let r = qr.r();
+        let pivots = r.diagonal().abs();
+        if pivots.min() > 1e-10 * pivots.max() {
+            let rhs = qr.q().tr_mul(g);
+            if let Some(l) = r.solve_upper_triangular(&rhs) {
+                return l;
+            }
+        }
+    }
+    let svd = a.transpose().svd(true, true);
+    let eps = 1e-10 * svd.singular_values.max();
+    svd.solve(g, eps)
+        .unwrap_or_else(|_| DVector::zeros(a.nrows()))
 }
 
 /// The relative KKT residual of x with inequality multipliers μ (see [`check_solution`]).

@@ -44,7 +44,8 @@ pub struct Qp {
     pub cost: Option<DMatrix<f64>>,
     /// Linear cost q (n); `None` means zero.
     pub linear: Option<DVector<f64>>,
-    /// Equality matrix A (m×n), full row rank; m may be 0.
+    /// Equality matrix A (m×n); m may be 0, and may exceed n (dependent rows are
+    /// allowed: [`Qp::has_full_row_rank`]).
     pub a: DMatrix<f64>,
     /// Equality right-hand side b (m).
     pub b: DVector<f64>,
@@ -90,7 +91,8 @@ pub enum QpError {
         /// Its upper bound.
         upper: f64,
     },
-    /// A not linearly independent: the equality constraints are redundant or contradictory.
+    /// A not linearly independent, from [`Qp::full_row_rank`] (validation accepts such a
+    /// QP: its rows are redundant or contradictory, and the solvers take it).
     #[error("equality matrix A ({rows}×{cols}) is rank deficient")]
     RankDeficient {
         /// Rows of A.
@@ -313,18 +315,36 @@ impl Qp {
             shape("q", "entries", n, q.len())?;
             in_range("q", q.iter().copied(), false)?;
         }
-        if m > 0 {
-            let rank_ok = m <= n
+        Ok(self)
+    }
+
+    /// True when A has full row rank (σmin > 1e-10 σmax; m = 0 counts): the form every
+    /// solver's core needs. A QP without it is still a QP — dependent rows are either
+    /// redundant or contradictory — and [`crate::solver::SolverKind::build`]'s solvers
+    /// take it ([`crate::solver::Reducing`]).
+    pub fn has_full_row_rank(&self) -> bool {
+        let (m, n) = (self.m(), self.n());
+        m == 0
+            || (m <= n
                 && (clearly_full_rank(&self.a) || {
                     let sv = self.a.singular_values();
                     let max = sv.max();
                     max > 0.0 && sv.min() > 1e-10 * max
-                });
-            if !rank_ok {
-                return Err(QpError::RankDeficient { rows: m, cols: n });
-            }
+                }))
+    }
+
+    /// `Ok(self)` when A has full row rank ([`Qp::has_full_row_rank`]), else
+    /// [`QpError::RankDeficient`]: for builders that treat dependent rows as a QP that
+    /// cannot be posed (the controller's eq. 2 with two points on one link).
+    pub fn full_row_rank(self) -> Result<Qp, QpError> {
+        if self.has_full_row_rank() {
+            Ok(self)
+        } else {
+            Err(QpError::RankDeficient {
+                rows: self.m(),
+                cols: self.n(),
+            })
         }
-        Ok(self)
     }
 
     /// Q x (identity when no Q was set).

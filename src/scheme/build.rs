@@ -133,7 +133,9 @@ pub fn build_qp(scheme: Scheme, input: &StepInput, params: &SchemeParams) -> Res
         }
         _ => (None, None),
     };
-    Qp::with_parts(cost, linear, a, b, f, lower, upper)
+    // Dependent equality rows (eq. 2 with two points on one link) are a QP this
+    // controller does not pose: "not built", as documented for its steps.
+    Qp::with_parts(cost, linear, a, b, f, lower, upper)?.full_row_rank()
 }
 
 /// Weight ρ of the shortfalls in the relaxed QP's cost ½ρ‖s‖² (per (m/s)², against the

@@ -59,38 +59,6 @@ impl Solver for Checked {
             Status::NoQp => false,
         };
         if !confirmed {
-            if let Ok(path) = std::env::var("CLEARANCE_DUMP_REJECTED") {
-                use std::io::Write;
-                let rows = |m: &nalgebra::DMatrix<f64>| -> Vec<Vec<f64>> {
-                    (0..m.nrows())
-                        .map(|i| m.row(i).iter().copied().collect())
-                        .collect()
-                };
-                let bound = |v: &nalgebra::DVector<f64>| -> Vec<Option<f64>> {
-                    v.iter().map(|x| x.is_finite().then_some(*x)).collect()
-                };
-                let mut line = serde_json::json!({
-                    "A": rows(&qp.a), "b": qp.b.iter().collect::<Vec<_>>(),
-                    "F": rows(&qp.f), "lower": bound(&qp.lower), "upper": bound(&qp.upper),
-                });
-                if let Some(q) = &qp.cost {
-                    line["Q"] = serde_json::json!(rows(q));
-                }
-                if let Some(q) = &qp.linear {
-                    line["q"] = serde_json::json!(q.iter().collect::<Vec<_>>());
-                }
-                line["_claimed"] = serde_json::json!(claimed.to_string());
-                line["_viol"] = serde_json::json!(s.report.violation);
-                line["_kkt"] = serde_json::json!(s.report.kkt);
-                line["_iter"] = serde_json::json!(s.report.iterations);
-                if let Ok(mut f) = std::fs::OpenOptions::new()
-                    .create(true)
-                    .append(true)
-                    .open(path)
-                {
-                    let _ = writeln!(f, "{line}");
-                }
-            }
             s.report.status = Status::NotConverged;
             // A state that led to a wrong claim must not warm-start the next solve.
             self.inner.reset();

@@ -1,6 +1,6 @@
 //! The solver interface and the solvers by name.
 
-use super::{Checked, ClarabelSolver, Dnn, NetworkSettings, Sdnn, Solution};
+use super::{Checked, ClarabelSolver, Dnn, NetworkSettings, Reducing, Sdnn, Solution};
 use crate::qp::Qp;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -39,13 +39,14 @@ impl SolverKind {
     }
 
     /// The solver alone, its claims unchecked: for tests and benchmarks of the solver
-    /// itself.
+    /// itself. Dependent equality rows are reduced before it sees them ([`Reducing`]).
     pub fn build_unchecked(self, settings: NetworkSettings) -> Box<dyn Solver> {
-        match self {
+        let core: Box<dyn Solver> = match self {
             SolverKind::Sdnn => Box::new(Sdnn::new(settings)),
             SolverKind::Dnn => Box::new(Dnn::new(settings)),
             SolverKind::Clarabel => Box::new(ClarabelSolver::new()),
-        }
+        };
+        Box::new(Reducing::new(core))
     }
 
     /// The CLI / world-file name.
