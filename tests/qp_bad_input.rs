@@ -200,16 +200,16 @@ fn too_large_sizes_are_refused_before_allocating() {
     let big_n = format!(r#"{{"q":[{}]}}"#, zeros(1_000_000));
     refused_then_good(
         &big_n,
-        "q has 1000000 entries: at most 1000 variables are supported",
+        "q has 1000000 entries: at most 500 variables are supported",
     );
     let just_over = format!(r#"{{"q":[{}]}}"#, zeros(MAX_VARIABLES + 1));
-    refused_then_good(&just_over, "at most 1000 variables");
+    refused_then_good(&just_over, "at most 500 variables");
     let rows = vec!["[1]"; MAX_ROWS + 1].join(",");
     refused_then_good(
         &format!(r#"{{"F":[{rows}]}}"#),
-        "F has 10001 rows: at most 10000 are supported",
+        "F has 1001 rows: at most 1000 are supported",
     );
-    refused_then_good(&format!(r#"{{"A":[{rows}]}}"#), "A has 10001 rows");
+    refused_then_good(&format!(r#"{{"A":[{rows}]}}"#), "A has 1001 rows");
 }
 
 #[test]
@@ -452,13 +452,13 @@ fn qp_new_enforces_the_same_limits() {
         ok(MAX_VARIABLES + 1, 0, 1.0),
         Err(QpError::TooLarge {
             what: "variables",
-            got: 1001,
-            limit: 1000
+            got: 501,
+            limit: 500
         })
     );
     assert_eq!(
         ok(1, MAX_ROWS + 1, 1.0).unwrap_err().to_string(),
-        "rows of F: 10001, more than the limit of 10000"
+        "rows of F: 1001, more than the limit of 1000"
     );
     assert_eq!(
         ok(2, 1, -1e151).unwrap_err().to_string(),

@@ -178,30 +178,30 @@ fn long_chain(n: usize) -> String {
 
 #[test]
 fn a_chain_over_the_joint_limit_is_refused_naming_its_ends() {
-    assert_eq!(MAX_CHAIN_JOINTS, 1000);
+    assert_eq!(MAX_CHAIN_JOINTS, 500);
     let e = refused(
         &long_chain(20_000),
-        &["from 'l0' to 'l20000'", "20000 joints", "at most 1000"],
+        &["from 'l0' to 'l20000'", "20000 joints", "at most 500"],
     );
     assert!(
         matches!(
             e,
             RobotError::ChainTooLong {
                 joints: 20_000,
-                max: 1000,
+                max: 500,
                 ..
             }
         ),
         "{e:?}"
     );
     // the same file with a tip within the limit loads
-    let r = Robot::from_urdf_str(&long_chain(20_000), FILE, None, Some("l1000")).unwrap();
-    assert_eq!(r.dof(), 1000);
+    let r = Robot::from_urdf_str(&long_chain(20_000), FILE, None, Some("l500")).unwrap();
+    assert_eq!(r.dof(), 500);
 }
 
 #[test]
 fn self_collision_pairs_of_the_longest_chain_are_found_in_quadratic_time() {
-    // 1000 links: 498 501 candidate pairs, each now O(1) to count joints between and a
+    // 500 links: 124 251 candidate pairs, each now O(1) to count joints between and a
     // bounding-sphere test before any exact query (was a count over the joints between:
     // O(n³), hours at 20 000). Measured on the test machine: well under a second.
     let r = Robot::from_urdf_str(&long_chain(MAX_CHAIN_JOINTS), FILE, None, None).unwrap();

@@ -4,12 +4,14 @@
 use nalgebra::{DMatrix, DVector};
 
 /// Most variables a [`Qp`] may have: the solvers allocate n×n matrices (and Clarabel a
-/// KKT system of that order), so a larger n is refused before any of them is built.
-pub const MAX_VARIABLES: usize = 1000;
+/// KKT system of that order), so a larger n is refused before any of them is built; with
+/// [`MAX_ROWS`] it bounds one solve's time (dense QPs at both limits: README, "Solving
+/// QPs").
+pub const MAX_VARIABLES: usize = 500;
 
-/// Most rows each of A and F may have: the networks allocate p×p (FMFᵀ), Clarabel 2p
-/// constraint rows.
-pub const MAX_ROWS: usize = 10_000;
+/// Most rows each of A and F may have: the networks allocate p×p (FMFᵀ) and spend p² a
+/// step, Clarabel has 2p constraint rows.
+pub const MAX_ROWS: usize = 1000;
 
 /// Largest magnitude of any finite entry (A, b, F, finite bounds, Q, q). Products of two
 /// entries stay finite (1e300), so the solvers' arithmetic cannot overflow to ±∞ or NaN

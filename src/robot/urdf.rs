@@ -15,9 +15,9 @@ use std::sync::Arc;
 
 /// Most joints (fixed and movable) a chain from base to tip may have: the controller's
 /// QP has one variable per movable joint (at most [`crate::qp::MAX_VARIABLES`], also
-/// 1000), and self-collision checks up to n²/2 link pairs (about 500 000 here). Real
+/// 500), and self-collision checks up to n²/2 link pairs (about 125 000 here). Real
 /// arms have under 50.
-pub const MAX_CHAIN_JOINTS: usize = 1000;
+pub const MAX_CHAIN_JOINTS: usize = 500;
 
 /// Relative slack on the triangle inequality of principal moments, so a flat plate whose
 /// moments were rounded when written down (e.g. 0.0833 + 0.0833 vs 0.1667) still loads.
