@@ -191,19 +191,19 @@ fn errors_speak_world_file_words() {
         (
             "shape = { type = \"ball\", radius = 0.05 }",
             "shape.type = \"ball\"\nshape.raduis = 0.05",
-            &["unknown key `raduis` in [[obstacle]] shape;"][..],
+            &["unknown key `raduis` in [[obstacle]] shape (did you mean `radius`?);"][..],
         ),
         // So does a key of an inline table that spans lines; a brace in a comment or a
         // string does not open one.
         (
             "shape = { type = \"ball\", radius = 0.05 }",
             "# was = { in a comment\nshape = {\n  type = \"ball\",\n  raduis = 0.05\n}",
-            &["unknown key `raduis` in [[obstacle]] shape;"][..],
+            &["unknown key `raduis` in [[obstacle]] shape (did you mean `radius`?);"][..],
         ),
         (
             "safety_margin = 0.04 ",
             "# old = { not a table\nsafety_margn = 0.04 ",
-            &["unknown key `safety_margn` in [controller];"][..],
+            &["unknown key `safety_margn` in [controller] (did you mean `safety_margin`?);"][..],
         ),
         (
             "type = \"circle\" ",

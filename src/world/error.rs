@@ -65,11 +65,56 @@ pub(super) fn in_world_words(message: &str, text: &str, span: Option<&Range<usiz
         && let Some(table) = span.and_then(|s| table_at(text, s.start))
     {
         if let Some((head, rest)) = m.split_once(", expected") {
-            return format!("{head} in {table}; expected{rest}");
+            let hint = did_you_mean(head, rest);
+            return format!("{head} in {table}{hint}; expected{rest}");
         }
         return format!("{m} in {table}");
     }
     m
+}
+
+/// " (did you mean `x`?)" when the unknown key in `head` (`unknown key `k``) is within
+/// two edits of exactly one of the expected keys listed in `expected` (backquoted);
+/// empty otherwise.
+fn did_you_mean(head: &str, expected: &str) -> String {
+    let Some(unknown) = head.split('`').nth(1) else {
+        return String::new();
+    };
+    let near: Vec<&str> = expected
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .filter(|k| edit_distance(unknown, k) <= 2.min(k.len() / 2))
+        .collect();
+    match near.as_slice() {
+        [one] => format!(" (did you mean `{one}`?)"),
+        _ => String::new(),
+    }
+}
+
+/// Levenshtein distance with adjacent transpositions counted as one edit.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
+    }
+    for (j, cell) in d[0].iter_mut().enumerate() {
+        *cell = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut v = (d[i - 1][j] + 1)
+                .min(d[i][j - 1] + 1)
+                .min(d[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                v = v.min(d[i - 2][j - 2] + 1);
+            }
+            d[i][j] = v;
+        }
+    }
+    d[a.len()][b.len()]
 }
 
 /// The keys of the inline tables still open at the end of `text`, outermost first (an
@@ -122,12 +167,17 @@ fn table_at(text: &str, pos: usize) -> Option<String> {
             }
         });
     let line = before.rsplit('\n').next().unwrap_or("");
-    if is_header(line.trim_start()) {
+    // The whole line: a header's key starts after its `[`, so the part before it alone
+    // (`[`) is no header.
+    let whole = &text[pos - line.len()..line_end];
+    if is_header(whole.trim_start()) {
+        let line = whole;
         // The key is a table header itself: it lives in the table its dotted name is in.
         let name = line.trim_start().trim_start_matches('[');
+        let name = name.split(']').next().unwrap_or(name);
         return Some(match name.rsplit_once('.') {
             Some((parent, _)) => format!("[{parent}]"),
-            None => "the file's top level (before any table)".to_string(),
+            None => "the file's top level (a table name)".to_string(),
         });
     }
     let open = open_inline_tables(before);

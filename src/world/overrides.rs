@@ -41,6 +41,12 @@ pub(super) fn apply_overrides(
                         t.insert(part.to_string(), override_value(value.trim()));
                         break;
                     }
+                    let next = parts[k + 1];
+                    if !t.contains_key(*part) && next.parse::<usize>().is_ok() {
+                        return Err(fail(format!(
+                            "'{next}' is not an index of '{part}': the world has no '{part}' entries (--set changes the entries a file has; add a [[{part}]] table to the file for a new one)"
+                        )));
+                    }
                     t.entry(part.to_string())
                         .or_insert_with(|| toml::Value::Table(toml::Table::new()))
                 }
