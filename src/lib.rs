@@ -26,6 +26,9 @@
 // `!(x > 0.0)` is how this crate rejects NaN along with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+#[macro_use]
+mod names;
+
 pub mod control;
 pub mod input;
 pub mod physics;

@@ -184,7 +184,7 @@ fn on_the_paper_world_at_5_ms_the_engines_agree() {
         "clearance_",
     );
     assert_eq!(
-        (r.engine.as_str(), k.engine.as_str()),
+        (r.engine.name(), k.engine.name()),
         ("rapier", "kinematic")
     );
     assert!(r.collision_free && k.collision_free);

@@ -380,7 +380,7 @@ fn an_unreachable_task_falls_back_to_best_effort_tracking_toward_it() {
 fn the_damper_scheme_runs_everywhere_a_scheme_does() {
     for name in ["crossing", "orbit", "thrown", "two_cubes"] {
         let s = summary(name, &["controller.scheme=damper"]);
-        assert_eq!(s.scheme, "damper");
+        assert_eq!(s.scheme, clearance::Scheme::Damper);
         assert!(s.collision_free, "{name}: {:?}", s.first_contact);
     }
     // Its row counts come out in the metrics, and the kinematic twin never saturates.

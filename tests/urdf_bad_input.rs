@@ -566,7 +566,7 @@ fn zero_or_tiny_axis_is_refused_and_others_are_normalised() {
         );
         assert!(matches!(e, RobotError::Axis { .. }), "{axis}: {e:?}");
     }
-    let axis_of = |axis: &str| load(&arm(&[("axis", axis)])).unwrap().joints[0].axis;
+    let axis_of = |axis: &str| load(&arm(&[("axis", axis)])).unwrap().joints()[0].axis;
     assert_eq!(axis_of("0 0 2").into_inner(), Vector3::z());
     // long finite axes used to overflow to ∞ in the norm and come out as zero
     let a = axis_of("1e308 1e308 0");
@@ -929,7 +929,7 @@ fn check_finite(r: &Robot) -> Result<(), String> {
             Err(format!("{what}: {vs:?}"))
         }
     };
-    for j in &r.joints {
+    for j in r.joints() {
         finite(
             format!("joint {} origin", j.name),
             j.origin.translation.vector.as_slice(),

@@ -202,7 +202,7 @@ fn a_non_finite_state_is_a_divergence_never_collision_free() {
         "the run stops at the first non-finite measurement"
     );
     let s = runner.finish();
-    assert_eq!(s.status, "diverged");
+    assert_eq!(s.status, clearance::run::RunStatus::Diverged);
     let d = s.divergence.clone().unwrap();
     assert_eq!(d.what, "joint position 2");
     assert!((d.time - 0.25).abs() < 1e-9, "{}", d.time);

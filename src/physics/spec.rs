@@ -2,53 +2,19 @@
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
-use std::fmt;
-use std::str::FromStr;
 
-/// Which engine moves the bodies.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum EngineKind {
-    /// Rapier: the arm as a multibody with torque-limited velocity motors, obstacles as
-    /// fixed, kinematic or dynamic bodies with contacts.
-    Rapier,
-    /// The ideal kinematic twin: θ ← θ + dt·θ̇_cmd exactly; obstacles follow their
-    /// motions (free-flying ones ballistically) and pass through the arm.
-    Kinematic,
-}
-
-impl EngineKind {
-    /// All engines, in CLI order.
-    pub const ALL: [EngineKind; 2] = [EngineKind::Rapier, EngineKind::Kinematic];
-
-    /// The world-file / CLI name.
-    pub fn name(self) -> &'static str {
-        match self {
-            EngineKind::Rapier => "rapier",
-            EngineKind::Kinematic => "kinematic",
-        }
-    }
-}
-
-impl FromStr for EngineKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        EngineKind::ALL
-            .into_iter()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| {
-                let names: Vec<&str> = EngineKind::ALL.iter().map(|k| k.name()).collect();
-                format!(
-                    "unknown engine '{s}'; expected one of: {}",
-                    names.join(", ")
-                )
-            })
-    }
-}
-
-impl fmt::Display for EngineKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+named_enum! {
+    /// Which engine moves the bodies.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+    #[serde(rename_all = "snake_case")]
+    pub enum EngineKind("engine") {
+        /// Rapier: the arm as a multibody with torque-limited velocity motors, obstacles
+        /// as fixed, kinematic or dynamic bodies with contacts (the world-file default).
+        #[default]
+        Rapier = "rapier",
+        /// The ideal kinematic twin: θ ← θ + dt·θ̇_cmd exactly; obstacles follow their
+        /// motions (free-flying ones ballistically) and pass through the arm.
+        Kinematic = "kinematic",
     }
 }
 

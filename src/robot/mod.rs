@@ -183,8 +183,10 @@ pub struct Robot {
     pub source: PathBuf,
     /// Links from base to tip.
     pub links: Vec<Link>,
-    /// `joints[i]` moves `links[i + 1]` relative to `links[i]`.
-    pub joints: Vec<Joint>,
+    /// `joints[i]` moves `links[i + 1]` relative to `links[i]`. Read through
+    /// [`Robot::joints`]: `movable` indexes it, so nothing changes it after
+    /// [`Robot::new`].
+    pub(crate) joints: Vec<Joint>,
     /// Indices into `joints` of the movable joints, in chain order.
     movable: Vec<usize>,
 }
@@ -204,6 +206,12 @@ impl Robot {
             joints,
             movable,
         }
+    }
+
+    /// The chain's joints, fixed ones included: `joints()[i]` moves `links[i + 1]`
+    /// relative to `links[i]`.
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
     }
 
     /// Number of degrees of freedom n (movable joints).

@@ -23,6 +23,8 @@ pub use outputs::{
 pub use playback::{BodyView, Frame, PackedPose, Playback, ShapeView};
 pub use quantile::quantile;
 pub use runner::{Runner, StepRecord};
-pub use summary::{Clearance, Contact, ControlTime, Divergence, Expectation, SelfContact, Summary};
+pub use summary::{
+    Clearance, Contact, ControlTime, Divergence, Expectation, RunStatus, SelfContact, Summary,
+};
 pub use trace::{Trace, TraceError};
 pub use verdict::{Outcome, TaskVerdict};

@@ -4,8 +4,7 @@
 use super::metrics::{StepMetrics, Tally};
 use super::quantile;
 use super::summary::{
-    COMPLETED, Clearance, Contact, ControlTime, DIVERGED, Divergence, SelfContact, Summary,
-    expectations,
+    Clearance, Contact, ControlTime, Divergence, RunStatus, SelfContact, Summary, expectations,
 };
 use super::verdict::{Outcome, VerdictTally};
 use crate::control::{Command, Controller, FAR, Measurement, SafeAction};
@@ -159,57 +158,22 @@ impl<'w> Runner<'w> {
             start,
             s: Summary {
                 world: w.name.clone(),
-                scheme: w.controller.scheme.to_string(),
-                solver: w.controller.solver.to_string(),
-                engine: w.sim.engine.to_string(),
+                scheme: w.controller.scheme,
+                solver: w.controller.solver,
+                engine: w.sim.engine,
                 joints: w.robot.movable_joints().map(|j| j.name.clone()).collect(),
                 steps,
                 dt: w.sim.dt,
                 safety_margin: w.controller.params.safety_margin,
                 duration: steps as f64 * w.sim.dt,
-                status: COMPLETED.into(),
-                divergence: None,
                 collision_free: true,
-                first_contact: None,
-                contact_steps: 0,
-                max_penetration: 0.0,
-                max_tracking_error: 0.0,
-                rms_tracking_error: 0.0,
-                final_tracking_error: 0.0,
-                max_orientation_error: None,
+                self_collision_free: true,
                 task,
-                engaged: false,
-                first_engaged: None,
-                outcome: Outcome::Untested,
                 min_clearance: Clearance {
                     overall: FAR,
                     per_obstacle: BTreeMap::new(),
                 },
-                self_collision_free: true,
-                first_self_contact: None,
-                self_contact_steps: 0,
-                min_self_clearance: None,
-                infeasible_steps: 0,
-                not_converged_steps: 0,
-                not_built_steps: 0,
-                rejected_answers: 0,
-                track_steps: 0,
-                avoid_steps: 0,
-                relax_steps: 0,
-                hold_steps: 0,
-                max_objective: 0.0,
-                mean_objective: 0.0,
-                mean_iterations: 0.0,
-                p99_iterations: 0,
-                max_iterations: 0,
-                fallback_steps: 0,
-                fallback_mean_iterations: 0.0,
-                hard_moments: Default::default(),
-                control_time_us: ControlTime::default(),
-                measure_time_us: ControlTime::default(),
-                wall_time: 0.0,
-                realtime_factor: 0.0,
-                expectations: Vec::new(),
+                ..Default::default()
             },
         }
     }
@@ -259,7 +223,7 @@ impl<'w> Runner<'w> {
         if let Some(what) = measured.non_finite() {
             // The run stops here; the step is not counted, and nothing non-finite
             // enters the figures (the record repeats the last finite state).
-            self.s.status = DIVERGED.into();
+            self.s.status = RunStatus::Diverged;
             self.s.collision_free = false;
             self.s.divergence = Some(Divergence {
                 time: measured.time,

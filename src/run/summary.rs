@@ -3,6 +3,9 @@
 
 use super::HardMoments;
 use super::verdict::{Outcome, TaskVerdict};
+use crate::physics::EngineKind;
+use crate::scheme::Scheme;
+use crate::solver::SolverKind;
 use crate::world::Expect;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -71,7 +74,7 @@ impl ControlTime {
 }
 
 /// Smallest clearance overall and per obstacle [m].
-#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+#[derive(Debug, Clone, Default, Serialize, serde::Deserialize, PartialEq)]
 pub struct Clearance {
     /// Over all obstacles.
     pub overall: f64,
@@ -103,17 +106,32 @@ pub struct Divergence {
     pub what: String,
 }
 
-/// What a run showed, measured on the simulated bodies.
-#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+named_enum! {
+    /// How a run ended.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+    #[serde(rename_all = "snake_case")]
+    pub enum RunStatus("run status") {
+        /// Every step simulated (or the run is still going).
+        #[default]
+        Completed = "completed",
+        /// The engine's state stopped being finite; the run stopped there.
+        Diverged = "diverged",
+    }
+}
+
+/// What a run showed, measured on the simulated bodies. Its `Default` is a run of no
+/// steps with nothing measured (zeros, empty lists, `collision_free` false): a
+/// starting point to fill in.
+#[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
 pub struct Summary {
     /// World name.
     pub world: String,
     /// Scheme used.
-    pub scheme: String,
+    pub scheme: Scheme,
     /// Solver used.
-    pub solver: String,
-    /// Engine that moved the bodies ("rapier" or "kinematic").
-    pub engine: String,
+    pub solver: SolverKind,
+    /// Engine that moved the bodies.
+    pub engine: EngineKind,
     /// The URDF's movable joint names, base to tip: the order of every per-joint list
     /// (and of trace.csv's joint columns).
     pub joints: Vec<String>,
@@ -125,9 +143,9 @@ pub struct Summary {
     pub safety_margin: f64,
     /// Simulated time [s].
     pub duration: f64,
-    /// "completed", or "diverged" when the engine's state stopped being finite (the run
+    /// Completed, or diverged when the engine's state stopped being finite (the run
     /// then stops, and is neither collision free nor passed).
-    pub status: String,
+    pub status: RunStatus,
     /// Where it diverged, if it did.
     pub divergence: Option<Divergence>,
     /// No contact at any step (false for a diverged run).
@@ -230,11 +248,6 @@ impl Summary {
         self.divergence.is_none() && self.expectations.iter().all(|e| e.pass)
     }
 }
-
-/// The run's status words.
-pub(super) const COMPLETED: &str = "completed";
-/// See [`COMPLETED`].
-pub(super) const DIVERGED: &str = "diverged";
 
 impl Expectation {
     /// A yes/no expectation: the run's flag must equal the world's.

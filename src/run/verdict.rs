@@ -7,7 +7,7 @@ use crate::world::Judge;
 use serde::{Deserialize, Serialize};
 
 /// Whether the tool stayed on its task, and what leaving it cost.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct TaskVerdict {
     /// Every step within [`TaskVerdict::tolerance`] (and the orientation tolerance where
     /// the task holds an orientation); false for a diverged run.
@@ -29,47 +29,30 @@ pub struct TaskVerdict {
     pub worst_orientation_error: Option<f64>,
 }
 
-/// What a run was, in one word: the classes a sweep counts.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Outcome {
-    /// No guarded pair ever came within the engaged distance: nothing was tested.
-    Untested,
-    /// Engaged, no contact, task kept.
-    Avoided,
-    /// Engaged, no contact, but the task was left (beyond its tolerance).
-    AvoidedOffTask,
-    /// An arm–obstacle contact.
-    Collided,
-    /// A contact between two links of the arm (no obstacle contact).
-    SelfCollided,
-    /// The engine's state stopped being finite.
-    Diverged,
+named_enum! {
+    /// What a run was, in one word: the classes a sweep counts.
+    #[derive(
+        Debug, Clone, Copy, Default, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize,
+    )]
+    #[serde(rename_all = "snake_case")]
+    pub enum Outcome("outcome") {
+        /// No guarded pair ever came within the engaged distance: nothing was tested.
+        #[default]
+        Untested = "untested",
+        /// Engaged, no contact, task kept.
+        Avoided = "avoided",
+        /// Engaged, no contact, but the task was left (beyond its tolerance).
+        AvoidedOffTask = "avoided_off_task",
+        /// An arm–obstacle contact.
+        Collided = "collided",
+        /// A contact between two links of the arm (no obstacle contact).
+        SelfCollided = "self_collided",
+        /// The engine's state stopped being finite.
+        Diverged = "diverged",
+    }
 }
 
 impl Outcome {
-    /// Every class, in report order.
-    pub const ALL: [Outcome; 6] = [
-        Outcome::Untested,
-        Outcome::Avoided,
-        Outcome::AvoidedOffTask,
-        Outcome::Collided,
-        Outcome::SelfCollided,
-        Outcome::Diverged,
-    ];
-
-    /// The name in summaries, records and tables.
-    pub fn name(self) -> &'static str {
-        match self {
-            Outcome::Untested => "untested",
-            Outcome::Avoided => "avoided",
-            Outcome::AvoidedOffTask => "avoided_off_task",
-            Outcome::Collided => "collided",
-            Outcome::SelfCollided => "self_collided",
-            Outcome::Diverged => "diverged",
-        }
-    }
-
     /// The class of a run: diverged, then collided, then self-collided, then untested
     /// (never engaged), then avoided with or without the task.
     pub fn of(
@@ -97,12 +80,6 @@ impl Outcome {
     /// A contact of any kind (obstacle or self).
     pub fn is_contact(self) -> bool {
         matches!(self, Outcome::Collided | Outcome::SelfCollided)
-    }
-}
-
-impl std::fmt::Display for Outcome {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
     }
 }
 

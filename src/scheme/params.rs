@@ -2,47 +2,18 @@
 
 use super::{CriticalPoint, Scheme};
 use nalgebra::Vector3;
-use std::fmt;
-use std::str::FromStr;
 
-/// How eq. (5)'s row switches on when a point enters the safety margin.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Activation {
-    /// As the paper writes eq. (5): the constant c, at full strength from the first step
-    /// inside the margin (the commanded rates jump).
-    Step,
-    /// c replaced by −ρ ξ (d − d_s)/(d_m − d_s), continuous in the clearance d: slack
-    /// (an approach at up to ξ allowed) at the margin d_m, no approach at d_s, a push
-    /// away below it.
-    Smooth,
-}
-
-impl Activation {
-    /// Both forms, in CLI order.
-    pub const ALL: [Activation; 2] = [Activation::Step, Activation::Smooth];
-
-    /// The world-file name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Activation::Step => "step",
-            Activation::Smooth => "smooth",
-        }
-    }
-}
-
-impl FromStr for Activation {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        Activation::ALL
-            .into_iter()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| format!("unknown activation '{s}'; expected one of: step, smooth"))
-    }
-}
-
-impl fmt::Display for Activation {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+named_enum! {
+    /// How eq. (5)'s row switches on when a point enters the safety margin.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum Activation("activation") {
+        /// As the paper writes eq. (5): the constant c, at full strength from the first
+        /// step inside the margin (the commanded rates jump).
+        Step = "step",
+        /// c replaced by −ρ ξ (d − d_s)/(d_m − d_s), continuous in the clearance d: slack
+        /// (an approach at up to ξ allowed) at the margin d_m, no approach at d_s, a push
+        /// away below it.
+        Smooth = "smooth",
     }
 }
 

@@ -3,8 +3,6 @@
 use super::{Checked, ClarabelSolver, Dnn, NetworkSettings, Sdnn, Solution};
 use crate::qp::Qp;
 use serde::{Deserialize, Serialize};
-use std::fmt;
-use std::str::FromStr;
 
 /// A QP solver. Network solvers keep their state between calls (warm start).
 pub trait Solver: Send {
@@ -16,22 +14,22 @@ pub trait Solver: Send {
     fn reset(&mut self);
 }
 
-/// The solvers by name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SolverKind {
-    /// The simplified dual neural network (the paper's).
-    Sdnn,
-    /// The dual neural network of Zhang & Wang 2004.
-    Dnn,
-    /// Clarabel's interior-point method.
-    Clarabel,
+named_enum! {
+    /// The solvers by name.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+    #[serde(rename_all = "snake_case")]
+    pub enum SolverKind("solver") {
+        /// The simplified dual neural network (the paper's; the world-file default).
+        #[default]
+        Sdnn = "sdnn",
+        /// The dual neural network of Zhang & Wang 2004.
+        Dnn = "dnn",
+        /// Clarabel's interior-point method.
+        Clarabel = "clarabel",
+    }
 }
 
 impl SolverKind {
-    /// All kinds, in CLI order.
-    pub const ALL: [SolverKind; 3] = [SolverKind::Sdnn, SolverKind::Dnn, SolverKind::Clarabel];
-
     /// A fresh solver of this kind, its every answer checked on the QP as posed
     /// ([`Checked`]); `settings` apply to the network solvers.
     pub fn build(self, settings: NetworkSettings) -> Box<dyn Solver> {
@@ -46,30 +44,5 @@ impl SolverKind {
             SolverKind::Dnn => Box::new(Dnn::new(settings)),
             SolverKind::Clarabel => Box::new(ClarabelSolver::new()),
         }
-    }
-
-    /// The CLI / world-file name.
-    pub fn name(self) -> &'static str {
-        match self {
-            SolverKind::Sdnn => "sdnn",
-            SolverKind::Dnn => "dnn",
-            SolverKind::Clarabel => "clarabel",
-        }
-    }
-}
-
-impl FromStr for SolverKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        SolverKind::ALL
-            .into_iter()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| format!("unknown solver '{s}'; expected one of: sdnn, dnn, clarabel"))
-    }
-}
-
-impl fmt::Display for SolverKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
     }
 }

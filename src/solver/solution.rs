@@ -3,32 +3,22 @@
 use crate::qp::{Multipliers, Qp, row_violation};
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
-use std::fmt;
 
-/// How a solve ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Status {
-    /// `x` solves the QP: it passed the independent check (`qp::check_solution`).
-    Solved,
-    /// A Farkas certificate, proven on the QP as posed, shows that no x satisfies the
-    /// constraints.
-    Infeasible,
-    /// Neither: the solver stopped at its cap, or its claim failed the check.
-    NotConverged,
-    /// The QP could not be built (e.g. dependent equality rows, as eq. 2 with two
-    /// points on one link): no solver ran, and no certificate says it is infeasible.
-    NotBuilt,
-}
-
-impl fmt::Display for Status {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Status::Solved => "solved",
-            Status::Infeasible => "infeasible",
-            Status::NotConverged => "not_converged",
-            Status::NotBuilt => "not_built",
-        })
+named_enum! {
+    /// How a solve ended.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+    #[serde(rename_all = "snake_case")]
+    pub enum Status("status") {
+        /// `x` solves the QP: it passed the independent check (`qp::check_solution`).
+        Solved = "solved",
+        /// A Farkas certificate, proven on the QP as posed, shows that no x satisfies the
+        /// constraints.
+        Infeasible = "infeasible",
+        /// Neither: the solver stopped at its cap, or its claim failed the check.
+        NotConverged = "not_converged",
+        /// The QP could not be built (e.g. dependent equality rows, as eq. 2 with two
+        /// points on one link): no solver ran, and no certificate says it is infeasible.
+        NotBuilt = "not_built",
     }
 }
 

@@ -1,0 +1,53 @@
+//! The one definition of a named enum's words: `ALL`, `name`, `FromStr` (with the
+//! message that lists the words) and `Display`, for every enum whose values are single
+//! words in world files, the CLI and outputs.
+
+/// Declares an enum whose every value has one word, and writes its `ALL` (in
+/// declaration order), `name()`, `FromStr` ("unknown WHAT 'x'; expected one of: a, b")
+/// and `Display` (the word). Serde's names are the type's own (`rename_all`), kept equal
+/// to the words by the tests that parse each word back.
+macro_rules! named_enum {
+    (
+        $(#[$meta:meta])*
+        $vis:vis enum $name:ident ($what:literal) {
+            $( $(#[$vmeta:meta])* $variant:ident = $word:literal ),+ $(,)?
+        }
+    ) => {
+        $(#[$meta])*
+        $vis enum $name {
+            $( $(#[$vmeta])* $variant ),+
+        }
+
+        impl $name {
+            /// Every value, in declaration order (the order of the CLI and of reports).
+            pub const ALL: [$name; [$($word),+].len()] = [$($name::$variant),+];
+
+            /// The word in world files, on the command line and in outputs.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $($name::$variant => $word),+
+                }
+            }
+        }
+
+        impl std::str::FromStr for $name {
+            type Err = String;
+            fn from_str(s: &str) -> Result<Self, String> {
+                $name::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| {
+                    let words: Vec<&str> = $name::ALL.iter().map(|k| k.name()).collect();
+                    format!(
+                        "unknown {} '{s}'; expected one of: {}",
+                        $what,
+                        words.join(", ")
+                    )
+                })
+            }
+        }
+
+        impl std::fmt::Display for $name {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+    };
+}
