@@ -19,6 +19,10 @@ named_enum! {
         /// The QP could not be built (e.g. dependent equality rows, as eq. 2 with two
         /// points on one link): no solver ran, and no certificate says it is infeasible.
         NotBuilt = "not_built",
+        /// No QP: the command came from a controller of the user's own
+        /// ([`crate::control::RateCommand::rates`]); its rates were sent as given, and only
+        /// the judge's verdict on the motion says anything about them.
+        NoQp = "no_qp",
     }
 }
 
