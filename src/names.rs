@@ -51,3 +51,56 @@ macro_rules! named_enum {
         }
     };
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::control::SafeAction;
+    use crate::physics::EngineKind;
+    use crate::run::{Outcome, RunStatus};
+    use crate::scheme::{Activation, Scheme};
+    use crate::solver::{SolverKind, Status};
+    use crate::world::{StressMotion, StressShape};
+
+    /// Every word parses back to its value, and serde writes the same word.
+    macro_rules! check_words {
+        ($($t:ty),+) => {$(
+            for k in <$t>::ALL {
+                assert_eq!(k.name().parse::<$t>(), Ok(k));
+                assert_eq!(k.to_string(), k.name());
+                let json = serde_json::to_string(&k).unwrap();
+                assert_eq!(json, format!("\"{}\"", k.name()), "{}", stringify!($t));
+            }
+        )+};
+    }
+
+    #[test]
+    fn serde_writes_each_word_and_each_word_parses_back() {
+        check_words!(
+            EngineKind, Scheme, SolverKind, Status, Outcome, RunStatus, SafeAction
+        );
+        for k in Activation::ALL {
+            assert_eq!(k.name().parse::<Activation>(), Ok(k));
+        }
+        for k in StressMotion::ALL {
+            assert_eq!(k.name().parse::<StressMotion>(), Ok(k));
+        }
+        for k in StressShape::ALL {
+            assert_eq!(k.name().parse::<StressShape>(), Ok(k));
+        }
+    }
+
+    #[test]
+    fn a_bad_word_is_refused_with_what_was_expected() {
+        assert_eq!(
+            "warp".parse::<SafeAction>(),
+            Err(
+                "unknown safe action 'warp'; expected one of: none, track, avoid, relax, hold"
+                    .into()
+            )
+        );
+        assert_eq!(
+            "fine".parse::<RunStatus>(),
+            Err("unknown run status 'fine'; expected one of: completed, diverged".into())
+        );
+    }
+}

@@ -4,53 +4,28 @@ use crate::scheme::CriticalPoint;
 use crate::solver::{SolveReport, Status};
 use serde::Serialize;
 
-/// What the arm was told to do when the QP was not solved.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SafeAction {
-    /// The QP was solved; its rates were used.
-    None,
-    /// The task could not be met exactly: the best-effort tracking QP (least tracking
-    /// error under the obstacle rows and bounds) was solved.
-    Track,
-    /// Tracking dropped: the avoidance-only QP (obstacle rows and bounds) was solved.
-    Avoid,
-    /// No rate the motors can reach this step keeps every obstacle row: the relaxed QP
-    /// (`scheme::build_relaxed_qp`) was solved — the rate bounds hard, every row kept
-    /// that can be, the others missed by as little as the window allows, tracking at
-    /// best effort — so the arm turns toward satisfying them at the motors' pace (with
-    /// acceleration bounds the window moves each step) instead of holding still.
-    Relax,
-    /// Nothing was solvable: all joint rates zero (or braking toward zero as fast as the
-    /// acceleration bounds allow).
-    Hold,
-}
-
-impl SafeAction {
-    /// All actions, from none to the last resort.
-    pub const ALL: [SafeAction; 5] = [
-        SafeAction::None,
-        SafeAction::Track,
-        SafeAction::Avoid,
-        SafeAction::Relax,
-        SafeAction::Hold,
-    ];
-
-    /// The name in trace.csv and reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            SafeAction::None => "none",
-            SafeAction::Track => "track",
-            SafeAction::Avoid => "avoid",
-            SafeAction::Relax => "relax",
-            SafeAction::Hold => "hold",
-        }
-    }
-}
-
-impl std::fmt::Display for SafeAction {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+named_enum! {
+    /// What the arm was told to do when the QP was not solved.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+    #[serde(rename_all = "snake_case")]
+    pub enum SafeAction("safe action") {
+        /// The QP was solved; its rates were used.
+        None = "none",
+        /// The task could not be met exactly: the best-effort tracking QP (least tracking
+        /// error under the obstacle rows and bounds) was solved.
+        Track = "track",
+        /// Tracking dropped: the avoidance-only QP (obstacle rows and bounds) was solved.
+        Avoid = "avoid",
+        /// No rate the motors can reach this step keeps every obstacle row: the relaxed
+        /// QP (`scheme::build_relaxed_qp`) was solved — the rate bounds hard, every row
+        /// kept that can be, the others missed by as little as the window allows,
+        /// tracking at best effort — so the arm turns toward satisfying them at the
+        /// motors' pace (with acceleration bounds the window moves each step) instead of
+        /// holding still.
+        Relax = "relax",
+        /// Nothing was solvable: all joint rates zero (or braking toward zero as fast as
+        /// the acceleration bounds allow).
+        Hold = "hold",
     }
 }
 

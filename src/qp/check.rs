@@ -56,11 +56,11 @@ fn violation_with(qp: &Qp, x: &DVector<f64>, norms: &[f64]) -> f64 {
         let r = (row * x)[0] - qp.b[i];
         worst = worst.max(per_norm(r.abs(), row.norm()));
     }
-    for i in 0..qp.p() {
+    for (i, &norm) in norms.iter().enumerate().take(qp.p()) {
         let row = qp.f.row(i);
         let v = (row * x)[0];
         let excess = (qp.lower[i] - v).max(v - qp.upper[i]).max(0.0);
-        worst = worst.max(per_norm(excess, norms[i]));
+        worst = worst.max(per_norm(excess, norm));
     }
     worst
 }

@@ -4,28 +4,32 @@ use super::WorldError;
 use super::ctx::Ctx;
 use super::raw::{Numbers, RawStress, S};
 
-/// How a generated obstacle moves.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum StressMotion {
-    /// Kinematic, straight line through a random point of the arm (at its start pose).
-    Crossing,
-    /// Kinematic circle about the vertical axis through the base.
-    Orbit,
-    /// Kinematic sinusoidal oscillation about a spawn point.
-    Oscillation,
-    /// Dynamic body thrown (under the world's gravity) at a random point of the arm.
-    Thrown,
+named_enum! {
+    /// How a generated obstacle moves.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum StressMotion("stress motion") {
+        /// Kinematic, straight line through a random point of the arm (at its start pose).
+        Crossing = "crossing",
+        /// Kinematic circle about the vertical axis through the base.
+        Orbit = "orbit",
+        /// Kinematic sinusoidal oscillation about a spawn point.
+        Oscillation = "oscillation",
+        /// Dynamic body thrown (under the world's gravity) at a random point of the arm.
+        Thrown = "thrown",
+    }
 }
 
-/// A generated obstacle's shape kind.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum StressShape {
-    /// Ball of the drawn radius.
-    Ball,
-    /// Capsule of the drawn radius, half height 1–2 radii.
-    Capsule,
-    /// Cube of the drawn half extent.
-    Cuboid,
+named_enum! {
+    /// A generated obstacle's shape kind.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum StressShape("stress shape") {
+        /// Ball of the drawn radius.
+        Ball = "ball",
+        /// Capsule of the drawn radius, half height 1–2 radii.
+        Capsule = "capsule",
+        /// Cube of the drawn half extent.
+        Cuboid = "cuboid",
+    }
 }
 
 /// A validated `[stress]` table. Ranges are inclusive `[low, high]`.
@@ -78,9 +82,14 @@ fn names<T: Copy>(
     ctx: &Ctx,
     v: &S<Vec<S<String>>>,
     what: &str,
-    known: &[(&str, T)],
+    known: &[T],
+    name: fn(T) -> &'static str,
 ) -> Result<Vec<T>, WorldError> {
-    let list = known.iter().map(|k| k.0).collect::<Vec<_>>().join(", ");
+    let list = known
+        .iter()
+        .map(|&k| name(k))
+        .collect::<Vec<_>>()
+        .join(", ");
     if v.get_ref().is_empty() {
         return Err(ctx.err(
             v.span(),
@@ -92,8 +101,8 @@ fn names<T: Copy>(
         .map(|n| {
             known
                 .iter()
-                .find(|k| k.0 == n.get_ref())
-                .map(|k| k.1)
+                .copied()
+                .find(|&k| name(k) == n.get_ref())
                 .ok_or_else(|| {
                     ctx.err(
                         n.span(),
@@ -132,24 +141,11 @@ pub(super) fn build_stress(ctx: &Ctx, raw: &S<RawStress>) -> Result<StressSpec, 
         ctx,
         &r.motions,
         "motions",
-        &[
-            ("crossing", StressMotion::Crossing),
-            ("orbit", StressMotion::Orbit),
-            ("oscillation", StressMotion::Oscillation),
-            ("thrown", StressMotion::Thrown),
-        ],
+        &StressMotion::ALL,
+        StressMotion::name,
     )?;
     let shapes = match &r.shapes {
-        Some(v) => names(
-            ctx,
-            v,
-            "shapes",
-            &[
-                ("ball", StressShape::Ball),
-                ("capsule", StressShape::Capsule),
-                ("cuboid", StressShape::Cuboid),
-            ],
-        )?,
+        Some(v) => names(ctx, v, "shapes", &StressShape::ALL, StressShape::name)?,
         None => vec![StressShape::Ball],
     };
     Ok(StressSpec {
