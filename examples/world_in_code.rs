@@ -94,7 +94,11 @@ mod tests {
                 },
             })
             .unwrap_err();
-        assert!(e.message.contains("a mass > 0"), "{}", e.message);
+        assert!(
+            e.message.contains("mass must be a finite number > 0"),
+            "{}",
+            e.message
+        );
         // Two obstacles may not share a name (it names their trace columns).
         let w = world(EngineKind::Kinematic).unwrap();
         let twin = w.obstacles[0].clone();

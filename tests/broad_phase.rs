@@ -3,18 +3,17 @@
 //! at random poses), every pair within the range and every obstacle's clearance equal
 //! what the exact query ([`proximity`]) gives on every link-shape/obstacle pair.
 
+mod common;
+
 use clearance::control::{FAR, Sensed};
 use clearance::physics::{
     Body, Obstacle, ObstacleShape, SceneShapes, Truth, clearances, measure_pairs, proximity,
 };
 use clearance::world::World;
+use common::world;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-fn world(name: &str) -> World {
-    World::load(format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"))).unwrap()
-}
 
 fn random_shape(rng: &mut ChaCha8Rng) -> ObstacleShape {
     match rng.random_range(0..4) {
@@ -142,7 +141,7 @@ fn check_scene(w: &World, seed: u64, count: usize, stats: &mut [usize; 2]) {
 fn broad_phase_pairs_and_clearances_equal_brute_force_on_random_scenes() {
     let mut stats = [0usize; 2];
     for name in ["paper_circle", "panda_crossing"] {
-        let w = world(name);
+        let w = world(name, &[]);
         let mut rng = ChaCha8Rng::seed_from_u64(16);
         for seed in 0..40 {
             let count = match seed {

@@ -2,17 +2,14 @@
 //! they run through `Runner` in the same loop as the built-in QP controller, receive only
 //! the sensed snapshot, and are judged on the simulated bodies the same way.
 
+mod common;
+
 use clearance::control::{Controller, RateCommand, Sensed};
 use clearance::robot::Robot;
 use clearance::run::{Runner, TRACE, Trace, run_into};
-use clearance::{Goal, Status, World};
+use clearance::{Goal, Status};
+use common::world;
 use nalgebra::{DMatrix, DVector};
-
-fn world(name: &str, sets: &[&str]) -> World {
-    let path = format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    World::load_with(&path, &sets).unwrap()
-}
 
 /// Holds every joint still, whatever happens.
 struct Hold;

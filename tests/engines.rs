@@ -2,20 +2,14 @@
 //! (forward kinematics of θ0 + t·θ̇, the integral of the min-norm rates, the ballistic
 //! formula), and the two engines side by side where they agree and where they differ.
 
+mod common;
+
 use clearance::physics::{Engine, EngineKind, KinematicEngine, RapierEngine};
 use clearance::run::{Runner, Summary, run};
 use clearance::world::World;
+use common::world;
 use nalgebra::{DVector, Matrix3, Vector3};
 use std::path::Path;
-
-fn world(name: &str, sets: &[&str]) -> World {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    World::load_with(
-        format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR")),
-        &sets,
-    )
-    .unwrap_or_else(|e| panic!("{name}: {e}"))
-}
 
 /// The paper world's arm and task with the given extra TOML (obstacles) appended.
 fn paper_with(extra: &str, sets: &[&str]) -> World {

@@ -2,6 +2,8 @@
 //! the velocity damper's row, deliverable-rate bounds, the capped task feedback, and an
 //! arm that returns to its task once the obstacles have gone.
 
+mod common;
+
 use clearance::control::{Controller, ControllerSpec, QpController, Sensed};
 use clearance::robot::{JointLimits, Robot};
 use clearance::run::{Summary, run};
@@ -11,16 +13,8 @@ use clearance::scheme::{
 };
 use clearance::trajectory::Goal;
 use clearance::world::World;
+use common::world;
 use nalgebra::{Matrix3xX, Point3, Unit, Vector3};
-
-fn world(name: &str, sets: &[&str]) -> World {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    World::load_with(
-        format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR")),
-        &sets,
-    )
-    .unwrap_or_else(|e| panic!("{name}: {e}"))
-}
 
 fn summary(name: &str, sets: &[&str]) -> Summary {
     run(&world(name, sets), None).unwrap()

@@ -1,20 +1,14 @@
 //! Physics in the loop: the bundled worlds, the paper's experiment with and without
 //! avoidance, the adapter's kinematics, and a world whose QP is infeasible by construction.
 
+mod common;
+
 use clearance::control::FAR;
 use clearance::physics::{Engine, RapierEngine, clearances, proximity};
 use clearance::robot::Robot;
 use clearance::run::run;
 use clearance::world::World;
-
-fn world(name: &str, sets: &[&str]) -> World {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    World::load_with(
-        format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR")),
-        &sets,
-    )
-    .unwrap_or_else(|e| panic!("{name}: {e}"))
-}
+use common::world;
 
 /// Runs and returns the summary and the trace rows (header, rows).
 fn run_traced(w: &World) -> (clearance::run::Summary, Vec<String>, Vec<Vec<String>>) {

@@ -3,6 +3,10 @@
 //! ranges), bad outputs named, the comparison table and the README's Fig. 9 share
 //! recomputed from the runs' traces.
 
+mod common;
+
+use common::world;
+
 mod svg;
 
 use clearance::control::FAR;
@@ -148,10 +152,6 @@ fn palette(k: usize) -> &'static str {
     ["#1F77B4", "#FF7F0E", "#2CA02C", "#D62728", "#9467BD"][k]
 }
 
-fn world(name: &str) -> World {
-    World::load(format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"))).unwrap()
-}
-
 fn assert_figures(dir: &Path, obstacles: &[String]) {
     for format in [Format::Svg, Format::Png] {
         let files = plot::plot_run(dir, format).unwrap();
@@ -188,7 +188,7 @@ fn assert_figures(dir: &Path, obstacles: &[String]) {
 #[test]
 fn the_paper_world_gets_all_figures() {
     let dir = tempfile::tempdir().unwrap();
-    let w = world("paper_circle");
+    let w = world("paper_circle", &[]);
     run_to_dir(&w, dir.path()).unwrap();
     assert_figures(dir.path(), &["O1".into(), "O2".into()]);
     assert_eq!(w.controller.params.safety_margin, 0.05);
@@ -219,7 +219,7 @@ fn the_paper_world_gets_all_figures() {
 
 #[test]
 fn a_stress_scenario_gets_all_figures() {
-    let base = world("stress_moving");
+    let base = world("stress_moving", &[]);
     let spec = base.stress.clone().unwrap();
     let sc = clearance::stress::scenario(&base, &spec, spec.seed + 4).unwrap();
     let dir = tempfile::tempdir().unwrap();

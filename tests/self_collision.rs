@@ -3,24 +3,18 @@
 //! kinematics, and the bundled world whose task drives the Panda's hand into its own base
 //! column — touched without the rows, avoided with them, in both engines.
 
+mod common;
+
 use clearance::physics::{SceneShapes, measure_self};
 use clearance::run::{Runner, Summary};
 use clearance::scheme::Partner;
 use clearance::world::World;
+use common::world;
 use nalgebra::Isometry3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::parry::query;
-
-fn world(sets: &[&str]) -> World {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    World::load_with(
-        concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/panda_self.toml"),
-        &sets,
-    )
-    .unwrap()
-}
 
 fn run(w: &World) -> Summary {
     let mut r = Runner::new(w);
@@ -41,17 +35,20 @@ fn pose(p: &Isometry3<f64>) -> Pose {
 #[test]
 fn the_hand_driven_into_the_base_touches_it_without_rows_and_not_with_them() {
     for engine in ["rapier", "kinematic"] {
-        let with = run(&world(&[&format!("sim.engine=\"{engine}\"")]));
+        let with = run(&world("panda_self", &[&format!("sim.engine=\"{engine}\"")]));
         assert!(with.passed(), "{engine}: {:?}", with.expectations);
         assert!(with.self_collision_free && with.first_self_contact.is_none());
         let d = with.min_self_clearance.unwrap();
         assert!(d > 0.0 && d < 0.05, "{engine}: the rows acted: {d}");
         // The task asks for a point inside the base column: it cannot be met.
         assert!(with.max_tracking_error > 0.02, "{engine}");
-        let without = run(&world(&[
-            &format!("sim.engine=\"{engine}\""),
-            "controller.self_collision=false",
-        ]));
+        let without = run(&world(
+            "panda_self",
+            &[
+                &format!("sim.engine=\"{engine}\""),
+                "controller.self_collision=false",
+            ],
+        ));
         assert!(
             !without.self_collision_free && !without.passed(),
             "{engine}"
@@ -75,7 +72,10 @@ fn the_hand_driven_into_the_base_touches_it_without_rows_and_not_with_them() {
 #[test]
 fn every_scheme_keeps_the_hand_off_the_base() {
     for scheme in ["inequality", "sign", "damper", "equality"] {
-        let s = run(&world(&[&format!("controller.scheme=\"{scheme}\"")]));
+        let s = run(&world(
+            "panda_self",
+            &[&format!("controller.scheme=\"{scheme}\"")],
+        ));
         assert!(
             s.self_collision_free,
             "{scheme}: {:?}",
@@ -83,13 +83,13 @@ fn every_scheme_keeps_the_hand_off_the_base() {
         );
         assert!(s.min_self_clearance.unwrap() > 0.0, "{scheme}");
     }
-    let none = run(&world(&["controller.scheme=\"none\""]));
+    let none = run(&world("panda_self", &["controller.scheme=\"none\""]));
     assert!(!none.self_collision_free, "no scheme, no rows");
 }
 
 #[test]
 fn self_distances_equal_brute_force_on_random_poses() {
-    let w = world(&[]);
+    let w = world("panda_self", &[]);
     let robot = &w.robot;
     let shapes = SceneShapes::new(robot, &[]);
     let pairs = &shapes.self_pairs;
@@ -149,7 +149,7 @@ fn self_distances_equal_brute_force_on_random_poses() {
 
 #[test]
 fn a_self_critical_point_moves_with_the_relative_jacobian() {
-    let w = world(&[]);
+    let w = world("panda_self", &[]);
     let robot = &w.robot;
     let mut r = Runner::new(&w);
     let mut found = None;
@@ -188,7 +188,7 @@ fn a_self_critical_point_moves_with_the_relative_jacobian() {
 
 #[test]
 fn a_world_starting_in_self_contact_is_refused_naming_the_links() {
-    let w = world(&[]);
+    let w = world("panda_self", &[]);
     let shapes = SceneShapes::new(&w.robot, &[]);
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let q = loop {

@@ -2,18 +2,12 @@
 //! noise on distances, points and obstacle velocities drawn from a seed; the judge sees
 //! the truth.
 
+mod common;
+
 use clearance::control::Sensed;
 use clearance::run::{Runner, Summary};
 use clearance::world::World;
-
-fn world(sets: &[&str]) -> World {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    World::load_with(
-        concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/crossing.toml"),
-        &sets,
-    )
-    .unwrap_or_else(|e| panic!("{e}"))
-}
+use common::world;
 
 /// Runs `w`, returning the truth after each step, what the controller saw before it, and
 /// the summary.
@@ -32,11 +26,14 @@ fn run(w: &World) -> (Vec<Sensed>, Vec<Sensed>, Summary) {
 fn latency_shifts_the_controllers_view_by_exactly_k_steps() {
     for engine in ["kinematic", "rapier"] {
         for k in [0usize, 1, 3] {
-            let w = world(&[
-                &format!("sim.engine=\"{engine}\""),
-                &format!("sim.latency_steps={k}"),
-                "sim.duration=1.0",
-            ]);
+            let w = world(
+                "crossing",
+                &[
+                    &format!("sim.engine=\"{engine}\""),
+                    &format!("sim.latency_steps={k}"),
+                    "sim.duration=1.0",
+                ],
+            );
             let (truth, seen, _) = run(&w);
             assert_eq!(seen.len(), 200);
             for (i, view) in seen.iter().enumerate() {
@@ -54,12 +51,15 @@ fn latency_shifts_the_controllers_view_by_exactly_k_steps() {
 
 #[test]
 fn noise_is_gaussian_of_the_given_sigma_on_distances_and_velocities() {
-    let w = world(&[
-        "sim.engine=\"kinematic\"",
-        "sim.distance_noise=0.002",
-        "sim.velocity_noise=0.01",
-        "controller.scheme=\"none\"",
-    ]);
+    let w = world(
+        "crossing",
+        &[
+            "sim.engine=\"kinematic\"",
+            "sim.distance_noise=0.002",
+            "sim.velocity_noise=0.01",
+            "controller.scheme=\"none\"",
+        ],
+    );
     let (truth, seen, _) = run(&w);
     let (mut dd, mut dp, mut dv) = (Vec::new(), Vec::new(), Vec::new());
     for (i, view) in seen.iter().enumerate() {
@@ -100,10 +100,13 @@ fn noise_is_gaussian_of_the_given_sigma_on_distances_and_velocities() {
 #[test]
 fn noise_is_reproducible_by_seed_and_differs_across_seeds() {
     let noisy = |seed: u64| {
-        let w = world(&[
-            "sim.distance_noise=0.005",
-            &format!("sim.noise_seed={seed}"),
-        ]);
+        let w = world(
+            "crossing",
+            &[
+                "sim.distance_noise=0.005",
+                &format!("sim.noise_seed={seed}"),
+            ],
+        );
         let (truth, seen, s) = run(&w);
         (truth, seen, s.min_clearance.overall, s.max_tracking_error)
     };
@@ -116,7 +119,7 @@ fn noise_is_reproducible_by_seed_and_differs_across_seeds() {
     assert_ne!(v1, v3, "another seed, another view");
     assert_ne!(t1.last(), t3.last(), "and another run");
     // The judge sees the truth: without noise the view is the truth itself.
-    let (t0, v0, _) = run(&world(&[]));
+    let (t0, v0, _) = run(&world("crossing", &[]));
     assert!(v0.iter().zip(&t0).all(|(a, b)| a == b));
 }
 

@@ -2,17 +2,11 @@
 //! critical point, so a link of several shapes keeps the stop distance when its closest
 //! shape changes between steps.
 
-use clearance::{Runner, World, run};
-use std::collections::BTreeSet;
+mod common;
 
-fn world(name: &str, sets: &[&str]) -> World {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    World::load_with(
-        format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR")),
-        &sets,
-    )
-    .unwrap()
-}
+use clearance::{Runner, run};
+use common::world;
+use std::collections::BTreeSet;
 
 #[test]
 fn the_panda_keeps_a_ball_at_the_stop_distance_from_every_shape_of_its_hand() {

@@ -9,14 +9,7 @@ use std::path::PathBuf;
 
 mod common;
 
-fn world(name: &str, sets: &[&str]) -> World {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    World::load_with(
-        format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR")),
-        &sets,
-    )
-    .unwrap()
-}
+use common::world;
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("clearance-verdicts-{}-{name}", std::process::id()));

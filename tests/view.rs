@@ -21,11 +21,13 @@
 //! set, and not `false` or `0`) or with `CLEARANCE_REQUIRE_BROWSER=1` the browser must be
 //! present, and with `CLEARANCE_REQUIRE_BROWSER=1` the run must include the ignored tests.
 
+mod common;
+
 use clearance::Runner;
 use clearance::physics::{ObstacleShape, POINT_RADIUS, clearances};
 use clearance::run::run_to_dir;
 use clearance::run::{Event, EventLog, Playback, What};
-use clearance::world::World;
+use common::world;
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -135,15 +137,6 @@ fn screenshot(chrome: &Path, page: &Path, frame: &str, out: &Path) -> (usize, us
         String::from_utf8_lossy(&o.stderr)
     );
     pixels(out)
-}
-
-fn world(name: &str, sets: &[&str]) -> World {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    World::load_with(
-        format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR")),
-        &sets,
-    )
-    .unwrap()
 }
 
 /// Runs the world into `dir` and writes its page (with the run's events) there.

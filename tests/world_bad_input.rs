@@ -80,6 +80,69 @@ fn absurd_numbers_are_refused_where_they_stand() {
     refused(|t| t.replace("radius = 0.04", "radius = 1e300"), &["≤ 1e6"]);
 }
 
+/// The obstacle rules have one home: a world built in code is refused with the world
+/// file's words for the same bad number.
+#[test]
+fn an_obstacle_built_in_code_meets_the_world_files_rules() {
+    use clearance::physics::{Body, Obstacle, ObstacleShape};
+    use clearance::{Point3, Vector3};
+    let add = |shape: ObstacleShape, body: Body| {
+        let w = common::world("crossing", &[]);
+        w.with_obstacle(Obstacle {
+            name: "extra".into(),
+            shape,
+            position: Point3::new(2.0, 2.0, 2.0),
+            body,
+        })
+        .map(|_| ())
+        .map_err(|e| e.message)
+    };
+    let ball = ObstacleShape::Ball { radius: 0.05 };
+    let e = add(
+        ObstacleShape::Ball {
+            radius: f64::INFINITY,
+        },
+        Body::Fixed,
+    )
+    .unwrap_err();
+    assert!(e.contains("radius must be a finite number > 0"), "{e}");
+    refused(
+        |t| t.replace("radius = 0.04", "radius = inf"),
+        &["radius must be a finite number > 0"],
+    );
+    let cube = ObstacleShape::Cuboid {
+        half_extents: Vector3::new(0.1, -0.1, 0.1),
+    };
+    let e = add(cube, Body::Fixed).unwrap_err();
+    assert!(e.contains("half_extents must all be > 0"), "{e}");
+    refused(
+        |t| {
+            t.replace(
+                "{ type = \"ball\", radius = 0.04 }",
+                "{ type = \"cuboid\", half_extents = [0.1, -0.1, 0.1] }",
+            )
+        },
+        &["half_extents must all be > 0"],
+    );
+    let thrown = Body::Dynamic {
+        mass: 1.0,
+        velocity: Vector3::new(0.0, f64::NAN, 0.0),
+    };
+    let e = add(ball, thrown).unwrap_err();
+    assert!(e.contains("velocity must be three finite numbers"), "{e}");
+    refused(
+        |t| {
+            t.replace(
+                "body = \"kinematic\"",
+                "body = \"dynamic\"\nmass = 1.0\nvelocity = [0.0, nan, 0.0]",
+            )
+            .replace("motion = ", "# motion = ")
+        },
+        &["velocity must be three finite numbers"],
+    );
+    assert_eq!(add(ball, Body::Fixed), Ok(()));
+}
+
 #[test]
 fn fixed_length_arrays_take_exactly_their_length() {
     refused(

@@ -15,7 +15,7 @@ pub(crate) struct CompareArgs {
     /// The world file (TOML).
     world: PathBuf,
     /// Comma-separated schemes.
-    #[arg(long, default_value = "inequality,damper,sign,equality,none")]
+    #[arg(long, default_value_t = every_scheme())]
     schemes: String,
     /// Comma-separated engines (rapier, kinematic); every scheme runs on each
     /// (default: the world's engine only).
@@ -34,6 +34,11 @@ pub(crate) struct CompareArgs {
     /// Override a world value (as for `run`).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
+}
+
+/// The default of `--schemes`: every scheme, in the scheme module's order.
+fn every_scheme() -> String {
+    Scheme::ALL.map(Scheme::name).join(",")
 }
 
 pub(crate) fn run(a: CompareArgs) -> Result<ExitCode> {

@@ -53,7 +53,7 @@ impl ControllerSpec {
             .map(|l| l.velocity)
             .fold(f64::INFINITY, f64::min);
         let length: f64 = robot
-            .joints
+            .joints()
             .iter()
             .map(|j| j.origin.translation.vector.norm())
             .sum();

@@ -138,7 +138,7 @@ impl RapierEngine {
         let mut motors = Vec::new();
         let limits = robot.limits();
         let mut k = 0;
-        for (i, j) in robot.joints.iter().enumerate() {
+        for (i, j) in robot.joints().iter().enumerate() {
             let align = align_x(&j.axis.into_inner());
             let mut data = match j.kind {
                 JointKind::Fixed => GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES),

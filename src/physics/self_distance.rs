@@ -20,9 +20,9 @@ pub fn self_collision_pairs(
     let poses = robot.forward(q_ref).links;
     // movable[i]: movable joints among joints[..i], so the count between links a < b
     // is movable[b] - movable[a] (O(1) per pair: O(n²) in all, not O(n³))
-    let mut movable = Vec::with_capacity(robot.joints.len() + 1);
+    let mut movable = Vec::with_capacity(robot.joints().len() + 1);
     movable.push(0usize);
-    for j in &robot.joints {
+    for j in robot.joints() {
         movable.push(movable[movable.len() - 1] + usize::from(j.kind.is_movable()));
     }
     // each link's shapes' bounding spheres at the reference pose

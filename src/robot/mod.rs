@@ -183,10 +183,9 @@ pub struct Robot {
     pub source: PathBuf,
     /// Links from base to tip.
     pub links: Vec<Link>,
-    /// `joints[i]` moves `links[i + 1]` relative to `links[i]`. Read through
-    /// [`Robot::joints`]: `movable` indexes it, so nothing changes it after
-    /// [`Robot::new`].
-    pub(crate) joints: Vec<Joint>,
+    /// `joints[i]` moves `links[i + 1]` relative to `links[i]`. Private, read through
+    /// [`Robot::joints`]: `movable` indexes it, so nothing may change it after loading.
+    joints: Vec<Joint>,
     /// Indices into `joints` of the movable joints, in chain order.
     movable: Vec<usize>,
 }

@@ -62,11 +62,14 @@ impl Default for SchemeParams {
 
 impl SchemeParams {
     /// The clearance below which `scheme`'s rows act [m]: the damper's influence
-    /// distance, otherwise the safety margin.
+    /// distance, the safety margin for the others. Every scheme is named, so a new one
+    /// says its range here, and [`SchemeParams::measuring_range`] follows.
     pub fn activation_distance(&self, scheme: Scheme) -> f64 {
         match scheme {
             Scheme::Damper => self.influence_distance.unwrap_or(self.safety_margin),
-            _ => self.safety_margin,
+            Scheme::Inequality | Scheme::Sign | Scheme::Equality | Scheme::None => {
+                self.safety_margin
+            }
         }
     }
 
@@ -82,11 +85,14 @@ impl SchemeParams {
         distance < self.activation_distance(scheme)
     }
 
-    /// The clearance within which distances must be measured exactly [m]: the farthest
-    /// activation distance of any scheme.
+    /// The clearance within which distances must be measured exactly [m]: the safety
+    /// margin (the judge's margin events) or the farthest activation distance of any
+    /// scheme, whichever is larger.
     pub fn measuring_range(&self) -> f64 {
-        self.safety_margin
-            .max(self.activation_distance(Scheme::Damper))
+        Scheme::ALL
+            .into_iter()
+            .map(|s| self.activation_distance(s))
+            .fold(self.safety_margin, f64::max)
     }
 
     /// −k (d − d_s), k = ξ/(d_a − d_s): the least rate of change of the clearance [m/s]

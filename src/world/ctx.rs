@@ -21,6 +21,26 @@ pub(super) fn is_plain_name(s: &str) -> bool {
             .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
 }
 
+/// Why `x` cannot be `what`, a finite number > 0 and at most [`MAX_MAGNITUDE`]: the
+/// rule for world files and worlds built in code alike.
+pub(super) fn positive_problem(x: f64, what: &str) -> Option<String> {
+    (!(x.is_finite() && x > 0.0 && x <= MAX_MAGNITUDE))
+        .then(|| format!("{what} must be a finite number > 0 and ≤ {MAX_MAGNITUDE:e}, got {x}"))
+}
+
+/// Why `x` cannot be `what`, a finite number ≥ 0 and at most [`MAX_MAGNITUDE`].
+pub(super) fn non_negative_problem(x: f64, what: &str) -> Option<String> {
+    (!(0.0..=MAX_MAGNITUDE).contains(&x))
+        .then(|| format!("{what} must be a finite number ≥ 0 and ≤ {MAX_MAGNITUDE:e}, got {x}"))
+}
+
+/// Why `a` cannot be `what`, three finite numbers of magnitude at most [`MAX_MAGNITUDE`].
+pub(super) fn finite3_problem(a: [f64; 3], what: &str) -> Option<String> {
+    (!a.iter().all(|x| x.is_finite() && x.abs() <= MAX_MAGNITUDE)).then(|| {
+        format!("{what} must be three finite numbers of magnitude ≤ {MAX_MAGNITUDE:e}, got {a:?}")
+    })
+}
+
 /// The file being read and its text, for located errors.
 pub(super) struct Ctx<'a> {
     pub(super) file: &'a PathBuf,
@@ -50,44 +70,26 @@ impl Ctx<'_> {
         WorldError::at(self.file, self.text, Some(span), message.into())
     }
 
+    /// A finite number > 0, at most [`MAX_MAGNITUDE`] ([`positive_problem`]).
     pub(super) fn positive(&self, v: &S<f64>, what: &str) -> Result<f64, WorldError> {
         let x = *v.get_ref();
-        if x.is_finite() && x > 0.0 && x <= MAX_MAGNITUDE {
-            Ok(x)
-        } else {
-            Err(self.err(
-                v.span(),
-                format!("{what} must be a finite number > 0 and ≤ {MAX_MAGNITUDE:e}, got {x}"),
-            ))
-        }
+        positive_problem(x, what).map_or(Ok(x), |why| Err(self.err(v.span(), why)))
     }
 
+    /// A finite number ≥ 0, at most [`MAX_MAGNITUDE`] ([`non_negative_problem`]).
     pub(super) fn non_negative(&self, v: &S<f64>, what: &str) -> Result<f64, WorldError> {
         let x = *v.get_ref();
-        if (0.0..=MAX_MAGNITUDE).contains(&x) {
-            Ok(x)
-        } else {
-            Err(self.err(
-                v.span(),
-                format!("{what} must be a finite number ≥ 0 and ≤ {MAX_MAGNITUDE:e}, got {x}"),
-            ))
-        }
+        non_negative_problem(x, what).map_or(Ok(x), |why| Err(self.err(v.span(), why)))
     }
 
+    /// Three finite numbers of magnitude at most [`MAX_MAGNITUDE`] ([`finite3_problem`]).
     pub(super) fn finite3(
         &self,
         v: &S<Numbers<3>>,
         what: &str,
     ) -> Result<Vector3<f64>, WorldError> {
         let a = v.get_ref().0;
-        if a.iter().all(|x| x.is_finite() && x.abs() <= MAX_MAGNITUDE) {
-            Ok(Vector3::from(a))
-        } else {
-            Err(self.err(
-                v.span(),
-                format!("{what} must be three finite numbers of magnitude ≤ {MAX_MAGNITUDE:e}, got {a:?}"),
-            ))
-        }
+        finite3_problem(a, what).map_or(Ok(Vector3::from(a)), |why| Err(self.err(v.span(), why)))
     }
 
     /// Refuses a key of a tagged table (`type = kind`) that this kind does not take.

@@ -1,11 +1,10 @@
 //! A world built in code, without a world file: the same defaults as an empty table,
 //! and the same start checks as the loader (joints within limits, nothing inside the arm).
 
-use super::ctx::MAX_MAGNITUDE;
 use super::tables::MAX_STEPS;
 use super::{Expect, Judge, World, WorldError, start};
 use crate::control::{ControllerSpec, Sensing};
-use crate::physics::{Body, Obstacle, ObstacleShape, SimSpec, convexify_meshes};
+use crate::physics::{Obstacle, SimSpec, convexify_meshes};
 use crate::robot::Robot;
 use crate::trajectory::{Orientation, Task};
 use std::path::PathBuf;
@@ -71,35 +70,16 @@ impl World {
 
     /// The world with `obstacle` added; refused when its name is not a plain name or is
     /// taken, its position, sizes, mass or velocity are not finite (at most 1e6 in
-    /// magnitude) and positive where they must be, or it starts inside the arm. (A
-    /// motion's numbers are not checked here: a non-finite one stops the run as
-    /// diverged.)
+    /// magnitude) and positive where they must be (the world file's rules,
+    /// `start::obstacle_values_problem`), or it starts inside the arm. (A motion's numbers
+    /// are not checked here: a non-finite one stops the run as diverged.)
     pub fn with_obstacle(mut self, obstacle: Obstacle) -> Result<World, WorldError> {
         let fail = |message: String| WorldError::at(&self.file, "", None, message);
         if let Some(why) = start::obstacle_name_problem(&obstacle.name) {
             return Err(fail(why));
         }
-        let positive = |x: f64| x.is_finite() && x > 0.0 && x <= MAX_MAGNITUDE;
-        let finite = |x: &f64| x.is_finite() && x.abs() <= MAX_MAGNITUDE;
-        let sizes_ok = match obstacle.shape {
-            ObstacleShape::Ball { radius } => positive(radius),
-            ObstacleShape::Cuboid { half_extents } => half_extents.iter().all(|&h| positive(h)),
-            // A capsule's half height may be 0 (a ball), never negative.
-            ObstacleShape::Capsule {
-                half_height,
-                radius,
-            } => positive(radius) && finite(&half_height) && half_height >= 0.0,
-            ObstacleShape::Point => true,
-        };
-        let body_ok = match &obstacle.body {
-            Body::Dynamic { mass, velocity } => positive(*mass) && velocity.iter().all(finite),
-            _ => true,
-        };
-        if !sizes_ok || !body_ok || !obstacle.position.iter().all(finite) {
-            return Err(fail(format!(
-                "obstacle '{}': expected a position, sizes > 0 and (dynamic) a mass > 0 and a velocity, all finite and at most {MAX_MAGNITUDE:e} in magnitude; got {:?} at {:?}, {:?}",
-                obstacle.name, obstacle.shape, obstacle.position, obstacle.body
-            )));
+        if let Some((_, why)) = start::obstacle_values_problem(&obstacle) {
+            return Err(fail(format!("obstacle '{}': {why}", obstacle.name)));
         }
         if let Some(why) = start::obstacle_name_taken(&self.obstacles, &obstacle.name) {
             return Err(fail(why));

@@ -3,7 +3,9 @@
 use super::WorldError;
 use super::ctx::Ctx;
 use super::raw::{RawMotion, RawObstacle, RawShape, S};
-use super::start::obstacle_name_problem;
+use super::start::{
+    ObstacleValue, body_problem, obstacle_name_problem, position_problem, shape_problem,
+};
 use crate::physics::{Body, Obstacle, ObstacleShape};
 use crate::trajectory::Motion;
 use nalgebra::{Point3, Unit, Vector3};
@@ -38,27 +40,38 @@ fn build_shape(ctx: &Ctx, s: &S<RawShape>) -> Result<ObstacleShape, WorldError> 
         ],
     )?;
     let what = format!("a {kind} shape");
-    Ok(match kind {
+    let number = |v: &Option<S<f64>>, key: &str| {
+        ctx.required(v, span.clone(), key, &what)
+            .map(|v| *v.get_ref())
+    };
+    let shape = match kind {
         "ball" => ObstacleShape::Ball {
-            radius: ctx.positive(ctx.required(&s.radius, span, "radius", &what)?, "radius")?,
+            radius: number(&s.radius, "radius")?,
         },
-        "cuboid" => {
-            let h = ctx.required(&s.half_extents, span, "half_extents", &what)?;
-            let v = ctx.finite3(h, "half_extents")?;
-            if v.min() <= 0.0 {
-                return Err(ctx.err(h.span(), "half_extents must all be > 0"));
-            }
-            ObstacleShape::Cuboid { half_extents: v }
-        }
+        "cuboid" => ObstacleShape::Cuboid {
+            half_extents: Vector3::from(
+                ctx.required(&s.half_extents, span.clone(), "half_extents", &what)?
+                    .get_ref()
+                    .0,
+            ),
+        },
         "capsule" => ObstacleShape::Capsule {
-            half_height: ctx.non_negative(
-                ctx.required(&s.half_height, span.clone(), "half_height", &what)?,
-                "half_height",
-            )?,
-            radius: ctx.positive(ctx.required(&s.radius, span, "radius", &what)?, "radius")?,
+            half_height: number(&s.half_height, "half_height")?,
+            radius: number(&s.radius, "radius")?,
         },
         _ => ObstacleShape::Point,
-    })
+    };
+    match shape_problem(&shape) {
+        None => Ok(shape),
+        Some((value, why)) => {
+            let at = match value {
+                ObstacleValue::HalfExtents => s.half_extents.as_ref().map(|v| v.span()),
+                ObstacleValue::HalfHeight => s.half_height.as_ref().map(|v| v.span()),
+                _ => s.radius.as_ref().map(|v| v.span()),
+            };
+            Err(ctx.err(at.unwrap_or(span), why))
+        }
+    }
 }
 
 fn build_motion(ctx: &Ctx, m: &S<RawMotion>, p0: &Point3<f64>) -> Result<Motion, WorldError> {
@@ -146,7 +159,10 @@ pub(super) fn build_obstacle(ctx: &Ctx, o: &S<RawObstacle>) -> Result<Obstacle, 
         return Err(ctx.err(o.name.span(), why));
     }
     let shape = build_shape(ctx, &o.shape)?;
-    let position = Point3::from(ctx.finite3(&o.position, "position")?);
+    let position = Point3::from(o.position.get_ref().0);
+    if let Some((_, why)) = position_problem(&position) {
+        return Err(ctx.err(o.position.span(), why));
+    }
     let kind = o.body.as_ref().map_or("fixed", |b| b.get_ref().as_str());
     let body_span = o.body.as_ref().map_or(span.clone(), |b| b.span());
     let misplaced = |key: &str, sp: Option<Range<usize>>| -> Result<(), WorldError> {
@@ -170,15 +186,20 @@ pub(super) fn build_obstacle(ctx: &Ctx, o: &S<RawObstacle>) -> Result<Obstacle, 
         }
         "dynamic" => {
             misplaced("motion", o.motion.as_ref().map(|v| v.span()))?;
-            let mass = ctx.positive(
-                ctx.required(&o.mass, span, "mass", "a dynamic obstacle")?,
-                "mass",
-            )?;
-            let velocity = match &o.velocity {
-                Some(v) => ctx.finite3(v, "velocity")?,
-                None => Vector3::zeros(),
+            let mass = ctx.required(&o.mass, span, "mass", "a dynamic obstacle")?;
+            let velocity = o.velocity.as_ref();
+            let body = Body::Dynamic {
+                mass: *mass.get_ref(),
+                velocity: velocity.map_or(Vector3::zeros(), |v| Vector3::from(v.get_ref().0)),
             };
-            Body::Dynamic { mass, velocity }
+            if let Some((value, why)) = body_problem(&body) {
+                let at = match (value, velocity) {
+                    (ObstacleValue::Velocity, Some(v)) => v.span(),
+                    _ => mass.span(),
+                };
+                return Err(ctx.err(at, why));
+            }
+            body
         }
         other => {
             return Err(ctx.err(

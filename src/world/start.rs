@@ -2,12 +2,14 @@
 //! code: plain names, joints within their limits, nothing inside the arm at the start.
 //! Each returns what is wrong, for the caller to place (a span, or the world's name).
 
-use super::ctx::is_plain_name;
+use super::ctx::{finite3_problem, is_plain_name, non_negative_problem, positive_problem};
 use crate::control::FAR;
 use crate::physics::{
-    Obstacle, SceneShapes, link_shape, measure_self, obstacle_shape, proximity, self_touches_of,
+    Body, Obstacle, ObstacleShape, SceneShapes, link_shape, measure_self, obstacle_shape,
+    proximity, self_touches_of,
 };
 use crate::robot::{Frames, Robot};
+use nalgebra::Point3;
 
 /// Why `name` cannot name a world (it names the output folder).
 pub(super) fn world_name_problem(name: &str) -> Option<String> {
@@ -35,6 +37,79 @@ pub(super) fn obstacle_name_taken(earlier: &[Obstacle], name: &str) -> Option<St
         .iter()
         .any(|o| o.name == name)
         .then(|| format!("obstacle name '{name}' is used twice"))
+}
+
+/// Which number of an obstacle a problem is about (the loader points at its key).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum ObstacleValue {
+    /// A ball's or capsule's radius.
+    Radius,
+    /// A cuboid's half extents.
+    HalfExtents,
+    /// A capsule's half height.
+    HalfHeight,
+    /// Where it starts.
+    Position,
+    /// A dynamic body's mass.
+    Mass,
+    /// A dynamic body's initial velocity.
+    Velocity,
+}
+
+/// Why `shape`'s sizes cannot be: each finite, > 0 and at most 1e6 (a capsule's half
+/// height may be 0, a ball), with the value it is about.
+pub(super) fn shape_problem(shape: &ObstacleShape) -> Option<(ObstacleValue, String)> {
+    use ObstacleValue as V;
+    match *shape {
+        ObstacleShape::Ball { radius } => {
+            positive_problem(radius, "radius").map(|why| (V::Radius, why))
+        }
+        ObstacleShape::Cuboid { half_extents } => {
+            let h = [half_extents.x, half_extents.y, half_extents.z];
+            finite3_problem(h, "half_extents")
+                .or_else(|| {
+                    (half_extents.min() <= 0.0).then(|| "half_extents must all be > 0".into())
+                })
+                .map(|why| (V::HalfExtents, why))
+        }
+        ObstacleShape::Capsule {
+            half_height,
+            radius,
+        } => non_negative_problem(half_height, "half_height")
+            .map(|why| (V::HalfHeight, why))
+            .or_else(|| positive_problem(radius, "radius").map(|why| (V::Radius, why))),
+        ObstacleShape::Point => None,
+    }
+}
+
+/// Why an obstacle cannot start at `position`: not three finite numbers of at most 1e6.
+pub(super) fn position_problem(position: &Point3<f64>) -> Option<(ObstacleValue, String)> {
+    let p = [position.x, position.y, position.z];
+    finite3_problem(p, "position").map(|why| (ObstacleValue::Position, why))
+}
+
+/// Why `body` cannot be: a dynamic body's mass not finite and > 0, or its velocity not
+/// finite (each at most 1e6). A motion's numbers are the loader's to check (in code, a
+/// non-finite one stops the run as diverged).
+pub(super) fn body_problem(body: &Body) -> Option<(ObstacleValue, String)> {
+    match body {
+        Body::Dynamic { mass, velocity } => positive_problem(*mass, "mass")
+            .map(|why| (ObstacleValue::Mass, why))
+            .or_else(|| {
+                finite3_problem([velocity.x, velocity.y, velocity.z], "velocity")
+                    .map(|why| (ObstacleValue::Velocity, why))
+            }),
+        Body::Fixed | Body::Kinematic(_) => None,
+    }
+}
+
+/// Why `o`'s numbers cannot be ([`shape_problem`], [`position_problem`],
+/// [`body_problem`], in that order): the one set of rules for obstacles from a world file
+/// and obstacles built in code.
+pub(super) fn obstacle_values_problem(o: &Obstacle) -> Option<(ObstacleValue, String)> {
+    shape_problem(&o.shape)
+        .or_else(|| position_problem(&o.position))
+        .or_else(|| body_problem(&o.body))
 }
 
 /// Why `q0` cannot start `robot`: not one value per movable joint, or one outside its

@@ -1,6 +1,20 @@
-//! Helpers shared by the command-line tests.
+//! Helpers shared by the tests: the `clearance` binary, and the bundled worlds. Each test
+//! crate compiles this module and uses some of it.
+#![allow(dead_code)]
 
+use clearance::world::World;
 use std::process::{Command, Output};
+
+/// The bundled world `worlds/<name>.toml` with `sets` applied (as `--set KEY=VALUE`);
+/// panics with the world's error, naming it.
+pub(crate) fn world(name: &str, sets: &[&str]) -> World {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    World::load_with(
+        format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR")),
+        &sets,
+    )
+    .unwrap_or_else(|e| panic!("{name}: {e}"))
+}
 
 /// Runs the `clearance` binary from the package root, without colours.
 pub(crate) fn clearance(args: &[&str]) -> Output {
