@@ -8,8 +8,8 @@
 #
 # The scope, the timeouts and the mutants left out are in .cargo/mutants.toml. The
 # files run in four groups, each with the test targets that pin that code:
-#   scheme  src/scheme/**                     scheme_rows, hard_moments (the fast tests)
-#   robot   src/robot/{kinematics,dynamics}   robot, hard_moments
+#   scheme  src/scheme/**                     scheme_rows, hardest_steps (the fast tests)
+#   robot   src/robot/{kinematics,dynamics}   robot, hardest_steps
 #   qp      src/qp/**                         qp_math, qp_bad_input, scheme_rows
 #   solver  src/solver/**                     the library's unit tests (lib), solvers,
 #                                             qp_bad_input, qp_math
@@ -42,8 +42,8 @@ declare -A files=(
     [solver]='src/solver/**'
 )
 declare -A tests=(
-    [scheme]='scheme_rows hard_moments'
-    [robot]='robot hard_moments'
+    [scheme]='scheme_rows hardest_steps'
+    [robot]='robot hardest_steps'
     [qp]='qp_math qp_bad_input scheme_rows'
     [solver]='lib solvers qp_bad_input qp_math'
 )

@@ -15,7 +15,7 @@ use std::path::Path;
 /// it a value is a typo or an attempt to overflow the physics (a 1e200 box, a 1e160
 /// joint origin), not a scene. Shared by the world loader, the URDF loader and the mesh
 /// readers.
-pub const MAX_MAGNITUDE: f64 = 1e6;
+pub const MAX_INPUT_MAGNITUDE: f64 = 1e6;
 
 /// Largest world file read [bytes] (the bundled ones are under 10 kB).
 pub const MAX_WORLD_BYTES: u64 = 16 << 20;

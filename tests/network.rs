@@ -21,7 +21,7 @@ fn pa10() -> Robot {
 fn polished_and_plain_euler_sdnn_agree_on_the_bench_sets() {
     let robot = pa10();
     let plain = NetworkSettings {
-        accelerate: false,
+        momentum: false,
         polish: false,
         max_iterations: 400_000,
         ..NetworkSettings::default()

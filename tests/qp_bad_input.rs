@@ -3,7 +3,7 @@
 //! serialised), a lost later line or a lost exit status. A property test mutates valid
 //! lines at random and feeds them through one run per solver.
 
-use clearance::qp::{MAX_MAGNITUDE, MAX_ROWS, MAX_VARIABLES, Qp, QpError};
+use clearance::qp::{MAX_QP_ENTRY, MAX_ROWS, MAX_VARIABLES, Qp, QpError};
 use clearance::solver::{
     MAX_LINE_BYTES, ResultJson, Solution, SolveReport, Solver, SolverKind, Status,
 };
@@ -446,7 +446,7 @@ fn qp_new_enforces_the_same_limits() {
             DVector::from_element(p, f64::INFINITY),
         )
     };
-    assert!(ok(2, 1, MAX_MAGNITUDE).is_ok());
+    assert!(ok(2, 1, MAX_QP_ENTRY).is_ok());
     assert_eq!(ok(0, 0, 1.0), Err(QpError::NoVariables));
     assert_eq!(
         ok(MAX_VARIABLES + 1, 0, 1.0),

@@ -2,7 +2,7 @@
 //! objective, the constraint violation, the row normalization the networks use, and
 //! the edges of validation (limits met exactly, tolerances that scale with the data).
 
-use clearance::qp::{MAX_MAGNITUDE, MAX_ROWS, MAX_VARIABLES, Qp, QpError};
+use clearance::qp::{MAX_QP_ENTRY, MAX_ROWS, MAX_VARIABLES, Qp, QpError};
 use nalgebra::{DMatrix, DVector};
 
 const INF: f64 = f64::INFINITY;
@@ -131,8 +131,8 @@ fn the_size_and_magnitude_limits_themselves_are_accepted() {
             limit: MAX_ROWS
         })
     );
-    // Entries of magnitude exactly MAX_MAGNITUDE are allowed, in every part.
-    let m = MAX_MAGNITUDE;
+    // Entries of magnitude exactly MAX_QP_ENTRY are allowed, in every part.
+    let m = MAX_QP_ENTRY;
     let qp = Qp::new(
         DMatrix::from_element(1, 1, m),
         DVector::from_element(1, -m),

@@ -4,12 +4,12 @@
 //! 100000` spawned threads; self-collision pair selection was O(n³).
 //!
 //! Every length, angle, mass and limit of a URDF or mesh obeys the world's rule (finite,
-//! magnitude ≤ 1e6, one constant: `clearance::input::MAX_MAGNITUDE`); chains, shard and
+//! magnitude ≤ 1e6, one constant: `clearance::input::MAX_INPUT_MAGNITUDE`); chains, shard and
 //! job counts have stated limits; each refusal names the file, the element and the limit.
 
 mod common;
 
-use clearance::input::MAX_MAGNITUDE;
+use clearance::input::MAX_INPUT_MAGNITUDE;
 use clearance::physics::SceneShapes;
 use clearance::robot::{MAX_CHAIN_JOINTS, Robot, RobotError};
 use common::clearance;
@@ -39,7 +39,7 @@ fn refused(text: &str, parts: &[&str]) -> RobotError {
 
 #[test]
 fn the_rule_is_the_worlds_one_constant() {
-    assert_eq!(MAX_MAGNITUDE, 1e6);
+    assert_eq!(MAX_INPUT_MAGNITUDE, 1e6);
 }
 
 #[test]

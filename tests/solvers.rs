@@ -29,7 +29,7 @@ fn settings() -> NetworkSettings {
 fn plain() -> NetworkSettings {
     NetworkSettings {
         polish: false,
-        accelerate: false,
+        momentum: false,
         ..NetworkSettings::default()
     }
 }
@@ -803,7 +803,7 @@ fn accelerated_euler_takes_the_steps_of_nesterov_with_restarts() {
         "{restarts} restarts, {carried} with momentum"
     );
     let accelerated = NetworkSettings {
-        accelerate: true,
+        momentum: true,
         ..plain()
     };
     let s = SolverKind::Sdnn.build(accelerated).solve(&qp);

@@ -22,14 +22,14 @@ fn clearance(args: &[&str]) -> (i32, String) {
     )
 }
 
-struct Row {
+struct TraceRow {
     time: f64,
     closest: f64,
     safe_action: String,
     contacts: String,
 }
 
-fn trace(dir: &Path) -> Vec<Row> {
+fn trace(dir: &Path) -> Vec<TraceRow> {
     let text = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -44,7 +44,7 @@ fn trace(dir: &Path) -> Vec<Row> {
     lines
         .map(|l| {
             let f: Vec<&str> = l.split(',').collect();
-            Row {
+            TraceRow {
                 time: f[t].parse().unwrap(),
                 closest: clear
                     .iter()

@@ -86,7 +86,7 @@ impl QpController {
         let settings = NetworkSettings {
             max_iterations: ((dt / spec.epsilon).ceil() as usize).clamp(50, 100_000),
             polish: spec.polish,
-            accelerate: spec.momentum,
+            momentum: spec.momentum,
             ..NetworkSettings::default()
         };
         let mut spec = spec.clone();

@@ -9,4 +9,4 @@ mod problem;
 
 pub use certificate::{Multipliers, certify, equality_fit, proves_infeasible};
 pub use check::{SolutionCheck, TOLERANCE, check_solution, row_violation};
-pub use problem::{MAX_MAGNITUDE, MAX_ROWS, MAX_VARIABLES, Qp, QpError};
+pub use problem::{MAX_QP_ENTRY, MAX_ROWS, MAX_VARIABLES, Qp, QpError};

@@ -14,7 +14,7 @@ pub const MAX_ROWS: usize = 10_000;
 /// Largest magnitude of any finite entry (A, b, F, finite bounds, Q, q). Products of two
 /// entries stay finite (1e300), so the solvers' arithmetic cannot overflow to ±∞ or NaN
 /// on the data alone; beyond it a row norm or a Gram entry already overflows.
-pub const MAX_MAGNITUDE: f64 = 1e150;
+pub const MAX_QP_ENTRY: f64 = 1e150;
 
 /// A validated convex QP. Build it with [`Qp::new`]; `Q = I` and `q = 0` unless set.
 ///
@@ -114,10 +114,10 @@ pub enum QpError {
         /// The largest size accepted.
         limit: usize,
     },
-    /// A finite entry of magnitude above [`MAX_MAGNITUDE`].
+    /// A finite entry of magnitude above [`MAX_QP_ENTRY`].
     #[error(
         "{what}: entry {index} is {value:e}; expected magnitude at most {:e}",
-        MAX_MAGNITUDE
+        MAX_QP_ENTRY
     )]
     OutOfRange {
         /// Which part.
@@ -129,14 +129,14 @@ pub enum QpError {
     },
 }
 
-/// Every entry finite and of magnitude at most [`MAX_MAGNITUDE`]; with `bounds`, ±∞
+/// Every entry finite and of magnitude at most [`MAX_QP_ENTRY`]; with `bounds`, ±∞
 /// is allowed too (an unbounded side; which side may be infinite is checked later).
 fn in_range(what: &'static str, v: impl Iterator<Item = f64>, bounds: bool) -> Result<(), QpError> {
     for (index, value) in v.enumerate() {
         if value.is_nan() || (value.is_infinite() && !bounds) {
             return Err(QpError::NotFinite { what, index, value });
         }
-        if value.is_finite() && value.abs() > MAX_MAGNITUDE {
+        if value.is_finite() && value.abs() > MAX_QP_ENTRY {
             return Err(QpError::OutOfRange { what, index, value });
         }
     }
@@ -147,7 +147,7 @@ fn in_range(what: &'static str, v: impl Iterator<Item = f64>, bounds: bool) -> R
 /// that order). Scans the storage in place first: a matrix that passes (every step's
 /// QP) costs no transposed copy; only a failing one is scanned again row-major.
 fn matrix_in_range(what: &'static str, m: &DMatrix<f64>) -> Result<(), QpError> {
-    if m.iter().all(|v| v.is_finite() && v.abs() <= MAX_MAGNITUDE) {
+    if m.iter().all(|v| v.is_finite() && v.abs() <= MAX_QP_ENTRY) {
         return Ok(());
     }
     in_range(what, m.transpose().iter().copied(), false)

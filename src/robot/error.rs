@@ -172,7 +172,7 @@ pub enum RobotError {
         field: String,
         got: String,
     },
-    /// A finite number in a joint's `<origin>` beyond [`crate::input::MAX_MAGNITUDE`].
+    /// A finite number in a joint's `<origin>` beyond [`crate::input::MAX_INPUT_MAGNITUDE`].
     #[error("{}: joint '{joint}': {field} must be of magnitude ≤ {max:e} (the rule for every length and angle read), got {got}", file.display())]
     JointOutOfRange {
         file: PathBuf,
@@ -182,7 +182,7 @@ pub enum RobotError {
         max: f64,
     },
     /// A finite number in a link (inertial or collision origin, inertia entry) beyond
-    /// [`crate::input::MAX_MAGNITUDE`].
+    /// [`crate::input::MAX_INPUT_MAGNITUDE`].
     #[error("{}: link '{link}': {field} must be of magnitude ≤ {max:e} (the rule for every length, angle, mass and inertia read), got {got}", file.display())]
     LinkOutOfRange {
         file: PathBuf,
@@ -200,7 +200,7 @@ pub enum RobotError {
         got: String,
     },
     /// A negative or non-finite link mass.
-    #[error("{}: link '{link}': <mass value> must be finite, ≥ 0 (0 means massless) and ≤ {:e} kg, got {got}", file.display(), crate::input::MAX_MAGNITUDE)]
+    #[error("{}: link '{link}': <mass value> must be finite, ≥ 0 (0 means massless) and ≤ {:e} kg, got {got}", file.display(), crate::input::MAX_INPUT_MAGNITUDE)]
     Mass {
         file: PathBuf,
         link: String,

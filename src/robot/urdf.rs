@@ -7,7 +7,7 @@ use super::{
     Geometry, Inertial, Joint, JointKind, JointLimits, Link, LinkShape, Robot, RobotError,
     UrdfOptions,
 };
-use crate::input::{MAX_MAGNITUDE, MAX_URDF_BYTES, ReadError, read_text, show as number};
+use crate::input::{MAX_INPUT_MAGNITUDE, MAX_URDF_BYTES, ReadError, read_text, show as number};
 use nalgebra::{Isometry3, Matrix3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
@@ -135,9 +135,9 @@ fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
 }
 
 /// Whether a URDF number obeys the input rule: finite, of magnitude at most
-/// [`MAX_MAGNITUDE`] (m, rad, kg, kg·m², m/s or rad/s, N or N·m).
+/// [`MAX_INPUT_MAGNITUDE`] (m, rad, kg, kg·m², m/s or rad/s, N or N·m).
 fn in_range(v: f64) -> bool {
-    v.is_finite() && v.abs() <= MAX_MAGNITUDE
+    v.is_finite() && v.abs() <= MAX_INPUT_MAGNITUDE
 }
 
 /// `<origin xyz>` and `<origin rpy>` by name.
@@ -505,7 +505,7 @@ impl Loader<'_> {
                 joint: j.name.clone(),
                 field,
                 got,
-                max: MAX_MAGNITUDE,
+                max: MAX_INPUT_MAGNITUDE,
             }
         } else {
             RobotError::NonFiniteJoint {
@@ -533,7 +533,7 @@ impl Loader<'_> {
                 link: link.into(),
                 field,
                 got,
-                max: MAX_MAGNITUDE,
+                max: MAX_INPUT_MAGNITUDE,
             }
         } else {
             RobotError::NonFiniteLink {
@@ -546,7 +546,7 @@ impl Loader<'_> {
     }
 
     /// Position limits with lower < upper (a continuous joint has none), velocity and
-    /// effort > 0, each finite and of magnitude at most [`MAX_MAGNITUDE`].
+    /// effort > 0, each finite and of magnitude at most [`MAX_INPUT_MAGNITUDE`].
     fn limits(&self, j: &urdf_rs::Joint, kind: JointKind) -> Result<JointLimits, RobotError> {
         let l = &j.limit;
         let err = |problem: String| RobotError::Limit {
@@ -560,7 +560,7 @@ impl Loader<'_> {
             // strict: an empty range leaves nothing to sample or to move in
             if !(in_range(l.lower) && in_range(l.upper) && l.lower < l.upper) {
                 return Err(err(format!(
-                    "expected lower < upper, both finite and of magnitude ≤ {MAX_MAGNITUDE:e}, got lower = {}, upper = {}",
+                    "expected lower < upper, both finite and of magnitude ≤ {MAX_INPUT_MAGNITUDE:e}, got lower = {}, upper = {}",
                     l.lower, l.upper
                 )));
             }
@@ -568,13 +568,13 @@ impl Loader<'_> {
         };
         if !(l.velocity > 0.0 && in_range(l.velocity)) {
             return Err(err(format!(
-                "expected a finite velocity > 0 and ≤ {MAX_MAGNITUDE:e}, got {}",
+                "expected a finite velocity > 0 and ≤ {MAX_INPUT_MAGNITUDE:e}, got {}",
                 l.velocity
             )));
         }
         if !(l.effort > 0.0 && in_range(l.effort)) {
             return Err(err(format!(
-                "expected a finite effort > 0 and ≤ {MAX_MAGNITUDE:e}, got {}",
+                "expected a finite effort > 0 and ≤ {MAX_INPUT_MAGNITUDE:e}, got {}",
                 l.effort
             )));
         }
@@ -587,7 +587,7 @@ impl Loader<'_> {
     }
 
     /// Mass properties: mass ≥ 0, origin and inertia entries, each finite and of magnitude
-    /// at most [`MAX_MAGNITUDE`]; and, when the link has mass, an inertia a rigid body can
+    /// at most [`MAX_INPUT_MAGNITUDE`]; and, when the link has mass, an inertia a rigid body can
     /// have. A massless link's tensor is unused (the simulator gives it a small default
     /// mass), so only its range is checked.
     fn inertial(&self, l: &urdf_rs::Link) -> Result<Inertial, RobotError> {
@@ -832,7 +832,7 @@ impl Loader<'_> {
                         return Err(bad(
                             "mesh",
                             format!(
-                                "expected a non-zero <mesh scale> of magnitude ≤ {MAX_MAGNITUDE:e}, got {}",
+                                "expected a non-zero <mesh scale> of magnitude ≤ {MAX_INPUT_MAGNITUDE:e}, got {}",
                                 vector(scale.as_slice())
                             ),
                         ));
@@ -853,7 +853,7 @@ impl Loader<'_> {
                         return Err(bad(
                             "sphere",
                             format!(
-                                "expected a finite radius > 0 and ≤ {MAX_MAGNITUDE:e} m, got {radius}"
+                                "expected a finite radius > 0 and ≤ {MAX_INPUT_MAGNITUDE:e} m, got {radius}"
                             ),
                         ));
                     }
@@ -864,7 +864,7 @@ impl Loader<'_> {
                         return Err(bad(
                             "box",
                             format!(
-                                "expected finite sizes > 0 and ≤ {MAX_MAGNITUDE:e} m, got {}",
+                                "expected finite sizes > 0 and ≤ {MAX_INPUT_MAGNITUDE:e} m, got {}",
                                 vector(&size.0)
                             ),
                         ));
@@ -878,7 +878,7 @@ impl Loader<'_> {
                         return Err(bad(
                             "cylinder",
                             format!(
-                                "expected a finite radius and length > 0 and ≤ {MAX_MAGNITUDE:e} m, got radius {radius}, length {length}"
+                                "expected a finite radius and length > 0 and ≤ {MAX_INPUT_MAGNITUDE:e} m, got radius {radius}, length {length}"
                             ),
                         ));
                     }
@@ -892,7 +892,7 @@ impl Loader<'_> {
                         return Err(bad(
                             "capsule",
                             format!(
-                                "expected a finite radius > 0 and length ≥ 0, each ≤ {MAX_MAGNITUDE:e} m, got radius {radius}, length {length}"
+                                "expected a finite radius > 0 and length ≥ 0, each ≤ {MAX_INPUT_MAGNITUDE:e} m, got radius {radius}, length {length}"
                             ),
                         ));
                     }

@@ -1,6 +1,6 @@
-//! The hard moments of a run, step by step: how often the active avoidance rows change,
-//! how hard the commands jump, whether the motors could follow, and how long the arm
-//! was off its task.
+//! The hardest steps of a run, counted step by step: how often the active avoidance rows
+//! change, how hard the commands jump, whether the motors could follow, and how long the
+//! arm was off its task.
 
 use crate::control::{RateCommand, SafeAction, Sensed};
 use crate::scheme::Partner;
@@ -13,7 +13,7 @@ use std::collections::BTreeMap;
 /// ones by 1e-2 and more.
 pub const SATURATION_RATE_ERROR: f64 = 1e-3;
 
-/// What one step showed of the hard moments.
+/// What one step showed of its hardness (row switches, command jumps, saturation).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepMetrics {
     /// The set of (link, obstacle) pairs with rows differs from the last step's.
@@ -26,9 +26,10 @@ pub struct StepMetrics {
     pub saturated: bool,
 }
 
-/// The run's figures of the hard moments.
+/// The run's figures of its hardest steps: row switches, command jumps, saturated motors,
+/// rate error and time off the task.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, serde::Deserialize)]
-pub struct HardMoments {
+pub struct HardestSteps {
     /// Steps at which the set of active avoidance rows (obstacle and self) changed.
     pub row_switches: usize,
     /// `row_switches` per simulated second.
@@ -45,7 +46,7 @@ pub struct HardMoments {
     pub longest_off_task: f64,
 }
 
-/// Accumulates [`HardMoments`] step by step.
+/// Accumulates [`HardestSteps`] step by step.
 #[derive(Debug, Clone)]
 pub(super) struct Tally {
     dt: f64,
@@ -124,8 +125,8 @@ impl Tally {
     }
 
     /// The figures over `duration` simulated seconds.
-    pub(super) fn finish(self, duration: f64) -> HardMoments {
-        HardMoments {
+    pub(super) fn finish(self, duration: f64) -> HardestSteps {
+        HardestSteps {
             row_switches: self.switches,
             row_switches_per_second: if duration > 0.0 {
                 self.switches as f64 / duration

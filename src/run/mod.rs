@@ -15,7 +15,7 @@ mod verdict;
 
 pub use events::{Event, EventLog, JOINT_LIMIT_BAND, What, describe, describe_what, short, story};
 pub use files::{AtomicFile, named as named_io, write_atomic};
-pub use metrics::{HardMoments, SATURATION_RATE_ERROR, StepMetrics};
+pub use metrics::{HardestSteps, SATURATION_RATE_ERROR, StepMetrics};
 pub use observer::{Moment, Observer, run_observed, run_with};
 pub use outputs::{
     EVENTS, OpenRunFile, PLAYBACK, PlaybackRecorder, RUN_FILES, RunFile, SUMMARY, TRACE,

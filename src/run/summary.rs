@@ -1,7 +1,7 @@
 //! What a run showed, measured on the simulated bodies, and the world's expectations
 //! checked against it.
 
-use super::HardMoments;
+use super::HardestSteps;
 use super::verdict::{Outcome, TaskVerdict};
 use crate::physics::EngineKind;
 use crate::scheme::Scheme;
@@ -227,9 +227,10 @@ pub struct Summary {
     pub fallback_steps: usize,
     /// Mean iterations of the fallback solves (0 when there were none).
     pub fallback_mean_iterations: f64,
-    /// Row switches, command jumps, saturation, rate error, time off the task.
+    /// Row switches, command jumps, saturation, rate error, time off the task: the
+    /// run's hardest steps (flattened into summary.json's top level).
     #[serde(flatten)]
-    pub hard_moments: HardMoments,
+    pub hard_moments: HardestSteps,
     /// The controller's step [µs]: from the sensed measurement and the goal to the
     /// command — Jacobians, critical points, the QP, its solve and check, the fallbacks.
     /// The distance queries are not in it: they run in the engine's measurement.

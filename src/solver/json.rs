@@ -1,7 +1,7 @@
 //! The JSON Lines form of a [`Qp`] and of a solver's answer (`clearance qp`).
 
 use super::{Solution, Solver, Status};
-use crate::qp::{MAX_MAGNITUDE, MAX_ROWS, MAX_VARIABLES, Qp, row_violation};
+use crate::qp::{MAX_QP_ENTRY, MAX_ROWS, MAX_VARIABLES, Qp, row_violation};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -76,14 +76,14 @@ fn matrix(rows: &[Vec<f64>], n: usize, what: &str) -> Result<DMatrix<f64>, Strin
     Ok(DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]))
 }
 
-/// One number of the line: finite and of magnitude at most [`MAX_MAGNITUDE`]; `at`
+/// One number of the line: finite and of magnitude at most [`MAX_QP_ENTRY`]; `at`
 /// names it (`F[0][1]`) and is only formatted for the message.
 fn number(value: f64, at: impl FnOnce() -> String) -> Result<(), String> {
     if !value.is_finite() {
         Err(format!("{} is {value}; expected a finite number", at()))
-    } else if value.abs() > MAX_MAGNITUDE {
+    } else if value.abs() > MAX_QP_ENTRY {
         Err(format!(
-            "{} is {value:e}; expected a number of magnitude at most {MAX_MAGNITUDE:e}",
+            "{} is {value:e}; expected a number of magnitude at most {MAX_QP_ENTRY:e}",
             at()
         ))
     } else {

@@ -20,7 +20,7 @@ pub struct NetworkSettings {
     /// Keep u between solves (as the analog circuit would).
     pub warm_start: bool,
     /// Nesterov momentum on the Euler steps (same equilibria, far fewer steps).
-    pub accelerate: bool,
+    pub momentum: bool,
     /// Before integrating, try the start's clipping pattern as exact, then a dual
     /// active-set solve (`active_set.rs`); while integrating, once the clipping
     /// pattern settles, jump to that pattern's exact equilibrium. Each answer is kept
@@ -35,7 +35,7 @@ impl Default for NetworkSettings {
             tolerance: 1e-10,
             max_iterations: 20_000,
             warm_start: true,
-            accelerate: true,
+            momentum: true,
             polish: true,
         }
     }
@@ -222,7 +222,7 @@ impl Network<'_> {
     /// Explicit Euler of the network in network time, with the state scaled by the
     /// step α = τ/λmax(G): u ← y + α e(y), e(y) = g(Gy + d − y/α) − (Gy + d). With
     /// α = 1 and no momentum this is eq. (8) integrated with h/ε = 1. With
-    /// `accelerate`, y carries Nesterov momentum (restarted whenever it points uphill);
+    /// `momentum`, y carries Nesterov momentum (restarted whenever it points uphill);
     /// the fixed points, and so the equilibria (the QP's KKT points), are unchanged.
     /// With `polish`, a clipping pattern that held for two steps is tried once as
     /// exact (see [`Network::polish`]), kept only if it meets the tolerance.
@@ -282,7 +282,7 @@ impl Network<'_> {
                 tried = Some(pattern.clone());
             }
             std::mem::swap(&mut pattern, &mut previous);
-            if settings.accelerate {
+            if settings.momentum {
                 // restart when the step and the momentum disagree
                 let uphill: f64 = (0..p).map(|i| (y[i] - next[i]) * (next[i] - u[i])).sum();
                 if uphill > 0.0 {
@@ -493,7 +493,7 @@ mod tests {
         for (polish, expected) in [(false, steps), (true, polished_at)] {
             let settings = NetworkSettings {
                 polish,
-                accelerate: false,
+                momentum: false,
                 ..NetworkSettings::default()
             };
             let mut state = DVector::zeros(3);

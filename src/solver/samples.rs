@@ -11,15 +11,15 @@ use std::f64::consts::TAU;
 
 /// One obstacle row: a point fixed on a link and a direction (scaled like C − O).
 #[derive(Debug, Clone, Copy)]
-struct Row {
+struct ObstacleRow {
     link: usize,
     point: Point3<f64>,
     dir: Vector3<f64>,
     slack: f64,
 }
 
-impl Row {
-    fn random(robot: &Robot, rng: &mut ChaCha8Rng) -> Row {
+impl ObstacleRow {
+    fn random(robot: &Robot, rng: &mut ChaCha8Rng) -> ObstacleRow {
         let link = rng.random_range(2..robot.links.len());
         let point = Point3::new(0.05, 0.0, rng.random_range(0.0..0.4));
         let dir = Vector3::new(
@@ -29,7 +29,7 @@ impl Row {
         )
         .normalize()
             * rng.random_range(0.01..0.1);
-        Row {
+        ObstacleRow {
             link,
             point,
             dir,
@@ -40,7 +40,7 @@ impl Row {
 
 /// The QP at configuration `q`: min ½‖x‖², Je x = Je xa, rows dᵀJc x ≥ dᵀJc xa − slack‖·‖,
 /// PA10 rate bounds. Feasible by construction (xa satisfies everything).
-fn build(robot: &Robot, q: &[f64], anchor: &DVector<f64>, rows: &[Row]) -> Qp {
+fn build(robot: &Robot, q: &[f64], anchor: &DVector<f64>, rows: &[ObstacleRow]) -> Qp {
     let limits = robot.limits();
     let f = robot.forward(q);
     let tip = robot.tip();
@@ -84,7 +84,9 @@ pub fn random_qp(robot: &Robot, rng: &mut ChaCha8Rng, obstacles: usize) -> Qp {
     let anchor = DVector::from_fn(robot.dof(), |j, _| {
         0.6 * limits[j].velocity * rng.random_range(-1.0..1.0)
     });
-    let rows: Vec<Row> = (0..obstacles).map(|_| Row::random(robot, rng)).collect();
+    let rows: Vec<ObstacleRow> = (0..obstacles)
+        .map(|_| ObstacleRow::random(robot, rng))
+        .collect();
     build(robot, &q, &anchor, &rows)
 }
 
@@ -111,8 +113,8 @@ pub fn sequence(robot: &Robot, seed: u64, obstacles: usize, count: usize, dt: f6
         })
         .collect();
     let phase: Vec<f64> = (0..2 * n).map(|_| rng.random_range(0.0..TAU)).collect();
-    let rows: Vec<Row> = (0..obstacles)
-        .map(|_| Row::random(robot, &mut rng))
+    let rows: Vec<ObstacleRow> = (0..obstacles)
+        .map(|_| ObstacleRow::random(robot, &mut rng))
         .collect();
     (0..count)
         .map(|k| {

@@ -8,8 +8,8 @@ use std::ops::Range;
 use std::path::PathBuf;
 
 /// The largest magnitude any number in a world file may have (the same rule as for
-/// URDFs and meshes; its one home is [`crate::input::MAX_MAGNITUDE`]).
-pub(crate) use crate::input::MAX_MAGNITUDE;
+/// URDFs and meshes; its one home is [`crate::input::MAX_INPUT_MAGNITUDE`]).
+pub(crate) use crate::input::MAX_INPUT_MAGNITUDE;
 
 /// Names that become folder names or CSV column names: letters, digits, `_`, `-`, `.`
 /// (not first), at most 64 characters.
@@ -21,23 +21,29 @@ pub(super) fn is_plain_name(s: &str) -> bool {
             .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
 }
 
-/// Why `x` cannot be `what`, a finite number > 0 and at most [`MAX_MAGNITUDE`]: the
+/// Why `x` cannot be `what`, a finite number > 0 and at most [`MAX_INPUT_MAGNITUDE`]: the
 /// rule for world files and worlds built in code alike.
 pub(super) fn positive_problem(x: f64, what: &str) -> Option<String> {
-    (!(x.is_finite() && x > 0.0 && x <= MAX_MAGNITUDE))
-        .then(|| format!("{what} must be a finite number > 0 and ≤ {MAX_MAGNITUDE:e}, got {x}"))
+    (!(x.is_finite() && x > 0.0 && x <= MAX_INPUT_MAGNITUDE)).then(|| {
+        format!("{what} must be a finite number > 0 and ≤ {MAX_INPUT_MAGNITUDE:e}, got {x}")
+    })
 }
 
-/// Why `x` cannot be `what`, a finite number ≥ 0 and at most [`MAX_MAGNITUDE`].
+/// Why `x` cannot be `what`, a finite number ≥ 0 and at most [`MAX_INPUT_MAGNITUDE`].
 pub(super) fn non_negative_problem(x: f64, what: &str) -> Option<String> {
-    (!(0.0..=MAX_MAGNITUDE).contains(&x))
-        .then(|| format!("{what} must be a finite number ≥ 0 and ≤ {MAX_MAGNITUDE:e}, got {x}"))
+    (!(0.0..=MAX_INPUT_MAGNITUDE).contains(&x)).then(|| {
+        format!("{what} must be a finite number ≥ 0 and ≤ {MAX_INPUT_MAGNITUDE:e}, got {x}")
+    })
 }
 
-/// Why `a` cannot be `what`, three finite numbers of magnitude at most [`MAX_MAGNITUDE`].
+/// Why `a` cannot be `what`, three finite numbers of magnitude at most [`MAX_INPUT_MAGNITUDE`].
 pub(super) fn finite3_problem(a: [f64; 3], what: &str) -> Option<String> {
-    (!a.iter().all(|x| x.is_finite() && x.abs() <= MAX_MAGNITUDE)).then(|| {
-        format!("{what} must be three finite numbers of magnitude ≤ {MAX_MAGNITUDE:e}, got {a:?}")
+    (!a.iter()
+        .all(|x| x.is_finite() && x.abs() <= MAX_INPUT_MAGNITUDE))
+    .then(|| {
+        format!(
+            "{what} must be three finite numbers of magnitude ≤ {MAX_INPUT_MAGNITUDE:e}, got {a:?}"
+        )
     })
 }
 
@@ -48,15 +54,17 @@ pub(super) struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
-    /// A finite number of magnitude at most [`MAX_MAGNITUDE`] (sign free).
+    /// A finite number of magnitude at most [`MAX_INPUT_MAGNITUDE`] (sign free).
     pub(super) fn finite(&self, v: &S<f64>, what: &str) -> Result<f64, WorldError> {
         let x = *v.get_ref();
-        if x.is_finite() && x.abs() <= MAX_MAGNITUDE {
+        if x.is_finite() && x.abs() <= MAX_INPUT_MAGNITUDE {
             Ok(x)
         } else {
             Err(self.err(
                 v.span(),
-                format!("{what} must be a finite number of magnitude ≤ {MAX_MAGNITUDE:e}, got {x}"),
+                format!(
+                    "{what} must be a finite number of magnitude ≤ {MAX_INPUT_MAGNITUDE:e}, got {x}"
+                ),
             ))
         }
     }
@@ -70,19 +78,19 @@ impl Ctx<'_> {
         WorldError::at(self.file, self.text, Some(span), message.into())
     }
 
-    /// A finite number > 0, at most [`MAX_MAGNITUDE`] ([`positive_problem`]).
+    /// A finite number > 0, at most [`MAX_INPUT_MAGNITUDE`] ([`positive_problem`]).
     pub(super) fn positive(&self, v: &S<f64>, what: &str) -> Result<f64, WorldError> {
         let x = *v.get_ref();
         positive_problem(x, what).map_or(Ok(x), |why| Err(self.err(v.span(), why)))
     }
 
-    /// A finite number ≥ 0, at most [`MAX_MAGNITUDE`] ([`non_negative_problem`]).
+    /// A finite number ≥ 0, at most [`MAX_INPUT_MAGNITUDE`] ([`non_negative_problem`]).
     pub(super) fn non_negative(&self, v: &S<f64>, what: &str) -> Result<f64, WorldError> {
         let x = *v.get_ref();
         non_negative_problem(x, what).map_or(Ok(x), |why| Err(self.err(v.span(), why)))
     }
 
-    /// Three finite numbers of magnitude at most [`MAX_MAGNITUDE`] ([`finite3_problem`]).
+    /// Three finite numbers of magnitude at most [`MAX_INPUT_MAGNITUDE`] ([`finite3_problem`]).
     pub(super) fn finite3(
         &self,
         v: &S<Numbers<3>>,
@@ -137,10 +145,14 @@ impl Ctx<'_> {
         let mut last = 0.0;
         let mut out = Vec::new();
         for p in v.get_ref().iter().map(|p| p.0) {
-            if !p.iter().all(|x| x.is_finite() && x.abs() <= MAX_MAGNITUDE) || !(p[0] > last) {
+            if !p
+                .iter()
+                .all(|x| x.is_finite() && x.abs() <= MAX_INPUT_MAGNITUDE)
+                || !(p[0] > last)
+            {
                 return Err(self.err(
                     v.span(),
-                    format!("{what}: each point is [t, x, y, z] with finite values (magnitude ≤ {MAX_MAGNITUDE:e}) and t increasing from > 0; got {p:?}"),
+                    format!("{what}: each point is [t, x, y, z] with finite values (magnitude ≤ {MAX_INPUT_MAGNITUDE:e}) and t increasing from > 0; got {p:?}"),
                 ));
             }
             last = p[0];

@@ -62,7 +62,7 @@ fn range(
     let [lo, hi] = v.get_ref().0;
     let ok = lo.is_finite()
         && hi.is_finite()
-        && hi <= super::ctx::MAX_MAGNITUDE
+        && hi <= super::ctx::MAX_INPUT_MAGNITUDE
         && lo <= hi
         && (lo > 0.0 || (!positive && lo >= 0.0));
     if ok {

@@ -64,7 +64,7 @@ pub enum MeshError {
         max: u64,
     },
     /// A vertex that, scaled by `<mesh scale>` and placed by `<collision><origin>`, is not
-    /// finite or lies farther than [`crate::input::MAX_MAGNITUDE`] m along an axis.
+    /// finite or lies farther than [`crate::input::MAX_INPUT_MAGNITUDE`] m along an axis.
     #[error(
         "vertex {index} (0-based, in file order) is at {got} m in the link frame; expected finite coordinates of magnitude ≤ {max:e} m"
     )]

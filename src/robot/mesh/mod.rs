@@ -25,7 +25,7 @@ pub use error::{MeshError, MeshPlace};
 pub use paths::PackagePaths;
 pub(super) use paths::resolve;
 
-use crate::input::{MAX_MAGNITUDE, MAX_MESH_BYTES, read_capped, show};
+use crate::input::{MAX_INPUT_MAGNITUDE, MAX_MESH_BYTES, read_capped, show};
 use nalgebra::{Isometry3, Point3, Vector3};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -191,11 +191,14 @@ fn read_file(
     for (index, v) in vertices.iter_mut().enumerate().filter(|(i, _)| used[*i]) {
         let raw = *v;
         let p = origin * Point3::new(raw.x * scale.x, raw.y * scale.y, raw.z * scale.z);
-        if !p.iter().all(|c| c.is_finite() && c.abs() <= MAX_MAGNITUDE) {
+        if !p
+            .iter()
+            .all(|c| c.is_finite() && c.abs() <= MAX_INPUT_MAGNITUDE)
+        {
             return Err(MeshError::OutOfRange {
                 index,
                 got: format!("[{} {} {}]", show(p.x), show(p.y), show(p.z)),
-                max: MAX_MAGNITUDE,
+                max: MAX_INPUT_MAGNITUDE,
             });
         }
         *v = p;

@@ -1,4 +1,4 @@
-//! The hard moments: smooth activation against eq. (5)'s step at a 1 kHz servo rate,
+//! The hardest steps: smooth activation against eq. (5)'s step at a 1 kHz servo rate,
 //! the velocity damper's row, deliverable-rate bounds, the capped task feedback, and an
 //! arm that returns to its task once the obstacles have gone.
 
