@@ -5,7 +5,7 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 /// `e` with the path it concerns in its message.
-pub fn named(e: std::io::Error, path: &Path) -> std::io::Error {
+pub(crate) fn named(e: std::io::Error, path: &Path) -> std::io::Error {
     std::io::Error::new(e.kind(), format!("{}: {e}", path.display()))
 }
 

@@ -14,7 +14,7 @@ pub mod trace;
 mod verdict;
 
 pub use events::{Event, EventLog, JOINT_LIMIT_BAND, What, describe, describe_what, short, story};
-pub use files::{AtomicFile, named as named_io, write_atomic};
+pub use files::{AtomicFile, write_atomic};
 pub use metrics::{HardestSteps, SATURATION_RATE_ERROR, StepMetrics};
 pub use observer::{Moment, Observer, run_observed, run_with};
 pub use outputs::{

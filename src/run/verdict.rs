@@ -76,11 +76,6 @@ impl Outcome {
             Outcome::AvoidedOffTask
         }
     }
-
-    /// A contact of any kind (obstacle or self).
-    pub fn is_contact(self) -> bool {
-        matches!(self, Outcome::Collided | Outcome::SelfCollided)
-    }
 }
 
 /// Accumulates the task verdict and engagement step by step.

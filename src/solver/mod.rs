@@ -10,6 +10,8 @@ mod json;
 mod kind;
 mod network;
 mod null_space;
+// Test and bench fixtures (reproducible PA10 QPs), not an interface for users.
+#[doc(hidden)]
 pub mod samples;
 mod sdnn;
 mod solution;

@@ -213,12 +213,6 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
 }
 
 impl World {
-    /// Clearance [m] of obstacle `j` from the arm at the initial joint positions, with
-    /// the link it is measured to (None for an arm without shapes).
-    pub fn start_clearance(&self, j: usize) -> Option<(f64, usize)> {
-        self.clearance_at_start(&self.obstacles[j])
-    }
-
     /// Clearance [m] of obstacle `o` (at its start) from the arm at the initial joint
     /// positions, with the link it is measured to (None for an arm without shapes).
     pub fn clearance_at_start(&self, o: &Obstacle) -> Option<(f64, usize)> {
