@@ -4,8 +4,8 @@
 
 /// Declares an enum whose every value has one word, and writes its `ALL` (in
 /// declaration order), `name()`, `FromStr` ("unknown WHAT 'x'; expected one of: a, b")
-/// and `Display` (the word). Serde's names are the type's own (`rename_all`), kept equal
-/// to the words by the tests that parse each word back.
+/// and `Display` (the word). Serde's names are the type's own (`rename_all`); the test
+/// below checks they are the words.
 macro_rules! named_enum {
     (
         $(#[$meta:meta])*
