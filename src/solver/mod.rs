@@ -10,6 +10,7 @@ mod json;
 mod kind;
 mod network;
 mod null_space;
+mod reduce;
 // Test and bench fixtures (reproducible PA10 QPs), not an interface for users.
 #[doc(hidden)]
 pub mod samples;
@@ -23,5 +24,6 @@ pub use dnn::Dnn;
 pub use json::{MAX_LINE_BYTES, QpJson, ResultJson};
 pub use kind::{Solver, SolverKind};
 pub use network::NetworkSettings;
+pub use reduce::Reducing;
 pub use sdnn::Sdnn;
 pub use solution::{Solution, SolveReport, Status};
