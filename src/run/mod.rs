@@ -14,8 +14,8 @@ pub mod trace;
 mod verdict;
 
 pub use events::{Event, EventLog, JOINT_LIMIT_BAND, What, describe, describe_what, short, story};
-pub use files::{AtomicFile, named as named_io, write_atomic};
-pub use metrics::{HardMoments, SATURATION_RATE_ERROR, StepMetrics};
+pub use files::{AtomicFile, write_atomic};
+pub use metrics::{HardestSteps, SATURATION_RATE_ERROR, StepMetrics};
 pub use observer::{Moment, Observer, run_observed, run_with};
 pub use outputs::{
     EVENTS, OpenRunFile, PLAYBACK, PlaybackRecorder, RUN_FILES, RunFile, SUMMARY, TRACE,
@@ -24,6 +24,8 @@ pub use outputs::{
 pub use playback::{BodyView, Frame, PackedPose, Playback, ShapeView};
 pub use quantile::quantile;
 pub use runner::{Runner, StepRecord};
-pub use summary::{Clearance, Contact, ControlTime, Divergence, Expectation, SelfContact, Summary};
+pub use summary::{
+    Clearance, Contact, ControlTime, Divergence, Expectation, RunStatus, SelfContact, Summary,
+};
 pub use trace::{Trace, TraceError};
 pub use verdict::{Outcome, TaskVerdict};

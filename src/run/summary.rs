@@ -1,8 +1,11 @@
 //! What a run showed, measured on the simulated bodies, and the world's expectations
 //! checked against it.
 
-use super::HardMoments;
+use super::HardestSteps;
 use super::verdict::{Outcome, TaskVerdict};
+use crate::physics::EngineKind;
+use crate::scheme::Scheme;
+use crate::solver::SolverKind;
 use crate::world::Expect;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -71,7 +74,7 @@ impl ControlTime {
 }
 
 /// Smallest clearance overall and per obstacle [m].
-#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+#[derive(Debug, Clone, Default, Serialize, serde::Deserialize, PartialEq)]
 pub struct Clearance {
     /// Over all obstacles.
     pub overall: f64,
@@ -103,17 +106,32 @@ pub struct Divergence {
     pub what: String,
 }
 
-/// What a run showed, measured on the simulated bodies.
-#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+named_enum! {
+    /// How a run ended.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+    #[serde(rename_all = "snake_case")]
+    pub enum RunStatus("run status") {
+        /// Every step simulated (or the run is still going).
+        #[default]
+        Completed = "completed",
+        /// The engine's state stopped being finite; the run stopped there.
+        Diverged = "diverged",
+    }
+}
+
+/// What a run showed, measured on the simulated bodies. Its `Default` is a run of no
+/// steps with nothing measured (zeros, empty lists, `collision_free` false): a
+/// starting point to fill in.
+#[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
 pub struct Summary {
     /// World name.
     pub world: String,
     /// Scheme used.
-    pub scheme: String,
+    pub scheme: Scheme,
     /// Solver used.
-    pub solver: String,
-    /// Engine that moved the bodies ("rapier" or "kinematic").
-    pub engine: String,
+    pub solver: SolverKind,
+    /// Engine that moved the bodies.
+    pub engine: EngineKind,
     /// The controller in the loop: "qp" (the world's scheme and solver), or the name of a
     /// user's own ([`crate::control::Controller::name`]).
     pub controller: String,
@@ -128,9 +146,9 @@ pub struct Summary {
     pub safety_margin: f64,
     /// Simulated time [s].
     pub duration: f64,
-    /// "completed", or "diverged" when the engine's state stopped being finite (the run
+    /// Completed, or diverged when the engine's state stopped being finite (the run
     /// then stops, and is neither collision free nor passed).
-    pub status: String,
+    pub status: RunStatus,
     /// Where it diverged, if it did.
     pub divergence: Option<Divergence>,
     /// No contact at any step (false for a diverged run).
@@ -209,9 +227,10 @@ pub struct Summary {
     pub fallback_steps: usize,
     /// Mean iterations of the fallback solves (0 when there were none).
     pub fallback_mean_iterations: f64,
-    /// Row switches, command jumps, saturation, rate error, time off the task.
+    /// Row switches, command jumps, saturation, rate error, time off the task: the
+    /// run's hardest steps (flattened into summary.json's top level).
     #[serde(flatten)]
-    pub hard_moments: HardMoments,
+    pub hard_moments: HardestSteps,
     /// The controller's step [µs]: from the sensed measurement and the goal to the
     /// command — Jacobians, critical points, the QP, its solve and check, the fallbacks.
     /// The distance queries are not in it: they run in the engine's measurement.
@@ -233,11 +252,6 @@ impl Summary {
         self.divergence.is_none() && self.expectations.iter().all(|e| e.pass)
     }
 }
-
-/// The run's status words.
-pub(super) const COMPLETED: &str = "completed";
-/// See [`COMPLETED`].
-pub(super) const DIVERGED: &str = "diverged";
 
 impl Expectation {
     /// A yes/no expectation: the run's flag must equal the world's.

@@ -2,47 +2,18 @@
 
 use super::{CriticalPoint, Scheme};
 use nalgebra::Vector3;
-use std::fmt;
-use std::str::FromStr;
 
-/// How eq. (5)'s row switches on when a point enters the safety margin.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Activation {
-    /// As the paper writes eq. (5): the constant c, at full strength from the first step
-    /// inside the margin (the commanded rates jump).
-    Step,
-    /// c replaced by −ρ ξ (d − d_s)/(d_m − d_s), continuous in the clearance d: slack
-    /// (an approach at up to ξ allowed) at the margin d_m, no approach at d_s, a push
-    /// away below it.
-    Smooth,
-}
-
-impl Activation {
-    /// Both forms, in CLI order.
-    pub const ALL: [Activation; 2] = [Activation::Step, Activation::Smooth];
-
-    /// The world-file name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Activation::Step => "step",
-            Activation::Smooth => "smooth",
-        }
-    }
-}
-
-impl FromStr for Activation {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        Activation::ALL
-            .into_iter()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| format!("unknown activation '{s}'; expected one of: step, smooth"))
-    }
-}
-
-impl fmt::Display for Activation {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+named_enum! {
+    /// How eq. (5)'s row switches on when a point enters the safety margin.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum Activation("activation") {
+        /// As the paper writes eq. (5): the constant c, at full strength from the first
+        /// step inside the margin (the commanded rates jump).
+        Step = "step",
+        /// c replaced by −ρ ξ (d − d_s)/(d_m − d_s), continuous in the clearance d: slack
+        /// (an approach at up to ξ allowed) at the margin d_m, no approach at d_s, a push
+        /// away below it.
+        Smooth = "smooth",
     }
 }
 
@@ -91,11 +62,14 @@ impl Default for SchemeParams {
 
 impl SchemeParams {
     /// The clearance below which `scheme`'s rows act [m]: the damper's influence
-    /// distance, otherwise the safety margin.
+    /// distance, the safety margin for the others. Every scheme is named, so a new one
+    /// says its range here, and [`SchemeParams::measuring_range`] follows.
     pub fn activation_distance(&self, scheme: Scheme) -> f64 {
         match scheme {
             Scheme::Damper => self.influence_distance.unwrap_or(self.safety_margin),
-            _ => self.safety_margin,
+            Scheme::Inequality | Scheme::Sign | Scheme::Equality | Scheme::None => {
+                self.safety_margin
+            }
         }
     }
 
@@ -111,11 +85,14 @@ impl SchemeParams {
         distance < self.activation_distance(scheme)
     }
 
-    /// The clearance within which distances must be measured exactly [m]: the farthest
-    /// activation distance of any scheme.
+    /// The clearance within which distances must be measured exactly [m]: the safety
+    /// margin (the judge's margin events) or the farthest activation distance of any
+    /// scheme, whichever is larger.
     pub fn measuring_range(&self) -> f64 {
-        self.safety_margin
-            .max(self.activation_distance(Scheme::Damper))
+        Scheme::ALL
+            .into_iter()
+            .map(|s| self.activation_distance(s))
+            .fold(self.safety_margin, f64::max)
     }
 
     /// −k (d − d_s), k = ξ/(d_a − d_s): the least rate of change of the clearance [m/s]

@@ -11,6 +11,8 @@ mod kind;
 mod network;
 mod null_space;
 mod reduce;
+// Test and bench fixtures (reproducible PA10 QPs), not an interface for users.
+#[doc(hidden)]
 pub mod samples;
 mod sdnn;
 mod solution;

@@ -1,6 +1,8 @@
-//! The hard moments: smooth activation against eq. (5)'s step at a 1 kHz servo rate,
+//! The hardest steps: smooth activation against eq. (5)'s step at a 1 kHz servo rate,
 //! the velocity damper's row, deliverable-rate bounds, the capped task feedback, and an
 //! arm that returns to its task once the obstacles have gone.
+
+mod common;
 
 use clearance::control::{Controller, ControllerSpec, QpController, Sensed};
 use clearance::robot::{JointLimits, Robot};
@@ -11,16 +13,8 @@ use clearance::scheme::{
 };
 use clearance::trajectory::Goal;
 use clearance::world::World;
+use common::world;
 use nalgebra::{Matrix3xX, Point3, Unit, Vector3};
-
-fn world(name: &str, sets: &[&str]) -> World {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    World::load_with(
-        format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR")),
-        &sets,
-    )
-    .unwrap_or_else(|e| panic!("{name}: {e}"))
-}
 
 fn summary(name: &str, sets: &[&str]) -> Summary {
     run(&world(name, sets), None).unwrap()
@@ -378,7 +372,7 @@ fn an_unreachable_task_falls_back_to_best_effort_tracking_toward_it() {
 fn the_damper_scheme_runs_everywhere_a_scheme_does() {
     for name in ["crossing", "orbit", "thrown", "two_cubes"] {
         let s = summary(name, &["controller.scheme=damper"]);
-        assert_eq!(s.scheme, "damper");
+        assert_eq!(s.scheme, clearance::Scheme::Damper);
         assert!(s.collision_free, "{name}: {:?}", s.first_contact);
     }
     // Its row counts come out in the metrics, and the kinematic twin never saturates.
