@@ -1,7 +1,7 @@
 //! The pieces of a scheme benchmark: variants as a cross product, the exact McNemar test
 //! against hand-computed binomial tails, and `--shard auto` from each scheduler's variables.
 
-use clearance::stress::{band_of, mcnemar_exact, shard_from_env, variants};
+use clearance::stress::{Shard, ShardError, band_of, mcnemar_exact, variants};
 use std::collections::HashMap;
 
 #[test]
@@ -36,15 +36,42 @@ fn variants_are_the_cross_product_first_key_slowest() {
         ("controller.scheme=", "expected KEY=V1,V2"),
         ("controller.scheme=sign,,none", "value 2 is empty"),
     ] {
-        let e = variants(&[bad.into()]).unwrap_err();
+        let e = variants(&[bad.into()]).unwrap_err().to_string();
         assert!(e.contains(want), "{bad}: {e}");
     }
-    let e = variants(&["a.b=1,2".into(), "a.b=3".into()]).unwrap_err();
+    let e = variants(&["a.b=1,2".into(), "a.b=3".into()])
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("varied twice"), "{e}");
     let e = variants(&["a.x=1".into(), "b.x=1".into()]);
     assert!(e.is_ok(), "different keys, different folders: {e:?}");
-    let e = variants(&["a.x=\"1\",1".into()]).unwrap_err();
+    let e = variants(&["a.x=\"1\",1".into()]).unwrap_err().to_string();
     assert!(e.contains("share the folder"), "{e}");
+    // One value twice is refused before any folder name is made.
+    let e = variants(&["controller.scheme=sign,none,sign".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("the value sign is given twice"), "{e}");
+    // Keys the sweep sets itself for each seed cannot be varied.
+    for key in ["stress.seed", "sim.noise_seed", "name"] {
+        let e = variants(&[format!("{key}=1,2")]).unwrap_err().to_string();
+        assert!(e.contains(&format!("{key} cannot be varied")), "{key}: {e}");
+    }
+}
+
+#[test]
+fn a_shard_parses_from_k_slash_m_within_its_limits() {
+    assert_eq!("1/4".parse(), Ok(Shard { index: 1, count: 4 }));
+    assert_eq!(" 0 / 1 ".parse(), Ok(Shard::WHOLE));
+    for bad in ["4/4", "1/0", "x/2", "1", "-1/2", "1/2/3"] {
+        let e = bad.parse::<Shard>().unwrap_err();
+        assert!(matches!(e, ShardError::Syntax { .. }), "{bad}: {e:?}");
+        assert!(e.to_string().contains("expected K/M with 0 ≤ K < M"), "{e}");
+    }
+    let e = "0/1000000000000".parse::<Shard>().unwrap_err();
+    assert!(e.to_string().contains("at most 100000"), "{e}");
+    assert_eq!(Shard::new(3, 4).unwrap().to_string(), "3/4");
+    assert!(Shard::new(3, 4).unwrap().holds(7) && !Shard::new(3, 4).unwrap().holds(8));
 }
 
 #[test]
@@ -86,18 +113,18 @@ fn shard_auto_reads_slurm_arrays_and_kubernetes_indexed_jobs() {
     };
     // Slurm, --array=0-3
     assert_eq!(
-        shard_from_env(
+        Shard::from_env(
             env(&[
                 ("SLURM_ARRAY_TASK_ID", "2"),
                 ("SLURM_ARRAY_TASK_COUNT", "4")
             ]),
             None
         ),
-        Ok((2, 4))
+        Ok(Shard::new(2, 4).unwrap())
     );
     // Slurm, --array=1-4: index counted from the array's first task
     assert_eq!(
-        shard_from_env(
+        Shard::from_env(
             env(&[
                 ("SLURM_ARRAY_TASK_ID", "4"),
                 ("SLURM_ARRAY_TASK_COUNT", "4"),
@@ -105,22 +132,22 @@ fn shard_auto_reads_slurm_arrays_and_kubernetes_indexed_jobs() {
             ]),
             None
         ),
-        Ok((3, 4))
+        Ok(Shard::new(3, 4).unwrap())
     );
     // Kubernetes: index from the Job, count from the flag or the variable
     assert_eq!(
-        shard_from_env(env(&[("JOB_COMPLETION_INDEX", "5")]), Some(8)),
-        Ok((5, 8))
+        Shard::from_env(env(&[("JOB_COMPLETION_INDEX", "5")]), Some(8)),
+        Ok(Shard::new(5, 8).unwrap())
     );
     assert_eq!(
-        shard_from_env(
+        Shard::from_env(
             env(&[
                 ("JOB_COMPLETION_INDEX", "0"),
                 ("CLEARANCE_SHARD_COUNT", "3")
             ]),
             None
         ),
-        Ok((0, 3))
+        Ok(Shard::new(0, 3).unwrap())
     );
     for (vars, count, want) in [
         (vec![], None, "no scheduler found"),
@@ -148,7 +175,42 @@ fn shard_auto_reads_slurm_arrays_and_kubernetes_indexed_jobs() {
             "not a whole number",
         ),
     ] {
-        let e = shard_from_env(env(&vars), count).unwrap_err();
+        let e = Shard::from_env(env(&vars), count).unwrap_err().to_string();
         assert!(e.contains(want), "{vars:?}: {e}");
     }
+    // Both schedulers' variables: agreeing, one shard; contradicting, refused naming both.
+    let both = |k8s: &str| {
+        Shard::from_env(
+            env(&[
+                ("SLURM_ARRAY_TASK_ID", "2"),
+                ("SLURM_ARRAY_TASK_COUNT", "4"),
+                ("JOB_COMPLETION_INDEX", k8s),
+                ("CLEARANCE_SHARD_COUNT", "4"),
+            ]),
+            None,
+        )
+    };
+    assert_eq!(both("2"), Ok(Shard::new(2, 4).unwrap()));
+    let e = both("3").unwrap_err();
+    assert!(matches!(e, ShardError::Contradictory { .. }), "{e:?}");
+    let e = e.to_string();
+    for want in [
+        "SLURM_ARRAY_TASK_ID",
+        "JOB_COMPLETION_INDEX",
+        "shard 2/4",
+        "index 3 of 4",
+    ] {
+        assert!(e.contains(want), "{want}: {e}");
+    }
+    let e = Shard::from_env(
+        env(&[
+            ("SLURM_ARRAY_TASK_ID", "1"),
+            ("SLURM_ARRAY_TASK_COUNT", "2"),
+            ("JOB_COMPLETION_INDEX", "1"),
+        ]),
+        Some(3),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("disagree") && e.contains("index 1 of 3"), "{e}");
 }

@@ -1,8 +1,8 @@
 //! `clearance explain DIR [--seed N]`: the story of a finished run (DIR/events.jsonl), or
 //! of one seed of a sweep, re-run from the sweep's own description (DIR/sweep.json).
 
-use clearance::run::{EventLog, Summary, run_to_dir_with_events, story};
-use clearance::stress::scenario;
+use clearance::run::{EventLog, Summary, check_run_files, run_to_dir_with_events, story};
+use clearance::stress::{SweepIdentity, scenario};
 use clearance::world::World;
 use miette::{IntoDiagnostic, Result, WrapErr, miette};
 use std::path::PathBuf;
@@ -25,7 +25,15 @@ pub(crate) struct ExplainArgs {
 
 pub(crate) fn run(a: ExplainArgs) -> Result<ExitCode> {
     let (summary, events) = match a.seed {
-        None => read_run(&a.dir)?,
+        None => {
+            let run = read_run(&a.dir)?;
+            // The story told: of one run, or refused.
+            let names = ["summary.json", "events.jsonl"];
+            if let Some(w) = check_run_files(&a.dir, &names).map_err(|e| miette!("{e}"))? {
+                eprintln!("warning: {w}");
+            }
+            run
+        }
         Some(seed) => rerun_seed(&a.dir, seed, a.out.clone())?,
     };
     outln!("{}", crate::cli::run_cmd::verdict_line(&summary))?;
@@ -69,31 +77,16 @@ fn rerun_seed(
     seed: u64,
     out: Option<PathBuf>,
 ) -> Result<(Summary, Vec<clearance::run::Event>)> {
-    let path = dir.join("sweep.json");
-    let id = super::stress_cmd::read_identity(dir)?;
-    let world = id
-        .get("world")
-        .and_then(|v| v.as_str())
-        .ok_or_else(|| miette!("{}: no \"world\" path", path.display()))?;
-    let sets: Vec<String> = id
-        .get("sets")
-        .and_then(|v| v.as_array())
-        .ok_or_else(|| miette!("{}: no \"sets\" list", path.display()))?
-        .iter()
-        .map(|s| s.as_str().map(str::to_string))
-        .collect::<Option<_>>()
-        .ok_or_else(|| miette!("{}: \"sets\" must hold strings", path.display()))?;
-    if id
-        .get("vary")
-        .and_then(|v| v.as_array())
-        .is_some_and(|v| !v.is_empty())
-    {
+    let id = SweepIdentity::read(dir).map_err(|e| miette!("{e}"))?;
+    let world = id.world.display().to_string();
+    let sets = id.sets;
+    if !id.vary.is_empty() {
         return Err(miette!(
             "{}: a --vary sweep's top folder; explain a seed in one variant's folder (DIR/VARIANT)",
             dir.display()
         ));
     }
-    let base = World::load_with(world, &sets)?;
+    let base = World::load_with(&id.world, &sets)?;
     let spec = base
         .stress
         .as_ref()

@@ -15,6 +15,17 @@ pub(crate) struct PlotArgs {
 }
 
 pub(crate) fn run(a: PlotArgs) -> Result<ExitCode> {
+    // The figures read these: all of one run, or refused (a file that cannot be read
+    // at all is refused as such, with its place).
+    let names = ["trace.csv", "summary.json", "playback.json", "events.jsonl"];
+    match clearance::run::check_run_files(&a.dir, &names) {
+        Ok(None) => {}
+        Ok(Some(w)) => eprintln!("warning: {w}"),
+        Err(e) => {
+            plot::RunOutputs::read(&a.dir).map_err(|e| miette::miette!("{e}"))?;
+            return Err(miette::miette!("{e}"));
+        }
+    }
     let files = plot::plot_run(&a.dir, a.format).map_err(|e| miette::miette!("{e}"))?;
     for f in files {
         outln!("wrote {}", f.display())?;

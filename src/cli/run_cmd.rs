@@ -48,9 +48,13 @@ pub(crate) fn check(a: CheckArgs) -> Result<ExitCode> {
 pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
     let w = World::load_with(&a.world, &a.sets)?;
     let out = a.out.unwrap_or_else(|| PathBuf::from("out").join(&w.name));
-    let (s, log) = clearance::run::run_to_dir_with_events(&w, &out)
+    let lock = clearance::run::FolderLock::acquire(&out).map_err(|e| miette::miette!("{e}"))?;
+    let (s, log, notes) = clearance::run::run_to_locked_dir(&w, &lock)
         .into_diagnostic()
         .wrap_err_with(|| format!("while writing {}", out.display()))?;
+    for n in notes {
+        eprintln!("warning: {n}");
+    }
     outln!(
         "world {} — scheme {}, solver {}, engine {}",
         s.world,
@@ -153,7 +157,7 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
         }
     }
     outln!(
-        "  wrote {}/summary.json, trace.csv, playback.json and events.jsonl (clearance explain {} for the whole story)",
+        "  wrote {}/summary.json, trace.csv, playback.json, events.jsonl and run.json (clearance explain {} for the whole story)",
         out.display(),
         out.display()
     )?;

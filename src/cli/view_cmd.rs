@@ -50,6 +50,11 @@ pub(crate) fn run(a: ViewArgs) -> Result<ExitCode> {
             })?,
         ),
     };
+    // The page shows these: all of one run, or refused.
+    let names = ["playback.json", "events.jsonl"];
+    if let Some(w) = clearance::run::check_run_files(&a.dir, &names).map_err(|e| miette!("{e}"))? {
+        eprintln!("warning: {w}");
+    }
     let out = a.output.unwrap_or_else(|| a.dir.join("playback.html"));
     let page = clearance::report::view::html(&playback, events.as_deref());
     clearance::run::write_atomic(&out, page)

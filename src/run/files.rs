@@ -77,3 +77,35 @@ impl Drop for AtomicFile {
         }
     }
 }
+
+/// Removes the partial files (`NAME.partial-PID`) in `dir` left by processes that are no
+/// longer running (killed while writing); returns what it removed. Call it holding the
+/// folder's lock. Where it cannot be told whether a process runs, nothing is removed.
+pub fn remove_stale_partials(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let mut removed = Vec::new();
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(removed),
+        Err(e) => return Err(named(e, dir)),
+    };
+    for entry in entries {
+        let entry = entry.map_err(|e| named(e, dir))?;
+        let name = entry.file_name();
+        let Some(pid) = name
+            .to_str()
+            .and_then(|n| n.rsplit_once(".partial-"))
+            .and_then(|(_, pid)| pid.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        if pid == std::process::id() || super::lock::pid_alive(pid) != Some(false) {
+            continue;
+        }
+        let path = entry.path();
+        if entry.file_type().is_ok_and(|t| t.is_file()) {
+            std::fs::remove_file(&path).map_err(|e| named(e, &path))?;
+            removed.push(path);
+        }
+    }
+    Ok(removed)
+}

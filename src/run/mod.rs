@@ -3,6 +3,8 @@
 
 mod events;
 mod files;
+mod lock;
+mod manifest;
 mod metrics;
 mod observer;
 mod outputs;
@@ -14,11 +16,17 @@ pub mod trace;
 mod verdict;
 
 pub use events::{Event, EventLog, JOINT_LIMIT_BAND, What, describe, describe_what, short, story};
-pub use files::{AtomicFile, named as named_io, write_atomic};
+pub use files::{AtomicFile, named as named_io, remove_stale_partials, write_atomic};
+pub use lock::{FolderLock, Holder, LOCK_FILE, LockError, pid_alive};
+pub use manifest::{
+    FileEntry, Fnv, Hashing, MANIFEST, ManifestError, RUN_FILES, RunManifest, check_run_files,
+    fnv1a64,
+};
 pub use metrics::{HardMoments, SATURATION_RATE_ERROR, StepMetrics};
 pub use observer::{Moment, Observer, run_observed};
 pub use outputs::{
-    PlaybackRecorder, TraceWriter, run, run_recorded, run_to_dir, run_to_dir_with_events,
+    Notes, PlaybackRecorder, TraceWriter, run, run_recorded, run_to_dir, run_to_dir_with_events,
+    run_to_locked_dir,
 };
 pub use playback::{BodyView, Frame, PackedPose, Playback, ShapeView};
 pub use quantile::quantile;

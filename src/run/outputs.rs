@@ -2,10 +2,13 @@
 //! each an [`Observer`] of the run.
 
 use super::events::EventLog;
-use super::files::{AtomicFile, named, write_atomic};
+use super::files::{AtomicFile, named, remove_stale_partials, write_atomic};
+use super::lock::{FolderLock, LockError};
+use super::manifest::{FileEntry, Hashing, RunManifest};
 use super::observer::{Moment, Observer, run_observed};
 use super::{Playback, Summary, trace};
 use crate::world::World;
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::Path;
 
@@ -95,16 +98,43 @@ pub fn run_recorded(
 }
 
 /// Runs the world and writes `dir/trace.csv`, `dir/playback.json`, `dir/events.jsonl`
-/// and `dir/summary.json` (creating `dir`), each whole or not at all.
+/// and `dir/summary.json` (creating `dir`), each whole or not at all, then `dir/run.json`
+/// naming them as one set; `dir` is locked meanwhile (a second writer is refused).
 pub fn run_to_dir(w: &World, dir: &Path) -> std::io::Result<Summary> {
     Ok(run_to_dir_with_events(w, dir)?.0)
 }
 
 /// As [`run_to_dir`], also returning the run's events.
 pub fn run_to_dir_with_events(w: &World, dir: &Path) -> std::io::Result<(Summary, EventLog)> {
-    std::fs::create_dir_all(dir).map_err(|e| named(e, dir))?;
+    let lock = FolderLock::acquire(dir).map_err(|e| match e {
+        LockError::Held { .. } => std::io::Error::new(std::io::ErrorKind::WouldBlock, e),
+        LockError::Io { source, .. } => named(source, dir),
+    })?;
+    let (s, events, _) = run_to_locked_dir(w, &lock)?;
+    Ok((s, events))
+}
+
+/// What [`run_to_locked_dir`] did beside the run: a takeover of a stale lock, partial
+/// files of dead processes removed.
+pub type Notes = Vec<String>;
+
+/// As [`run_to_dir_with_events`], into the folder `lock` holds; also returns notes to
+/// show (a stale lock taken over, stale partial files removed).
+pub fn run_to_locked_dir(
+    w: &World,
+    lock: &FolderLock,
+) -> std::io::Result<(Summary, EventLog, Notes)> {
+    let dir = lock.dir();
+    let mut notes: Notes = lock.takeover_warning().into_iter().collect();
+    for p in remove_stale_partials(dir)? {
+        notes.push(format!(
+            "removed {}, left by a process that is no longer running",
+            p.display()
+        ));
+    }
+    let mut files = BTreeMap::new();
     let trace_path = dir.join("trace.csv");
-    let mut trace = AtomicFile::create(&trace_path)?;
+    let mut trace = Hashing::new(AtomicFile::create(&trace_path)?);
     let mut recorder = PlaybackRecorder::default();
     let mut events = EventLog::default();
     let s = {
@@ -112,11 +142,18 @@ pub fn run_to_dir_with_events(w: &World, dir: &Path) -> std::io::Result<(Summary
         run_observed(w, &mut [&mut writer, &mut recorder, &mut events])
             .map_err(|e| named(e, &trace_path))?
     };
+    let (trace, entry) = trace.finish();
     trace.commit()?;
+    files.insert("trace.csv".to_string(), entry);
+    let mut put = |name: &str, bytes: Vec<u8>| {
+        files.insert(name.to_string(), FileEntry::of(&bytes));
+        write_atomic(&dir.join(name), bytes)
+    };
     let json = serde_json::to_string(&recorder.playback).map_err(std::io::Error::other)?;
-    write_atomic(&dir.join("playback.json"), json)?;
-    write_atomic(&dir.join("events.jsonl"), events.jsonl())?;
+    put("playback.json", json.into_bytes())?;
+    put("events.jsonl", events.jsonl().into_bytes())?;
     let json = serde_json::to_string_pretty(&s).map_err(std::io::Error::other)?;
-    write_atomic(&dir.join("summary.json"), json + "\n")?;
-    Ok((s, events))
+    put("summary.json", (json + "\n").into_bytes())?;
+    RunManifest::new(files).write(dir)?;
+    Ok((s, events, notes))
 }
