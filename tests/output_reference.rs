@@ -137,6 +137,28 @@ fn summary_json_fields_are_the_documented_ones() {
     ] {
         let dir = run(world, sets, name);
         paths(&read_json(&dir.join(heading)), "", &leaf, &mut seen);
+        // run.json: its fields, and a file entry for each of the run's files.
+        let manifest = read_json(&dir.join("run.json"));
+        let h = "`clearance run`: run.json";
+        let (doc_run, leaves_run) = (self::documented(&doc, h), self::leaves(&doc, h));
+        let mut fields = BTreeSet::new();
+        paths(&manifest, "", &|p| leaves_run.contains(p), &mut fields);
+        assert_same(h, &fields, &doc_run, &[]);
+        let named: Vec<&str> = manifest["files"]
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(String::as_str)
+            .collect();
+        let mut files: Vec<&str> = clearance::run::RUN_FILES.iter().map(|(n, _)| *n).collect();
+        files.sort_unstable();
+        assert_eq!(named, files, "run.json names every file of the run");
+        for (file, entry) in manifest["files"].as_object().unwrap() {
+            let bytes = std::fs::read(dir.join(file)).unwrap();
+            assert_eq!(entry["bytes"], bytes.len() as u64, "{file}");
+            let hash = format!("{:016x}", clearance::run::fnv1a64(&bytes));
+            assert_eq!(entry["fnv1a64"], hash.as_str(), "{file}");
+        }
         let summary = read_json(&dir.join(heading));
         let joints: Vec<String> = summary["joints"]
             .as_array()

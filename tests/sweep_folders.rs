@@ -184,22 +184,21 @@ fn two_runs_into_one_folder_leave_one_runs_files() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("r");
     let o = out.to_str().unwrap();
-    let args = |scheme: &'static str| {
+    // Two runs whose every file differs (trace, playback, events and summary).
+    let args = |duration: &'static str| {
         vec![
             "run",
-            "worlds/crossing.toml",
+            "worlds/paper_circle.toml",
             "--set",
-            "sim.duration=1.0",
-            "--set",
-            scheme,
+            duration,
             "--out",
             o,
         ]
     };
     for _ in 0..3 {
         let (a, b) = (
-            spawn(&args("controller.scheme=\"none\"")),
-            spawn(&args("controller.scheme=\"inequality\"")),
+            spawn(&args("sim.duration=0.5")),
+            spawn(&args("sim.duration=1.0")),
         );
         for r in [a.wait_with_output().unwrap(), b.wait_with_output().unwrap()] {
             let e = err(&r);
@@ -218,15 +217,14 @@ fn two_runs_into_one_folder_leave_one_runs_files() {
     }
 }
 
-/// Runs crossing into `dir` under `scheme` (short).
-fn run_into(dir: &Path, scheme: &str) {
+/// Runs paper_circle into `dir` for `duration` seconds (0.5 and 1.0 differ in every
+/// file: trace, playback, events and summary).
+fn run_into(dir: &Path, duration: f64) {
     let o = clearance(&[
         "run",
-        "worlds/crossing.toml",
+        "worlds/paper_circle.toml",
         "--set",
-        "sim.duration=0.5",
-        "--set",
-        &format!("controller.scheme=\"{scheme}\""),
+        &format!("sim.duration={duration}"),
         "--out",
         dir.to_str().unwrap(),
     ]);
@@ -237,8 +235,15 @@ fn run_into(dir: &Path, scheme: &str) {
 fn plot_view_and_explain_refuse_a_folder_mixing_two_runs() {
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = (dir.path().join("a"), dir.path().join("b"));
-    run_into(&a, "inequality");
-    run_into(&b, "none");
+    run_into(&a, 0.5);
+    run_into(&b, 1.0);
+    for file in ["trace.csv", "playback.json", "events.jsonl", "summary.json"] {
+        assert_ne!(
+            std::fs::read(a.join(file)).unwrap(),
+            std::fs::read(b.join(file)).unwrap(),
+            "{file}: the two runs must differ for the mix to be seen"
+        );
+    }
     let d = a.to_str().unwrap();
     // One run's own files pass.
     for args in [&["plot", d][..], &["view", d][..], &["explain", d][..]] {

@@ -49,7 +49,9 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
     let w = World::load_with(&a.world, &a.sets)?;
     let out = a.out.unwrap_or_else(|| PathBuf::from("out").join(&w.name));
     let lock = clearance::run::FolderLock::acquire(&out).map_err(|e| miette::miette!("{e}"))?;
-    let (s, log, notes) = clearance::run::run_to_locked_dir(&w, &lock)
+    let mut log = clearance::run::EventLog::default();
+    let runner = clearance::run::Runner::new(&w);
+    let (s, notes) = clearance::run::run_into_locked(runner, &lock, &mut [&mut log])
         .into_diagnostic()
         .wrap_err_with(|| format!("while writing {}", out.display()))?;
     for n in notes {

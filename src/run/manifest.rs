@@ -1,7 +1,7 @@
-//! run.json: the manifest of a run folder, written after its other files, naming the run
-//! and each file's length and FNV-1a hash — so a reader can tell when trace.csv,
-//! playback.json, events.jsonl and summary.json are not all of one run (two runs into
-//! one folder, or a rerun stopped half-way) and refuse the mix.
+//! run.json: the manifest of a run folder, written after its other files (those of
+//! [`super::RUN_FILES`]), naming the run and each file's length and FNV-1a hash — so a
+//! reader can tell when they are not all of one run (two runs into one folder, or a rerun
+//! stopped half-way) and refuse the mix.
 
 use super::files::write_atomic;
 use serde::{Deserialize, Serialize};
@@ -11,9 +11,6 @@ use std::path::{Path, PathBuf};
 
 /// The manifest's name inside a run folder.
 pub const MANIFEST: &str = "run.json";
-
-/// The files a run folder holds, as run.json lists them.
-pub const RUN_FILES: [&str; 4] = ["trace.csv", "playback.json", "events.jsonl", "summary.json"];
 
 /// FNV-1a (64 bit) of `bytes`: a fingerprint, not a cryptographic hash.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
@@ -92,7 +89,7 @@ impl FileEntry {
         Self::of_parts(content.len() as u64, fnv1a64(content))
     }
 
-    fn of_parts(bytes: u64, hash: u64) -> Self {
+    pub(super) fn of_parts(bytes: u64, hash: u64) -> Self {
         FileEntry {
             bytes,
             fnv1a64: format!("{hash:016x}"),
@@ -230,9 +227,9 @@ pub fn check_run_files(dir: &Path, names: &[&str]) -> Result<Option<String>, Man
         // Read whole (within the reader's cap for the kind of file): what the check sees
         // is what the command then reads.
         let cap = match *name {
-            "trace.csv" => crate::input::MAX_TRACE_BYTES,
-            "playback.json" => crate::input::MAX_PLAYBACK_BYTES,
-            "events.jsonl" => crate::input::MAX_EVENTS_BYTES,
+            super::TRACE => crate::input::MAX_TRACE_BYTES,
+            super::PLAYBACK => crate::input::MAX_PLAYBACK_BYTES,
+            super::EVENTS => crate::input::MAX_EVENTS_BYTES,
             _ => crate::input::MAX_SUMMARY_BYTES,
         };
         let content = match crate::input::read_capped(&path, cap) {

@@ -19,14 +19,13 @@ pub use events::{Event, EventLog, JOINT_LIMIT_BAND, What, describe, describe_wha
 pub use files::{AtomicFile, named as named_io, remove_stale_partials, write_atomic};
 pub use lock::{FolderLock, Holder, LOCK_FILE, LockError, pid_alive};
 pub use manifest::{
-    FileEntry, Fnv, Hashing, MANIFEST, ManifestError, RUN_FILES, RunManifest, check_run_files,
-    fnv1a64,
+    FileEntry, Fnv, Hashing, MANIFEST, ManifestError, RunManifest, check_run_files, fnv1a64,
 };
 pub use metrics::{HardMoments, SATURATION_RATE_ERROR, StepMetrics};
-pub use observer::{Moment, Observer, run_observed};
+pub use observer::{Moment, Observer, run_observed, run_with};
 pub use outputs::{
-    Notes, PlaybackRecorder, TraceWriter, run, run_recorded, run_to_dir, run_to_dir_with_events,
-    run_to_locked_dir,
+    EVENTS, Notes, OpenRunFile, PLAYBACK, PlaybackRecorder, RUN_FILES, RunFile, SUMMARY, TRACE,
+    TraceWriter, run, run_into, run_into_locked, run_recorded, run_to_dir, run_to_dir_with_events,
 };
 pub use playback::{BodyView, Frame, PackedPose, Playback, ShapeView};
 pub use quantile::quantile;
