@@ -129,10 +129,16 @@ fn view_and_plot_without_or_with_a_bad_events_jsonl() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let n = std::fs::read_to_string(&events).unwrap().lines().count();
     assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("{n} events")));
-    // an old run folder: no events.jsonl
+    // an old run folder: no events.jsonl, and (older still than events) no run.json
     std::fs::remove_file(&events).unwrap();
+    std::fs::remove_file(dir.path().join("run.json")).unwrap();
     let o = clearance(&["view", d, "-o", p]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("no run.json"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     assert!(
         String::from_utf8_lossy(&o.stdout).contains("no events.jsonl: no timeline marks"),
         "{}",

@@ -479,3 +479,24 @@ fn shard_auto_refuses_slurm_and_kubernetes_variables_that_disagree() {
     assert!(e.contains("shard 0/2") && e.contains("index 1 of 2"), "{e}");
     assert!(!out.join("runs.jsonl").exists());
 }
+
+#[test]
+fn the_library_refuses_a_held_run_folder_and_writes_nothing_there() {
+    let dir = tempfile::tempdir().unwrap();
+    let world = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/crossing.toml");
+    let w = clearance::World::load_with(world, &["sim.duration=0.1".to_string()]).unwrap();
+    let lock = FolderLock::acquire(dir.path()).unwrap();
+    let e = clearance::run::run_to_dir(&w, dir.path()).unwrap_err();
+    assert_eq!(e.kind(), std::io::ErrorKind::WouldBlock, "{e}");
+    let me = format!("in use by pid {}", std::process::id());
+    assert!(e.to_string().contains(&me), "{e}");
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, [LOCK_FILE], "nothing written into a held folder");
+    drop(lock);
+    clearance::run::run_to_dir(&w, dir.path()).unwrap();
+    let files: Vec<&str> = clearance::run::RUN_FILES.iter().map(|(n, _)| *n).collect();
+    assert_eq!(check_run_files(dir.path(), &files).unwrap(), None);
+}
