@@ -184,7 +184,8 @@ fn two_runs_into_one_folder_leave_one_runs_files() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("r");
     let o = out.to_str().unwrap();
-    // Two runs whose every file differs (trace, playback, events and summary).
+    // Two runs whose every file differs, each long enough (about 0.3 s of wall time
+    // here) that the second starts while the first writes: one is refused.
     let args = |duration: &'static str| {
         vec![
             "run",
@@ -195,25 +196,35 @@ fn two_runs_into_one_folder_leave_one_runs_files() {
             o,
         ]
     };
-    for _ in 0..3 {
+    for round in 0..3 {
         let (a, b) = (
-            spawn(&args("sim.duration=0.5")),
-            spawn(&args("sim.duration=1.0")),
+            spawn(&args("sim.duration=30")),
+            spawn(&args("sim.duration=31")),
         );
-        for r in [a.wait_with_output().unwrap(), b.wait_with_output().unwrap()] {
-            let e = err(&r);
-            assert!(
-                matches!(r.status.code(), Some(0 | 1))
-                    || (r.status.code() == Some(2) && e.contains("in use by pid")),
-                "{e}"
-            );
-        }
+        let outs = [a.wait_with_output().unwrap(), b.wait_with_output().unwrap()];
+        let ran: Vec<usize> = (0..2)
+            .filter(|&i| matches!(outs[i].status.code(), Some(0 | 1)))
+            .collect();
+        let errs: Vec<String> = outs.iter().map(err).collect();
+        assert_eq!(ran.len(), 1, "round {round}: {errs:?}");
+        let refused = &outs[1 - ran[0]];
+        assert_eq!(refused.status.code(), Some(2), "round {round}: {errs:?}");
+        let e = err(refused);
+        assert!(
+            e.contains("in use by pid") && e.contains(o),
+            "round {round}: {e}"
+        );
         let names = ["trace.csv", "playback.json", "events.jsonl", "summary.json"];
         assert_eq!(
             check_run_files(&out, &names).unwrap(),
             None,
             "one run's files"
         );
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        let want = [30.0, 31.0][ran[0]];
+        assert_eq!(summary["duration"], want, "round {round}: the winner's run");
     }
 }
 
