@@ -48,9 +48,15 @@ pub(crate) fn check(a: CheckArgs) -> Result<ExitCode> {
 pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
     let w = World::load_with(&a.world, &a.sets)?;
     let out = a.out.unwrap_or_else(|| PathBuf::from("out").join(&w.name));
-    let (s, log) = clearance::run::run_to_dir_with_events(&w, &out)
+    let lock = clearance::run::FolderLock::acquire(&out).map_err(|e| miette::miette!("{e}"))?;
+    let mut log = clearance::run::EventLog::default();
+    let runner = clearance::run::Runner::new(&w);
+    let (s, notes) = clearance::run::run_into_locked(runner, &lock, &mut [&mut log])
         .into_diagnostic()
         .wrap_err_with(|| format!("while writing {}", out.display()))?;
+    for n in notes {
+        eprintln!("warning: {n}");
+    }
     outln!(
         "world {} — scheme {}, solver {}, engine {}",
         s.world,
@@ -153,7 +159,7 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
         }
     }
     outln!(
-        "  wrote {}/summary.json, trace.csv, playback.json and events.jsonl (clearance explain {} for the whole story)",
+        "  wrote {}/summary.json, trace.csv, playback.json, events.jsonl and run.json (clearance explain {} for the whole story)",
         out.display(),
         out.display()
     )?;

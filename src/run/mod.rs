@@ -3,6 +3,8 @@
 
 mod events;
 mod files;
+mod lock;
+mod manifest;
 mod metrics;
 mod observer;
 mod outputs;
@@ -14,12 +16,16 @@ pub mod trace;
 mod verdict;
 
 pub use events::{Event, EventLog, JOINT_LIMIT_BAND, What, describe, describe_what, short, story};
-pub use files::{AtomicFile, write_atomic};
+pub use files::{AtomicFile, remove_stale_partials, write_atomic};
+pub use lock::{FolderLock, Holder, LOCK_FILE, LockError, pid_alive};
+pub use manifest::{
+    FileEntry, Fnv, Hashing, MANIFEST, ManifestError, RunManifest, check_run_files, fnv1a64,
+};
 pub use metrics::{HardestSteps, SATURATION_RATE_ERROR, StepMetrics};
 pub use observer::{Moment, Observer, run_observed, run_with};
 pub use outputs::{
-    EVENTS, OpenRunFile, PLAYBACK, PlaybackRecorder, RUN_FILES, RunFile, SUMMARY, TRACE,
-    TraceWriter, run, run_into, run_recorded, run_to_dir, run_to_dir_with_events,
+    EVENTS, Notes, OpenRunFile, PLAYBACK, PlaybackRecorder, RUN_FILES, RunFile, SUMMARY, TRACE,
+    TraceWriter, run, run_into, run_into_locked, run_recorded, run_to_dir, run_to_dir_with_events,
 };
 pub use playback::{BodyView, Frame, PackedPose, Playback, ShapeView};
 pub use quantile::quantile;

@@ -3,6 +3,7 @@
 
 use super::RunFile;
 use crate::run::files::write_atomic;
+use crate::run::manifest::FileEntry;
 use crate::run::observer::{Moment, Observer};
 use crate::run::{EventLog, Summary};
 use std::path::{Path, PathBuf};
@@ -35,7 +36,9 @@ impl Observer for EventsFile {
 }
 
 impl RunFile for EventsFile {
-    fn write(&mut self, _summary: &Summary) -> std::io::Result<()> {
-        write_atomic(&self.path, self.log.jsonl())
+    fn write(&mut self, _summary: &Summary) -> std::io::Result<FileEntry> {
+        let jsonl = self.log.jsonl();
+        write_atomic(&self.path, &jsonl)?;
+        Ok(FileEntry::of(jsonl.as_bytes()))
     }
 }

@@ -1,6 +1,7 @@
 //! A run's files, each an [`Observer`] of the run registered in [`RUN_FILES`]: trace.csv,
-//! playback.json, events.jsonl and summary.json (written last). A new output is one file
-//! here implementing [`RunFile`] and one line in [`RUN_FILES`].
+//! playback.json, events.jsonl and summary.json, then run.json naming them as one set
+//! ([`RunManifest`]). A new output is one file here implementing [`RunFile`] and one line
+//! in [`RUN_FILES`]; the folder is locked ([`FolderLock`]) while they are written.
 
 mod events_jsonl;
 mod playback_json;
@@ -11,10 +12,13 @@ pub use playback_json::PlaybackRecorder;
 pub use trace_csv::TraceWriter;
 
 use super::events::EventLog;
-use super::files::named;
+use super::files::{named, remove_stale_partials};
+use super::lock::{FolderLock, LockError};
+use super::manifest::{FileEntry, RunManifest};
 use super::observer::{Observer, run_observed, run_with};
 use super::{Playback, Runner, Summary};
 use crate::world::World;
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::Path;
 
@@ -30,8 +34,9 @@ pub const SUMMARY: &str = "summary.json";
 /// One file of a run folder: it watches the run, and writes itself (whole or not at all)
 /// once the run ended.
 pub trait RunFile: Observer {
-    /// Puts the file in place, after every observer heard the summary.
-    fn write(&mut self, summary: &Summary) -> std::io::Result<()>;
+    /// Puts the file in place, after every observer heard the summary; returns the
+    /// length and hash of what it wrote, for run.json.
+    fn write(&mut self, summary: &Summary) -> std::io::Result<FileEntry>;
 }
 
 /// Opens one run file in a folder.
@@ -70,7 +75,8 @@ pub fn run_recorded(
     Ok((s, recorder.playback))
 }
 
-/// Runs the world and writes every file of [`RUN_FILES`] into `dir` (creating it).
+/// Runs the world and writes every file of [`RUN_FILES`] and run.json into `dir`
+/// (creating it, locked meanwhile: a second writer is refused).
 pub fn run_to_dir(w: &World, dir: &Path) -> std::io::Result<Summary> {
     run_into(Runner::new(w), dir, &mut [])
 }
@@ -82,14 +88,40 @@ pub fn run_to_dir_with_events(w: &World, dir: &Path) -> std::io::Result<(Summary
     Ok((s, events))
 }
 
-/// Runs `runner` to its end, writing every file of [`RUN_FILES`] into `dir` (creating
-/// it), with the caller's `extra` observers watching too.
+/// Runs `runner` to its end, writing every file of [`RUN_FILES`] and run.json into `dir`
+/// (creating it), with the caller's `extra` observers watching too. `dir` is locked for
+/// the run: a folder another process writes is refused (`WouldBlock`, naming the holder).
 pub fn run_into(
     runner: Runner,
     dir: &Path,
     extra: &mut [&mut dyn Observer],
 ) -> std::io::Result<Summary> {
-    std::fs::create_dir_all(dir).map_err(|e| named(e, dir))?;
+    let lock = FolderLock::acquire(dir).map_err(|e| match e {
+        LockError::Held { .. } => std::io::Error::new(std::io::ErrorKind::WouldBlock, e),
+        LockError::Io { source, .. } => named(source, dir),
+    })?;
+    Ok(run_into_locked(runner, &lock, extra)?.0)
+}
+
+/// What [`run_into_locked`] did beside the run, to show as warnings: a stale lock taken
+/// over, partial files of dead processes removed.
+pub type Notes = Vec<String>;
+
+/// As [`run_into`], into the folder `lock` holds (so the caller can report a refused lock
+/// as it likes); also returns the [`Notes`].
+pub fn run_into_locked(
+    runner: Runner,
+    lock: &FolderLock,
+    extra: &mut [&mut dyn Observer],
+) -> std::io::Result<(Summary, Notes)> {
+    let dir = lock.dir();
+    let mut notes: Notes = lock.takeover_warning().into_iter().collect();
+    for p in remove_stale_partials(dir)? {
+        notes.push(format!(
+            "removed {}, left by a process that is no longer running",
+            p.display()
+        ));
+    }
     let mut files = RUN_FILES
         .iter()
         .map(|(_, open)| open(dir))
@@ -104,8 +136,10 @@ pub fn run_into(
         }
         run_with(runner, &mut observers)?
     };
-    for f in files.iter_mut() {
-        f.write(&s)?;
+    let mut entries = BTreeMap::new();
+    for ((name, _), f) in RUN_FILES.iter().zip(files.iter_mut()) {
+        entries.insert(name.to_string(), f.write(&s)?);
     }
-    Ok(s)
+    RunManifest::new(entries).write(dir)?;
+    Ok((s, notes))
 }

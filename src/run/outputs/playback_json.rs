@@ -3,6 +3,7 @@
 
 use super::RunFile;
 use crate::run::files::write_atomic;
+use crate::run::manifest::FileEntry;
 use crate::run::observer::{Moment, Observer};
 use crate::run::{Playback, Summary};
 use std::path::{Path, PathBuf};
@@ -57,8 +58,9 @@ impl Observer for PlaybackFile {
 }
 
 impl RunFile for PlaybackFile {
-    fn write(&mut self, _summary: &Summary) -> std::io::Result<()> {
+    fn write(&mut self, _summary: &Summary) -> std::io::Result<FileEntry> {
         let json = serde_json::to_string(&self.recorder.playback).map_err(std::io::Error::other)?;
-        write_atomic(&self.path, json)
+        write_atomic(&self.path, &json)?;
+        Ok(FileEntry::of(json.as_bytes()))
     }
 }

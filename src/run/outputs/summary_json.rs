@@ -4,6 +4,7 @@
 use super::RunFile;
 use crate::run::Summary;
 use crate::run::files::write_atomic;
+use crate::run::manifest::FileEntry;
 use crate::run::observer::{Moment, Observer};
 use std::path::{Path, PathBuf};
 
@@ -25,8 +26,9 @@ impl Observer for SummaryFile {
 }
 
 impl RunFile for SummaryFile {
-    fn write(&mut self, summary: &Summary) -> std::io::Result<()> {
-        let json = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)?;
-        write_atomic(&self.0, json + "\n")
+    fn write(&mut self, summary: &Summary) -> std::io::Result<FileEntry> {
+        let json = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)? + "\n";
+        write_atomic(&self.0, &json)?;
+        Ok(FileEntry::of(json.as_bytes()))
     }
 }

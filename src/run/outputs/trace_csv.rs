@@ -3,6 +3,7 @@
 
 use super::RunFile;
 use crate::run::files::{AtomicFile, named};
+use crate::run::manifest::{FileEntry, Hashing};
 use crate::run::observer::{Moment, Observer};
 use crate::run::{Summary, trace};
 use std::io::Write;
@@ -44,12 +45,15 @@ impl<W: Write> Observer for TraceWriter<W> {
 }
 
 /// dir/trace.csv, streamed beside its place and put there when the run ends.
-struct TraceFile(PathBuf, Option<TraceWriter<AtomicFile>>);
+struct TraceFile(PathBuf, Option<TraceWriter<Hashing<AtomicFile>>>);
 
 pub(super) fn open(dir: &Path) -> std::io::Result<Box<dyn RunFile>> {
     let path = dir.join(super::TRACE);
     let file = AtomicFile::create(&path)?;
-    Ok(Box::new(TraceFile(path, Some(TraceWriter::new(file)))))
+    Ok(Box::new(TraceFile(
+        path,
+        Some(TraceWriter::new(Hashing::new(file))),
+    )))
 }
 
 impl Observer for TraceFile {
@@ -65,10 +69,12 @@ impl Observer for TraceFile {
 }
 
 impl RunFile for TraceFile {
-    fn write(&mut self, _summary: &Summary) -> std::io::Result<()> {
-        match self.1.take() {
-            Some(w) => w.out.commit(),
-            None => Ok(()),
-        }
+    fn write(&mut self, _summary: &Summary) -> std::io::Result<FileEntry> {
+        let w = self.1.take().ok_or_else(|| {
+            std::io::Error::other(format!("{}: already written", self.0.display()))
+        })?;
+        let (file, entry) = w.out.finish();
+        file.commit()?;
+        Ok(entry)
     }
 }
