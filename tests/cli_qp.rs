@@ -1,29 +1,8 @@
 //! `clearance qp`: JSON Lines in, one result per line out, bad lines named.
 
-use std::io::Write;
-use std::process::{Command, Stdio};
+mod common;
 
-fn run_qp(solver: &str, input: &str) -> (String, String, i32) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_clearance"))
-        .args(["qp", "--solver", solver])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    (
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-        out.status.code().unwrap(),
-    )
-}
+use common::clearance_qp as run_qp;
 
 const GOOD: &str =
     r#"{"A":[[1,1]],"b":[1],"F":[[1,0],[0,1]],"lower":[0.7,null],"upper":[null,null]}"#;

@@ -3,24 +3,15 @@
 //! is proven infeasible on the QP as posed — for every solver, in the library and in
 //! `clearance qp`. The controller still treats dependent rows as "not built".
 
+mod common;
+
 use clearance::qp::{Qp, proves_infeasible};
-use clearance::robot::Robot;
 use clearance::solver::samples::random_qp;
 use clearance::solver::{NetworkSettings, SolverKind, Status};
+use common::pa10;
 use nalgebra::{DMatrix, DVector};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use std::io::Write;
-use std::process::{Command, Stdio};
-
-fn pa10() -> Robot {
-    Robot::from_urdf_file(
-        concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/pa10.urdf"),
-        None,
-        None,
-    )
-    .unwrap()
-}
 
 /// `qp` with one more equality row: `w`-weighted sum of its rows, right-hand side the
 /// same sum plus `shift` (0: redundant; otherwise contradictory).
@@ -95,26 +86,12 @@ fn the_controller_still_does_not_build_dependent_rows() {
 
 /// `clearance qp --solver SOLVER` on `input`: (stdout lines, exit code).
 fn qp_cli(solver: &str, input: &str) -> (Vec<serde_json::Value>, i32) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_clearance"))
-        .args(["qp", "--solver", solver])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    let lines = String::from_utf8(out.stdout)
-        .unwrap()
+    let (out, _, code) = common::clearance_qp(solver, input);
+    let lines = out
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    (lines, out.status.code().unwrap())
+    (lines, code)
 }
 
 #[test]

@@ -36,25 +36,25 @@ fn at_1_khz_smooth_activation_tracks_where_the_step_form_saturates_the_motors() 
         "{}",
         smooth.max_tracking_error
     );
-    assert_eq!(smooth.hard_moments.saturated_steps, 0);
+    assert_eq!(smooth.hardest_steps.saturated_steps, 0);
     // The paper's form, in the same world: the finding is the contrast.
     let step = summary("paper_circle", &["sim.dt=0.001"]);
     assert!(step.collision_free);
     assert!(
-        step.hard_moments.saturated_steps > 100,
+        step.hardest_steps.saturated_steps > 100,
         "{:?}",
-        step.hard_moments
+        step.hardest_steps
     );
     assert!(step.max_tracking_error > 3.0 * smooth.max_tracking_error.max(1e-4));
     let (a_smooth, a_step) = (
-        max(&smooth.hard_moments.max_joint_acceleration),
-        max(&step.hard_moments.max_joint_acceleration),
+        max(&smooth.hardest_steps.max_joint_acceleration),
+        max(&step.hardest_steps.max_joint_acceleration),
     );
     assert!(
         a_smooth * 5.0 < a_step,
         "smooth {a_smooth}, step {a_step} rad/s²"
     );
-    assert!(smooth.hard_moments.row_switches * 20 < step.hard_moments.row_switches);
+    assert!(smooth.hardest_steps.row_switches * 20 < step.hardest_steps.row_switches);
 }
 
 #[test]
@@ -69,8 +69,8 @@ fn every_moving_world_at_1_khz_is_clear_smooth_and_within_the_motors() {
             "{name}: {}",
             s.max_tracking_error
         );
-        assert_eq!(s.hard_moments.saturated_steps, 0, "{name}");
-        let per_obstacle = s.hard_moments.row_switches_per_second / w.obstacles.len() as f64;
+        assert_eq!(s.hardest_steps.saturated_steps, 0, "{name}");
+        let per_obstacle = s.hardest_steps.row_switches_per_second / w.obstacles.len() as f64;
         assert!(
             per_obstacle <= 1.0,
             "{name}: {per_obstacle} switches/s per obstacle"
@@ -263,7 +263,7 @@ fn acceleration_bounds_keep_every_command_step_within_reach() {
     for name in ["crossing", "paper_circle"] {
         let s = summary(name, &["sim.dt=0.001", &set]);
         for (k, (got, lim)) in s
-            .hard_moments
+            .hardest_steps
             .max_joint_acceleration
             .iter()
             .zip(a)
@@ -380,9 +380,9 @@ fn the_damper_scheme_runs_everywhere_a_scheme_does() {
         "crossing",
         &["controller.scheme=damper", "sim.engine=kinematic"],
     );
-    assert_eq!(k.hard_moments.saturated_steps, 0);
-    assert_eq!(k.hard_moments.rate_error_rms, 0.0);
-    assert!(k.hard_moments.row_switches > 0);
+    assert_eq!(k.hardest_steps.saturated_steps, 0);
+    assert_eq!(k.hardest_steps.rate_error_rms, 0.0);
+    assert!(k.hardest_steps.row_switches > 0);
 }
 
 #[test]

@@ -2,20 +2,14 @@
 //! at most dt/ε steps per control period): the same answers as the polished solver on
 //! the bench QP sets, and the paper world run that way reporting its iteration figures.
 
-use clearance::robot::Robot;
+mod common;
+
+use common::pa10;
+
 use clearance::run::run;
 use clearance::solver::samples;
 use clearance::solver::{NetworkSettings, Sdnn, Solver, Status};
 use clearance::world::World;
-
-fn pa10() -> Robot {
-    Robot::from_urdf_file(
-        concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/pa10.urdf"),
-        None,
-        None,
-    )
-    .unwrap()
-}
 
 #[test]
 fn polished_and_plain_euler_sdnn_agree_on_the_bench_sets() {

@@ -2,20 +2,15 @@
 //! tool positions of the chain the paper's data fits, Jacobians against finite
 //! differences, and URDF errors.
 
+mod common;
+
+use common::pa10;
+
 use clearance::robot::{Robot, RobotError};
 use nalgebra::{Point3, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
-
-fn pa10() -> Robot {
-    Robot::from_urdf_file(
-        concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/pa10.urdf"),
-        None,
-        None,
-    )
-    .expect("bundled PA10 loads")
-}
 
 const THETA0: [f64; 7] = [0.0, -PI / 4.0, 0.0, PI / 2.0, 0.0, -PI / 4.0, 0.0];
 

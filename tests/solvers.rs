@@ -1,6 +1,10 @@
 //! The three solvers on random QPs of the paper's sizes: agreement with Clarabel,
 //! constraint satisfaction, infeasibility reports, and warm start.
 
+mod common;
+
+use common::pa10;
+
 use clearance::qp::{Qp, QpError};
 use clearance::robot::Robot;
 use clearance::solver::samples::{self, random_qp};
@@ -8,15 +12,6 @@ use clearance::solver::{NetworkSettings, SolverKind, Status};
 use nalgebra::{DMatrix, DVector};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-
-fn pa10() -> Robot {
-    Robot::from_urdf_file(
-        concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/pa10.urdf"),
-        None,
-        None,
-    )
-    .unwrap()
-}
 
 fn settings() -> NetworkSettings {
     NetworkSettings {

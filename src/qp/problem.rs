@@ -205,16 +205,7 @@ impl Qp {
         lower: DVector<f64>,
         upper: DVector<f64>,
     ) -> Result<Qp, QpError> {
-        Qp {
-            cost: None,
-            linear: None,
-            a,
-            b,
-            f,
-            lower,
-            upper,
-        }
-        .validated()
+        Qp::with_parts(None, None, a, b, f, lower, upper)
     }
 
     /// Sets Q and q, then validates again.

@@ -93,7 +93,7 @@ impl SchemeComparison {
         );
         for r in &self.runs {
             let m = &r.summary;
-            let h = &m.hard_moments;
+            let h = &m.hardest_steps;
             s += &format!(
                 "| {} | {} | {} | {} | {} | {:.2} | {:.3} | {:.3} | {:.4} | {:.3} | {} / {} / {} of {} | {} | {:.1} / {} | {:.1} | {:.0} | {} | {:.1e} | {:.2} |\n",
                 r.scheme,

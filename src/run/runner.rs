@@ -435,7 +435,7 @@ impl<'w> Runner<'w> {
         s.min_clearance.overall = self.per_obstacle.iter().copied().fold(FAR, f64::min);
         s.wall_time = self.start.elapsed().as_secs_f64();
         s.realtime_factor = s.duration / s.wall_time.max(1e-9);
-        s.hard_moments = self.tally.finish(s.duration);
+        s.hardest_steps = self.tally.finish(s.duration);
         s.control_time_us = ControlTime::of(self.control_times);
         s.measure_time_us = ControlTime::of(self.measure_times);
         s.min_self_clearance = (self.min_self_clearance < FAR).then_some(self.min_self_clearance);

@@ -230,7 +230,7 @@ pub struct Summary {
     /// Row switches, command jumps, saturation, rate error, time off the task: the
     /// run's hardest steps (flattened into summary.json's top level).
     #[serde(flatten)]
-    pub hard_moments: HardestSteps,
+    pub hardest_steps: HardestSteps,
     /// The controller's step [µs]: from the sensed measurement and the goal to the
     /// command — Jacobians, critical points, the QP, its solve and check, the fallbacks.
     /// The distance queries are not in it: they run in the engine's measurement.

@@ -27,7 +27,7 @@ pub fn band_of(speed: f64) -> usize {
 
 /// One variant's figures over a set of runs (all, or one speed band).
 #[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct Row {
+pub struct BandFigures {
     /// "all" or the band's label.
     pub label: String,
     /// Runs that finished.
@@ -68,7 +68,7 @@ fn median(mut v: Vec<f64>) -> f64 {
     quantile(&v, 0.5).unwrap_or(0.0)
 }
 
-fn row(label: &str, runs: &[&RunRecord]) -> Row {
+fn row(label: &str, runs: &[&RunRecord]) -> BandFigures {
     let n = runs.len();
     let collisions = runs.iter().filter(|r| r.contact()).count();
     let mean = |f: fn(&RunRecord) -> f64| {
@@ -88,7 +88,7 @@ fn row(label: &str, runs: &[&RunRecord]) -> Row {
     for t in time.values_mut() {
         *t = if total > 0.0 { *t / total } else { 0.0 };
     }
-    Row {
+    BandFigures {
         label: label.into(),
         runs: n,
         mean_max_speed: mean(|r| r.params.as_ref().map_or(0.0, |p| p.max_speed)),
@@ -157,9 +157,9 @@ pub struct VariantFigures {
     /// Its `--set` overrides.
     pub sets: Vec<String>,
     /// Over all its finished runs.
-    pub overall: Row,
+    pub overall: BandFigures,
     /// Per speed band with runs.
-    pub by_speed: Vec<Row>,
+    pub by_speed: Vec<BandFigures>,
 }
 
 /// The whole comparison (comparison.json).
@@ -253,7 +253,8 @@ impl Comparison {
             p.as_ref()
                 .map_or("–".to_string(), |p| format!("{:.2}", 1e3 * pick(p)))
         };
-        let share = |r: &Row, a: &str| 100.0 * r.safe_action_share.get(a).copied().unwrap_or(0.0);
+        let share =
+            |r: &BandFigures, a: &str| 100.0 * r.safe_action_share.get(a).copied().unwrap_or(0.0);
         let mut s = String::from(
             "| variant | runs | engaged | contact rate, all runs (95 % CI) | contact rate, engaged runs (95 % CI) | self-collisions | min clearance p5 / p50 [mm] | max tracking error p50 / p95 [mm] | row switches / run | saturated steps / run | time in track / avoid / relax / hold [%] | rejected answers | control step p50 / p99 [µs] |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         );

@@ -11,7 +11,7 @@ impl Comparison {
     pub fn chart(&self) -> Chart {
         let mut series = Vec::new();
         for (i, v) in self.variants.iter().enumerate() {
-            let at = |r: &super::Row| r.mean_max_speed;
+            let at = |r: &super::BandFigures| r.mean_max_speed;
             series.push(Series {
                 label: v.name.clone(),
                 points: v
@@ -28,7 +28,7 @@ impl Comparison {
                     .map(|r| (at(r), r.collision_ci95.0, r.collision_ci95.1))
                     .collect(),
             });
-            let engaged = |r: &super::Row| r.outcomes.engaged_contact;
+            let engaged = |r: &super::BandFigures| r.outcomes.engaged_contact;
             series.push(Series {
                 label: String::new(),
                 points: v

@@ -30,7 +30,7 @@ mod variants;
 
 pub use claim::{Claim, claim, claim_top};
 pub use comparison::{
-    Comparison, Paired, Row, SPEED_BANDS, VariantFigures, band_of, compare, mcnemar_exact,
+    BandFigures, Comparison, Paired, SPEED_BANDS, VariantFigures, band_of, compare, mcnemar_exact,
 };
 pub use error::SweepError;
 pub use generate::{Scenario, ScenarioParams, scenario};

@@ -115,17 +115,17 @@ impl RunRecord {
             infeasible_steps: s.infeasible_steps,
             not_converged_steps: s.not_converged_steps,
             rejected_answers: s.rejected_answers,
-            row_switches: s.hard_moments.row_switches,
+            row_switches: s.hardest_steps.row_switches,
             max_joint_acceleration: s
-                .hard_moments
+                .hardest_steps
                 .max_joint_acceleration
                 .iter()
                 .copied()
                 .fold(0.0, f64::max),
-            saturated_steps: s.hard_moments.saturated_steps,
-            rate_error_rms: s.hard_moments.rate_error_rms,
-            safe_action_time: s.hard_moments.safe_action_time.clone(),
-            longest_off_task: s.hard_moments.longest_off_task,
+            saturated_steps: s.hardest_steps.saturated_steps,
+            rate_error_rms: s.hardest_steps.rate_error_rms,
+            safe_action_time: s.hardest_steps.safe_action_time.clone(),
+            longest_off_task: s.hardest_steps.longest_off_task,
             final_tracking_error: Some(s.final_tracking_error),
             max_orientation_error: s.max_orientation_error,
             control_time_us: s.control_time_us,

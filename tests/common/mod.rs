@@ -2,8 +2,44 @@
 //! crate compiles this module and uses some of it.
 #![allow(dead_code)]
 
+use clearance::robot::Robot;
 use clearance::world::World;
-use std::process::{Command, Output};
+use std::io::Write;
+use std::process::{Command, Output, Stdio};
+
+/// The bundled PA10-7C (`urdf/pa10.urdf`).
+pub(crate) fn pa10() -> Robot {
+    Robot::from_urdf_file(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/pa10.urdf"),
+        None,
+        None,
+    )
+    .expect("the bundled PA10 loads")
+}
+
+/// Runs `clearance qp --solver SOLVER` with `input` on its standard input: (stdout,
+/// stderr, exit code).
+pub(crate) fn clearance_qp(solver: &str, input: &str) -> (String, String, i32) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_clearance"))
+        .args(["qp", "--solver", solver])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    (
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+        out.status.code().unwrap(),
+    )
+}
 
 /// The bundled world `worlds/<name>.toml` with `sets` applied (as `--set KEY=VALUE`);
 /// panics with the world's error, naming it.
