@@ -179,3 +179,41 @@ fn a_copied_world_whose_urdf_is_not_there_says_paths_are_relative_to_it() {
         "{flat}"
     );
 }
+
+#[test]
+fn run_ends_with_the_commands_that_show_it_and_they_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("paper");
+    let out_s = out.to_str().unwrap();
+    let bin = env!("CARGO_BIN_EXE_clearance");
+    let world = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/paper_circle.toml");
+    let o = Command::new(bin)
+        .args(["run", world, "--out", out_s, "--set", "sim.duration=0.5"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let last = stdout.lines().last().unwrap_or("");
+    let view = format!("clearance view {out_s} ");
+    let plot = format!("clearance plot {out_s} ");
+    assert!(last.contains(&view) && last.contains(&plot), "{last}");
+    // The printed commands do what the line says.
+    let v = Command::new(bin).args(["view", out_s]).output().unwrap();
+    assert_eq!(
+        v.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&v.stderr)
+    );
+    assert!(out.join("playback.html").is_file());
+    let p = Command::new(bin).args(["plot", out_s]).output().unwrap();
+    assert_eq!(
+        p.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&p.stderr)
+    );
+    for fig in ["fig5_path", "fig7_clearance", "fig9_objective"] {
+        assert!(out.join(format!("{fig}.svg")).is_file(), "{fig}");
+    }
+}

@@ -163,6 +163,12 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
         out.display(),
         out.display()
     )?;
+    outln!(
+        "  see it: clearance view {} (writes {}, a 3D playback to open in a browser); clearance plot {} (the paper's figures)",
+        out.display(),
+        out.join("playback.html").display(),
+        out.display()
+    )?;
     Ok(if s.passed() {
         ExitCode::SUCCESS
     } else {
