@@ -17,34 +17,34 @@ use std::path::Path;
 /// readers.
 pub const MAX_INPUT_MAGNITUDE: f64 = 1e6;
 
-/// Largest world file read [bytes] (the bundled ones are under 10 kB).
+/// Largest world file read \[bytes\] (the bundled ones are under 10 kB).
 pub const MAX_WORLD_BYTES: u64 = 16 << 20;
 
-/// Largest URDF file read [bytes]: far above any real robot description, and a bound
+/// Largest URDF file read \[bytes\]: far above any real robot description, and a bound
 /// on the memory a wrong path (a log, a disk image) can take.
 pub const MAX_URDF_BYTES: u64 = 64 << 20;
 
-/// Largest mesh file read [bytes]; what a mesh may hold once read is bounded by
+/// Largest mesh file read \[bytes\]; what a mesh may hold once read is bounded by
 /// [`crate::robot::MAX_MESH_TRIANGLES`], [`crate::robot::MAX_MESH_POSITIONS`] and
 /// [`crate::robot::MAX_MESH_VERTICES`].
 pub const MAX_MESH_BYTES: u64 = 256 << 20;
 
-/// Largest trace.csv read back (`plot`) [bytes]: a 1 000 000-step run (the most a
+/// Largest trace.csv read back (`plot`) \[bytes\]: a 1 000 000-step run (the most a
 /// world may ask) of the paper's world (7 joints, 42 columns, 446 bytes a row) writes
 /// 0.45 GB.
 pub const MAX_TRACE_BYTES: u64 = 2 << 30;
 
-/// Largest playback.json read back (`view`, `plot`) [bytes]: the paper's world writes
+/// Largest playback.json read back (`view`, `plot`) \[bytes\]: the paper's world writes
 /// 241 bytes a step, 0.24 GB for 1 000 000 steps.
 pub const MAX_PLAYBACK_BYTES: u64 = 2 << 30;
 
-/// Largest events.jsonl read back (`view`, `plot`, `explain`) [bytes].
+/// Largest events.jsonl read back (`view`, `plot`, `explain`) \[bytes\].
 pub const MAX_EVENTS_BYTES: u64 = 1 << 30;
 
-/// Largest summary.json or sweep.json read back [bytes] (they are a few kB).
+/// Largest summary.json or sweep.json read back \[bytes\] (they are a few kB).
 pub const MAX_SUMMARY_BYTES: u64 = 64 << 20;
 
-/// Largest runs.jsonl read (`stress --resume`, `stress-report`) [bytes]: the most runs a
+/// Largest runs.jsonl read (`stress --resume`, `stress-report`) \[bytes\]: the most runs a
 /// sweep may plan (10 million) at about 0.9 kB a record (stress_fast's) is 9 GB. The
 /// file is read whole, so reporting a sweep that large takes that much memory.
 pub const MAX_RUNS_BYTES: u64 = 16 << 30;
@@ -72,9 +72,9 @@ pub enum ReadError {
     /// The file is over the cap for its kind.
     #[error("the file has {size} bytes; expected at most {max}")]
     TooLarge {
-        /// Its size (or what was read of it) [bytes].
+        /// Its size (or what was read of it) \[bytes\].
         size: u64,
-        /// The cap [bytes].
+        /// The cap \[bytes\].
         max: u64,
     },
     /// The file is not UTF-8 text (for [`read_text`]).

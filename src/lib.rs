@@ -5,7 +5,7 @@
 //! The modules are layers; each imports only those above it in this list:
 //! [`robot`] and [`trajectory`] and [`qp`] → [`scheme`] and [`solver`] → [`control`]
 //! (one step from a [`Sensed`] snapshot) → [`physics`] (the engines, and the judge's [`Truth`]) → [`world`] (world
-//! files) → [`run`] (the loop, judging, outputs) → [`report`] → [`stress`]. Beneath them
+//! files) → [`mod@run`] (the loop, judging, outputs) → [`report`] → [`stress`]. Beneath them
 //! all, [`input`] holds the bounds every input file is read within (the physical range
 //! of numbers, each kind of file's size cap) and the one guarded reader.
 //!

@@ -5,18 +5,18 @@
 use crate::robot::Robot;
 use nalgebra::{Isometry3, Point3, Vector3};
 
-/// Largest distance measured between a link and an obstacle [m]; beyond it the
+/// Largest distance measured between a link and an obstacle \[m\]; beyond it the
 /// clearance is reported as this value.
 pub const FAR: f64 = 100.0;
 
 /// The signed distance between two shapes, with witness points and the unit normal.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Proximity {
-    /// Signed distance [m], negative when penetrating.
+    /// Signed distance \[m\], negative when penetrating.
     pub distance: f64,
-    /// Closest point on shape 1 (world) [m].
+    /// Closest point on shape 1 (world) \[m\].
     pub point1: Point3<f64>,
-    /// Closest point on shape 2 (world) [m].
+    /// Closest point on shape 2 (world) \[m\].
     pub point2: Point3<f64>,
     /// Unit normal pointing from shape 2 toward shape 1.
     pub normal: Vector3<f64>,
@@ -34,7 +34,7 @@ pub struct PairDistance {
     pub obstacle: usize,
     /// The closest points and normal.
     pub proximity: Proximity,
-    /// Radius of the link shape involved [m].
+    /// Radius of the link shape involved \[m\].
     pub radius: f64,
     /// Velocity of the obstacle's material point at `proximity.point2` [m/s].
     pub obstacle_velocity: Vector3<f64>,
@@ -54,7 +54,7 @@ pub struct SelfDistance {
     pub other_shape: usize,
     /// The closest points and normal (from `other` toward `link`).
     pub proximity: Proximity,
-    /// Radius of `link`'s shape involved [m].
+    /// Radius of `link`'s shape involved \[m\].
     pub radius: f64,
 }
 
@@ -62,7 +62,7 @@ pub struct SelfDistance {
 /// the sensors' latency and noise, [`super::Sensing`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sensed {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
     /// Joint positions (joint-vector order) [rad or m].
     pub joint_positions: Vec<f64>,
@@ -72,7 +72,7 @@ pub struct Sensed {
     pub link_poses: Vec<Isometry3<f64>>,
     /// Pose of every obstacle.
     pub obstacle_poses: Vec<Isometry3<f64>>,
-    /// The measuring range the pairs cover [m].
+    /// The measuring range the pairs cover \[m\].
     pub range: f64,
     /// Link shape–obstacle distances, each exact: every (link, shape, obstacle) closer
     /// than `range` is here; those whose bounds stay `range` apart are not (an obstacle's
@@ -85,12 +85,12 @@ pub struct Sensed {
 }
 
 impl Sensed {
-    /// The tool (the chain's last link origin) position [m].
+    /// The tool (the chain's last link origin) position \[m\].
     pub fn tool_position(&self, robot: &Robot) -> Point3<f64> {
         Point3::from(self.link_poses[robot.tip()].translation.vector)
     }
 
-    /// Smallest measured distance between two links of a self-collision pair [m],
+    /// Smallest measured distance between two links of a self-collision pair \[m\],
     /// [`FAR`] when no pair came within the measuring range.
     pub fn self_clearance(&self) -> f64 {
         self.self_pairs

@@ -13,7 +13,7 @@ pub struct Sensing {
     /// The controller sees the measurement from this many steps ago.
     pub latency_steps: usize,
     /// σ of the Gaussian added to each measured distance and to each coordinate of its
-    /// two closest points [m].
+    /// two closest points \[m\].
     pub distance_noise: f64,
     /// σ of the Gaussian added to each coordinate of a measured obstacle velocity [m/s].
     pub velocity_noise: f64,

@@ -13,7 +13,7 @@ pub struct ControllerSpec {
     pub solver: SolverKind,
     /// Scheme constants (c, margin, escape speed, obstacle velocity).
     pub params: SchemeParams,
-    /// ε of eq. (8) [s]: the network gets at most dt/ε Euler steps per control period.
+    /// ε of eq. (8) \[s\]: the network gets at most dt/ε Euler steps per control period.
     pub epsilon: f64,
     /// The networks' polish step (exact equilibrium of a settled clipping pattern).
     pub polish: bool,

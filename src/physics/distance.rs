@@ -10,12 +10,12 @@ use crate::control::{FAR, PairDistance, Proximity};
 use nalgebra::{Isometry3, Point3, Vector3};
 use rapier3d_f64::parry::shape::SharedShape;
 
-/// Signed distance between two of the scene's shapes [m] (valid also when penetrating),
+/// Signed distance between two of the scene's shapes \[m\] (valid also when penetrating),
 /// witness points on each surface (world), and the unit normal from shape 2 toward
-/// shape 1; `None` when farther than `max_distance` [m]. A capsule or cylinder against
-/// anything but a ball is measured by [`exact_proximity`] (parry's query over-estimates
-/// those separations by up to ~20 µm); every other pair by parry's `contact` query,
-/// exact there.
+/// shape 1; `None` when farther than `max_distance` \[m\]. A capsule or cylinder against
+/// anything but a ball is measured by the private `exact_proximity` (parry's query
+/// over-estimates those separations by up to ~20 µm); every other pair by parry's
+/// `contact` query, exact there.
 pub fn proximity(
     pose1: &Isometry3<f64>,
     s1: &SharedShape,
@@ -79,7 +79,7 @@ pub fn measure_pairs(
     out
 }
 
-/// Each obstacle's exact clearance [m]: its smallest signed distance to any link shape
+/// Each obstacle's exact clearance \[m\]: its smallest signed distance to any link shape
 /// ([`FAR`] when none is closer). Taken from the measured pairs where one is closer
 /// than the measuring range (no unmeasured shape can be that close); otherwise by
 /// exact queries on the unmeasured shapes in the order of their bounds, until no bound

@@ -10,10 +10,10 @@ pub trait Engine {
     fn kind(&self) -> EngineKind;
     /// The shapes it measures on.
     fn shapes(&self) -> &SceneShapes;
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     fn time(&self) -> f64;
     /// A snapshot of the current state; every link–obstacle pair closer than `range`
-    /// [m] is measured, exactly ([`super::measure_pairs`]); per-obstacle clearance:
+    /// \[m\] is measured, exactly ([`super::measure_pairs`]); per-obstacle clearance:
     /// [`super::clearances`].
     fn measure(&self, range: f64) -> Truth;
     /// Sets the joint-rate targets for the next step (rad/s or m/s); non-finite values

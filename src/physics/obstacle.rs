@@ -3,27 +3,27 @@
 use crate::trajectory::Motion;
 use nalgebra::{Point3, Vector3};
 
-/// The radius given to `point` obstacles in Rapier and in queries [m].
+/// The radius given to `point` obstacles in Rapier and in queries \[m\].
 pub const POINT_RADIUS: f64 = 1e-4;
 
 /// An obstacle's shape.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ObstacleShape {
-    /// A ball [m].
+    /// A ball \[m\].
     Ball {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
-    /// A box [m].
+    /// A box \[m\].
     Cuboid {
-        /// Half extents [m].
+        /// Half extents \[m\].
         half_extents: Vector3<f64>,
     },
-    /// A capsule along z [m].
+    /// A capsule along z \[m\].
     Capsule {
-        /// Half length of the segment [m].
+        /// Half length of the segment \[m\].
         half_height: f64,
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
     /// A point (a ball of radius [`POINT_RADIUS`]).
@@ -39,7 +39,7 @@ pub enum Body {
     Kinematic(Motion),
     /// Moved by physics (gravity, contacts) from an initial velocity.
     Dynamic {
-        /// Mass [kg].
+        /// Mass \[kg\].
         mass: f64,
         /// Initial velocity [m/s].
         velocity: Vector3<f64>,
@@ -53,7 +53,7 @@ pub struct Obstacle {
     pub name: String,
     /// Its shape.
     pub shape: ObstacleShape,
-    /// Its initial position [m].
+    /// Its initial position \[m\].
     pub position: Point3<f64>,
     /// How it moves.
     pub body: Body,

@@ -244,7 +244,7 @@ pub struct PlacedShape {
     pub shape: SharedShape,
     /// Its pose in the link frame.
     pub local: Isometry3<f64>,
-    /// Radius about its axis (for |OC| of eq. 5) [m].
+    /// Radius about its axis (for |OC| of eq. 5) \[m\].
     pub radius: f64,
     /// Bounding sphere in the link frame (centre, radius): a cheap lower bound on
     /// distances before the exact query.

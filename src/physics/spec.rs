@@ -23,14 +23,14 @@ named_enum! {
 pub struct SimSpec {
     /// Which engine.
     pub engine: EngineKind,
-    /// Time step [s]: the control period and the engine's step.
+    /// Time step \[s\]: the control period and the engine's step.
     pub dt: f64,
     /// Rapier substeps per step (its `num_solver_iterations`). One substep integrates
     /// the motor's rate over the whole step, as the kinematic controller assumes.
     pub substeps: usize,
     /// Gravity [m/s²].
     pub gravity: Vector3<f64>,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub duration: f64,
 }
 

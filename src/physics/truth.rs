@@ -14,9 +14,9 @@ pub struct Touch {
     pub shape: usize,
     /// Obstacle index.
     pub obstacle: usize,
-    /// Penetration depth [m] (≥ 0; 0 when the engine held the shapes apart).
+    /// Penetration depth \[m\] (≥ 0; 0 when the engine held the shapes apart).
     pub depth: f64,
-    /// Contact force over the last step [N] (0 when only the distance showed it).
+    /// Contact force over the last step \[N\] (0 when only the distance showed it).
     pub force: f64,
 }
 
@@ -31,7 +31,7 @@ pub struct SelfTouch {
     pub other: usize,
     /// Index of the touching shape among `other`'s.
     pub other_shape: usize,
-    /// Penetration depth [m] (≥ 0).
+    /// Penetration depth \[m\] (≥ 0).
     pub depth: f64,
 }
 

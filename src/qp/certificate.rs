@@ -44,7 +44,7 @@ fn coordinate_box(qp: &Qp) -> Vec<(f64, f64)> {
 ///
 /// For feasible x, rᵀx = λᵀAx + μᵀFx ≥ λᵀb + Σ_{μᵢ>0} μᵢξ⁻ᵢ + Σ_{μᵢ<0} μᵢξ⁺ᵢ =: gap,
 /// with r = Aᵀλ + Fᵀμ; and rᵀx ≤ R := Σⱼ max(rⱼLⱼ, rⱼUⱼ) over the box the single-
-/// coordinate rows give ([`coordinate_box`]). gap > R is impossible for a feasible QP.
+/// coordinate rows give (`coordinate_box`). gap > R is impossible for a feasible QP.
 /// gap and every rⱼ are summed exactly, so an rⱼ that cancels is exactly zero and
 /// needs no bound on xⱼ; R is bounded above and gap below in directed rounding.
 pub fn proves_infeasible(qp: &Qp, cert: &Multipliers) -> bool {

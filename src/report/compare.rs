@@ -54,7 +54,7 @@ pub struct CostShare {
     /// Share over all steps.
     pub all: f64,
     /// Share over the steps before either run first fell back to a safe action (after
-    /// that the two arms follow different tasks), and the time of that fallback [s]; NaN
+    /// that the two arms follow different tasks), and the time of that fallback \[s\]; NaN
     /// when it was the first step.
     pub before_fallback: Option<(f64, f64)>,
 }
@@ -201,7 +201,7 @@ pub fn compare_schemes(
 }
 
 /// Runs `world` (with `sets`) once per scheme and engine into `out/<label>/`, then
-/// writes `out/comparison.md` (no figures: [`compare_schemes`] draws them too). An
+/// writes `out/comparison.md` (no figures: `compare_schemes` draws them too). An
 /// empty `engines` runs the world's own engine.
 pub fn run_schemes(
     world: &Path,

@@ -68,7 +68,7 @@ pub fn rgb(hex: &str) -> (u8, u8, u8) {
 /// One event as the page shows it.
 #[derive(Debug, Clone, Serialize)]
 pub struct Mark {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
     /// events.jsonl's `kind`.
     pub kind: &'static str,

@@ -63,7 +63,7 @@ impl Robot {
         }
     }
 
-    /// End-effector position: the origin of the tip link [m].
+    /// End-effector position: the origin of the tip link \[m\].
     pub fn end_effector(&self, q: &[f64]) -> Point3<f64> {
         let f = self.forward(q);
         Point3::from(f.links[self.tip()].translation.vector)
@@ -71,7 +71,7 @@ impl Robot {
 }
 
 impl Frames {
-    /// Origin of link `i` in the base frame [m].
+    /// Origin of link `i` in the base frame \[m\].
     pub fn link_origin(&self, i: usize) -> Point3<f64> {
         Point3::from(self.links[i].translation.vector)
     }

@@ -27,11 +27,11 @@ use std::sync::Arc;
 /// How a joint moves its child link.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum JointKind {
-    /// Rotation about `axis` within position limits [rad].
+    /// Rotation about `axis` within position limits \[rad\].
     Revolute,
-    /// Rotation about `axis` without position limits [rad].
+    /// Rotation about `axis` without position limits \[rad\].
     Continuous,
-    /// Translation along `axis` within position limits [m].
+    /// Translation along `axis` within position limits \[m\].
     Prismatic,
     /// No motion: the child is rigidly attached.
     Fixed,
@@ -53,7 +53,7 @@ pub struct JointLimits {
     pub upper: f64,
     /// Largest speed [rad/s or m/s], symmetric.
     pub velocity: f64,
-    /// Largest torque [N·m] or force [N] the actuator gives.
+    /// Largest torque [N·m] or force \[N\] the actuator gives.
     pub effort: f64,
 }
 
@@ -77,28 +77,28 @@ pub struct Joint {
 /// the identity).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Geometry {
-    /// A ball of `radius` [m].
+    /// A ball of `radius` \[m\].
     Sphere {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
-    /// A box of half extents [m].
+    /// A box of half extents \[m\].
     Box {
-        /// Half extents along x, y, z [m].
+        /// Half extents along x, y, z \[m\].
         half_extents: Vector3<f64>,
     },
-    /// A cylinder of `radius` and half length along z [m].
+    /// A cylinder of `radius` and half length along z \[m\].
     Cylinder {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Half length along z [m].
+        /// Half length along z \[m\].
         half_length: f64,
     },
-    /// A capsule: segment of half length along z, swept by a ball of `radius` [m].
+    /// A capsule: segment of half length along z, swept by a ball of `radius` \[m\].
     Capsule {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Half length along z [m].
+        /// Half length along z \[m\].
         half_length: f64,
     },
     /// A URDF `<mesh>`, collided with as the convex hull of its vertices. As loaded, the
@@ -106,7 +106,7 @@ pub enum Geometry {
     /// [`crate::physics::convexify_meshes`] replaces them by the hull's own (or by the
     /// parts of a convex decomposition, one `Mesh` each).
     Mesh {
-        /// Vertices in the link frame, after `<mesh scale>` [m].
+        /// Vertices in the link frame, after `<mesh scale>` \[m\].
         vertices: Arc<[Point3<f64>]>,
         /// Triangles as indices into `vertices`.
         triangles: Arc<[[u32; 3]]>,
@@ -127,9 +127,9 @@ pub struct LinkShape {
 /// Mass properties of a link, in the link frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inertial {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
-    /// Centre of mass in the link frame [m].
+    /// Centre of mass in the link frame \[m\].
     pub com: Point3<f64>,
     /// Inertia tensor about the centre of mass, in link-frame axes [kg·m²].
     pub inertia: Matrix3<f64>,

@@ -19,7 +19,7 @@ pub const JOINT_LIMIT_BAND: f64 = 1e-3;
 /// One moment of the story.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Event {
-    /// Simulated time [s] (0: the start state).
+    /// Simulated time \[s\] (0: the start state).
     pub time: f64,
     /// What happened.
     #[serde(flatten)]
@@ -30,7 +30,7 @@ pub struct Event {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum What {
-    /// A link shape–obstacle pair came within the safety margin [m].
+    /// A link shape–obstacle pair came within the safety margin \[m\].
     MarginEnter {
         /// Link name.
         link: String,
@@ -38,7 +38,7 @@ pub enum What {
         shape: String,
         /// Obstacle name.
         obstacle: String,
-        /// Clearance at that step [m].
+        /// Clearance at that step \[m\].
         clearance: f64,
     },
     /// The pair left the margin again.
@@ -49,7 +49,7 @@ pub enum What {
         shape: String,
         /// Obstacle name.
         obstacle: String,
-        /// Clearance at that step [m].
+        /// Clearance at that step \[m\].
         clearance: f64,
     },
     /// Two links' shapes came within the safety margin (self-collision guarded).
@@ -62,7 +62,7 @@ pub enum What {
         other: String,
         /// Its shape.
         other_shape: String,
-        /// Distance at that step [m].
+        /// Distance at that step \[m\].
         clearance: f64,
     },
     /// They left it.
@@ -75,7 +75,7 @@ pub enum What {
         other: String,
         /// Its shape.
         other_shape: String,
-        /// Distance at that step [m].
+        /// Distance at that step \[m\].
         clearance: f64,
     },
     /// The first step of a stretch whose main QP was not solved.
@@ -105,9 +105,9 @@ pub enum What {
         shape: String,
         /// Obstacle name.
         obstacle: String,
-        /// Penetration depth [m].
+        /// Penetration depth \[m\].
         depth: f64,
-        /// Contact force [N] (0 when only the signed distance showed it).
+        /// Contact force \[N\] (0 when only the signed distance showed it).
         force: f64,
     },
     /// It stopped touching.
@@ -118,9 +118,9 @@ pub enum What {
         shape: String,
         /// Obstacle name.
         obstacle: String,
-        /// Deepest penetration over the contact [m].
+        /// Deepest penetration over the contact \[m\].
         peak_depth: f64,
-        /// Largest force over the contact [N].
+        /// Largest force over the contact \[N\].
         peak_force: f64,
         /// Steps in contact.
         steps: usize,
@@ -135,7 +135,7 @@ pub enum What {
         other: String,
         /// Its shape.
         other_shape: String,
-        /// Penetration depth [m].
+        /// Penetration depth \[m\].
         depth: f64,
     },
     /// They stopped touching.
@@ -148,7 +148,7 @@ pub enum What {
         other: String,
         /// Its shape.
         other_shape: String,
-        /// Deepest penetration over the contact [m].
+        /// Deepest penetration over the contact \[m\].
         peak_depth: f64,
         /// Steps in contact.
         steps: usize,
@@ -176,14 +176,14 @@ pub enum What {
     },
     /// The tool left its task's tolerance.
     TaskLost {
-        /// Position error at that step [m].
+        /// Position error at that step \[m\].
         error: f64,
     },
     /// The tool came back within the tolerance.
     TaskRegained {
-        /// How long it was off [s].
+        /// How long it was off \[s\].
         after: f64,
-        /// Worst position error while off [m].
+        /// Worst position error while off \[m\].
         worst: f64,
     },
     /// The engine's state stopped being finite: the run stopped.

@@ -77,7 +77,7 @@ impl<W: Write> Write for Hashing<W> {
 /// One file of a run: its length and hash.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FileEntry {
-    /// Length [bytes].
+    /// Length \[bytes\].
     pub bytes: u64,
     /// FNV-1a 64 of the content, 16 hex digits.
     pub fnv1a64: String,

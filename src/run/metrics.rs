@@ -40,9 +40,9 @@ pub struct HardestSteps {
     pub saturated_steps: usize,
     /// RMS of commanded − measured joint rates over all steps and joints.
     pub rate_error_rms: f64,
-    /// Simulated time spent in each safe action [s] (`none`: the main QP was solved).
+    /// Simulated time spent in each safe action \[s\] (`none`: the main QP was solved).
     pub safe_action_time: BTreeMap<String, f64>,
-    /// Longest stretch of consecutive steps with a safe action other than `none` [s].
+    /// Longest stretch of consecutive steps with a safe action other than `none` \[s\].
     pub longest_off_task: f64,
 }
 

@@ -30,15 +30,15 @@ pub struct ShapeView {
     /// [`POINT_RADIUS`](crate::physics::POINT_RADIUS)), "capsule", "cylinder", "cuboid"
     /// or "hull".
     pub kind: String,
-    /// Radius [m] (ball, capsule, cylinder).
+    /// Radius \[m\] (ball, capsule, cylinder).
     pub radius: f32,
-    /// Half length of the axis [m] (capsule: of its segment; cylinder).
+    /// Half length of the axis \[m\] (capsule: of its segment; cylinder).
     pub half_height: f32,
-    /// Half extents [m] (cuboid).
+    /// Half extents \[m\] (cuboid).
     pub half_extents: [f32; 3],
     /// PackedPose in the body frame.
     pub pose: PackedPose,
-    /// Vertices [m] in the shape's frame (hull).
+    /// Vertices \[m\] in the shape's frame (hull).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub vertices: Vec<[f32; 3]>,
     /// Triangles as indices into `vertices`, counter-clockwise seen from outside (hull).
@@ -65,28 +65,28 @@ pub struct BodyView {
 /// One frame: the state measured at `t` (the first frame at t = 0, before any step).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Frame {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub t: f32,
     /// PackedPose of each link in [`Playback::links`].
     pub links: Vec<PackedPose>,
     /// PackedPose of each obstacle.
     pub obstacles: Vec<PackedPose>,
-    /// Desired end-effector position [m].
+    /// Desired end-effector position \[m\].
     pub desired: [f32; 3],
-    /// Simulated end-effector position [m].
+    /// Simulated end-effector position \[m\].
     pub actual: [f32; 3],
     /// Critical points used by the QP of the step that ended at `t` (so computed from
-    /// what the controller saw a step earlier): [link point xyz, partner point xyz] [m],
+    /// what the controller saw a step earlier): [link point xyz, partner point xyz] \[m\],
     /// the partner an obstacle or, for self pairs, another link. At t = 0 those of the
     /// first command, which is computed from the t = 0 measurement.
     pub critical: Vec<[f32; 6]>,
     /// Touching pairs: [index into links, obstacle index].
     pub contacts: Vec<[usize; 2]>,
-    /// Tracking error |desired − actual| [m].
+    /// Tracking error |desired − actual| \[m\].
     pub tracking_error: f32,
-    /// Smallest clearance over the obstacles [m] (100 m, the cap, without obstacles).
+    /// Smallest clearance over the obstacles \[m\] (100 m, the cap, without obstacles).
     pub clearance: f32,
-    /// Clearance per obstacle, in the order of [`Playback::obstacles`] [m] (capped at
+    /// Clearance per obstacle, in the order of [`Playback::obstacles`] \[m\] (capped at
     /// 100 m).
     #[serde(default)]
     pub clearances: Vec<f32>,
@@ -108,7 +108,7 @@ pub struct Playback {
     pub world: String,
     /// Scheme and solver.
     pub controller: String,
-    /// Safety margin [m].
+    /// Safety margin \[m\].
     pub safety_margin: f32,
     /// Links that have shapes.
     pub links: Vec<BodyView>,

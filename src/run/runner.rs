@@ -21,7 +21,7 @@ use std::time::Instant;
 /// What one step showed, measured on the simulated bodies after the step.
 #[derive(Debug, Clone)]
 pub struct StepRecord {
-    /// Simulated time after the step [s].
+    /// Simulated time after the step \[s\].
     pub time: f64,
     /// The controller's command for the step.
     pub command: RateCommand,
@@ -29,11 +29,11 @@ pub struct StepRecord {
     pub desired: Point3<f64>,
     /// Simulated end-effector position at `time`.
     pub actual: Point3<f64>,
-    /// |desired − actual| [m].
+    /// |desired − actual| \[m\].
     pub tracking_error: f64,
-    /// Angle of R_d R_eᵀ on the simulated tool [rad]; 0 for a free orientation.
+    /// Angle of R_d R_eᵀ on the simulated tool \[rad\]; 0 for a free orientation.
     pub orientation_error: f64,
-    /// Clearance per obstacle at `time` [m] (capped at [`FAR`]).
+    /// Clearance per obstacle at `time` \[m\] (capped at [`FAR`]).
     pub clearance: Vec<f64>,
     /// Touching (link, obstacle) index pairs at `time`.
     pub contacts: Vec<(usize, usize)>,

@@ -13,7 +13,7 @@ use std::collections::BTreeMap;
 /// The first arm–obstacle contact.
 #[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
 pub struct Contact {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
     /// Link name.
     pub link: String,
@@ -25,9 +25,9 @@ pub struct Contact {
     pub shape_name: String,
     /// Obstacle name.
     pub obstacle: String,
-    /// Penetration depth [m] (≥ 0; 0 when the solver held the shapes apart).
+    /// Penetration depth \[m\] (≥ 0; 0 when the solver held the shapes apart).
     pub depth: f64,
-    /// Contact force Rapier applied in that step [N] (0 when only the signed distance
+    /// Contact force Rapier applied in that step \[N\] (0 when only the signed distance
     /// showed the touch).
     pub force: f64,
 }
@@ -35,7 +35,7 @@ pub struct Contact {
 /// The first contact between two links of the arm.
 #[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
 pub struct SelfContact {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
     /// One link's name.
     pub link: String,
@@ -47,11 +47,11 @@ pub struct SelfContact {
     /// The other's touching shape.
     #[serde(default)]
     pub other_shape_name: String,
-    /// Penetration depth [m] (≥ 0).
+    /// Penetration depth \[m\] (≥ 0).
     pub depth: f64,
 }
 
-/// Median and 99th percentile of a per-step wall-clock time over the run's steps [µs]:
+/// Median and 99th percentile of a per-step wall-clock time over the run's steps \[µs\]:
 /// the control step's (`control_time_us`) or the measurement's (`measure_time_us`).
 #[derive(Debug, Clone, Copy, Default, Serialize, serde::Deserialize, PartialEq)]
 pub struct ControlTime {
@@ -73,7 +73,7 @@ impl ControlTime {
     }
 }
 
-/// Smallest clearance overall and per obstacle [m].
+/// Smallest clearance overall and per obstacle \[m\].
 #[derive(Debug, Clone, Default, Serialize, serde::Deserialize, PartialEq)]
 pub struct Clearance {
     /// Over all obstacles.
@@ -100,7 +100,7 @@ pub struct Expectation {
 /// Where a run stopped because the engine's state stopped being finite.
 #[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
 pub struct Divergence {
-    /// Simulated time of the first non-finite measurement [s].
+    /// Simulated time of the first non-finite measurement \[s\].
     pub time: f64,
     /// What was not finite.
     pub what: String,
@@ -140,11 +140,11 @@ pub struct Summary {
     pub joints: Vec<String>,
     /// Steps simulated.
     pub steps: usize,
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: f64,
-    /// Safety margin of the controller [m].
+    /// Safety margin of the controller \[m\].
     pub safety_margin: f64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub duration: f64,
     /// Completed, or diverged when the engine's state stopped being finite (the run
     /// then stops, and is neither collision free nor passed).
@@ -157,15 +157,15 @@ pub struct Summary {
     pub first_contact: Option<Contact>,
     /// Steps with a contact.
     pub contact_steps: usize,
-    /// Deepest penetration [m].
+    /// Deepest penetration \[m\].
     pub max_penetration: f64,
-    /// Largest |rd − re| [m].
+    /// Largest |rd − re| \[m\].
     pub max_tracking_error: f64,
-    /// RMS of |rd − re| [m].
+    /// RMS of |rd − re| \[m\].
     pub rms_tracking_error: f64,
-    /// |rd − re| after the last step [m].
+    /// |rd − re| after the last step \[m\].
     pub final_tracking_error: f64,
-    /// Largest angle of R_d R_eᵀ [rad]; `None` (and absent from summary.json) when the
+    /// Largest angle of R_d R_eᵀ \[rad\]; `None` (and absent from summary.json) when the
     /// orientation is free.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub max_orientation_error: Option<f64>,
@@ -174,13 +174,13 @@ pub struct Summary {
     /// Some guarded pair came within the engaged distance (`[judge] engaged_distance`,
     /// default the safety margin): the run tested the avoidance at all.
     pub engaged: bool,
-    /// Time the run first came within the engaged distance [s].
+    /// Time the run first came within the engaged distance \[s\].
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub first_engaged: Option<f64>,
     /// The run in one word: untested, avoided, avoided_off_task, collided,
     /// self_collided or diverged ([`Outcome::of`]).
     pub outcome: Outcome,
-    /// Smallest clearances [m].
+    /// Smallest clearances \[m\].
     pub min_clearance: Clearance,
     /// No contact in a self-collision pair (links more than one movable joint apart,
     /// apart at the zero pose; signed distance ≤ 0 on the simulated link poses); counted
@@ -191,7 +191,7 @@ pub struct Summary {
     /// Steps with a self-contact.
     pub self_contact_steps: usize,
     /// Smallest distance over the self-collision pairs that came within the measuring
-    /// range [m] (exact); absent when none did.
+    /// range \[m\] (exact); absent when none did.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub min_self_clearance: Option<f64>,
     /// Steps whose QP was infeasible.
@@ -231,14 +231,14 @@ pub struct Summary {
     /// run's hardest steps (flattened into summary.json's top level).
     #[serde(flatten)]
     pub hard_moments: HardestSteps,
-    /// The controller's step [µs]: from the sensed measurement and the goal to the
+    /// The controller's step \[µs\]: from the sensed measurement and the goal to the
     /// command — Jacobians, critical points, the QP, its solve and check, the fallbacks.
     /// The distance queries are not in it: they run in the engine's measurement.
     pub control_time_us: ControlTime,
-    /// The engine's measurement after each step [µs]: link and obstacle poses, the
+    /// The engine's measurement after each step \[µs\]: link and obstacle poses, the
     /// broad phase and every exact link–obstacle and self distance query, touches.
     pub measure_time_us: ControlTime,
-    /// Wall-clock time of the run [s].
+    /// Wall-clock time of the run \[s\].
     pub wall_time: f64,
     /// Simulated time / wall time.
     pub realtime_factor: f64,

@@ -18,7 +18,7 @@ use thiserror::Error;
 /// measured start rates (0 at rest). Row k ≥ 1 (t = k·dt) holds the state measured
 /// after step k and the command applied over that step.
 pub mod col {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub const TIME: &str = "time";
     /// Prefix of the measured joint positions, one column per movable URDF joint:
     /// `q[S1]` [rad or m].
@@ -28,13 +28,13 @@ pub mod col {
     /// Prefix of the commanded joint rates: `qdot_cmd[S1]` [rad/s or m/s]; at t = 0 the
     /// motors' targets before the first command (0).
     pub const JOINT_RATE_COMMANDED: &str = "qdot_cmd";
-    /// Prefix of the desired tool position rd_x, rd_y, rd_z [m].
+    /// Prefix of the desired tool position rd_x, rd_y, rd_z \[m\].
     pub const DESIRED: &str = "rd";
-    /// Prefix of the measured tool position re_x, re_y, re_z [m].
+    /// Prefix of the measured tool position re_x, re_y, re_z \[m\].
     pub const ACTUAL: &str = "re";
-    /// |rd − re| [m].
+    /// |rd − re| \[m\].
     pub const TRACKING_ERROR: &str = "tracking_error";
-    /// Prefix of each obstacle's clearance, followed by its name [m].
+    /// Prefix of each obstacle's clearance, followed by its name \[m\].
     pub const CLEARANCE: &str = "clearance_";
     /// ½‖θ̇‖² of the commanded rates [rad²/s²]; 0 at t = 0.
     pub const OBJECTIVE: &str = "objective";

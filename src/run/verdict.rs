@@ -12,20 +12,20 @@ pub struct TaskVerdict {
     /// Every step within [`TaskVerdict::tolerance`] (and the orientation tolerance where
     /// the task holds an orientation); false for a diverged run.
     pub kept: bool,
-    /// Position tolerance [m] (`[task] tolerance`).
+    /// Position tolerance \[m\] (`[task] tolerance`).
     pub tolerance: f64,
-    /// Orientation tolerance [rad] (`[task] orientation_tolerance`); absent for a free
+    /// Orientation tolerance \[rad\] (`[task] orientation_tolerance`); absent for a free
     /// orientation.
     pub orientation_tolerance: Option<f64>,
-    /// Simulated time off the task: steps beyond a tolerance × dt [s].
+    /// Simulated time off the task: steps beyond a tolerance × dt \[s\].
     pub time_off: f64,
-    /// Longest run of consecutive steps off the task [s].
+    /// Longest run of consecutive steps off the task \[s\].
     pub longest_off: f64,
-    /// Time of the first step off the task [s]; absent when it was kept.
+    /// Time of the first step off the task \[s\]; absent when it was kept.
     pub first_off: Option<f64>,
-    /// Largest |rd − re| [m].
+    /// Largest |rd − re| \[m\].
     pub worst_position_error: f64,
-    /// Largest tool orientation error [rad]; absent for a free orientation.
+    /// Largest tool orientation error \[rad\]; absent for a free orientation.
     pub worst_orientation_error: Option<f64>,
 }
 

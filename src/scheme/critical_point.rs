@@ -26,15 +26,15 @@ pub struct CriticalPoint {
     pub partner: Partner,
     /// For a link partner, the index of its shape O lies on (0 for an obstacle).
     pub partner_shape: usize,
-    /// C: the point of the link's surface closest to the partner (world) [m].
+    /// C: the point of the link's surface closest to the partner (world) \[m\].
     pub link_point: Point3<f64>,
-    /// O: the partner's point closest to the link (world) [m].
+    /// O: the partner's point closest to the link (world) \[m\].
     pub obstacle_point: Point3<f64>,
     /// Unit direction from O toward the link (also meaningful when penetrating).
     pub normal: Unit<Vector3<f64>>,
-    /// Signed surface clearance [m], negative when penetrating.
+    /// Signed surface clearance \[m\], negative when penetrating.
     pub distance: f64,
-    /// Radius of the link's shape at C [m] (capsule/cylinder/sphere radius, box
+    /// Radius of the link's shape at C \[m\] (capsule/cylinder/sphere radius, box
     /// half extent): |OC| measured from the link's axis is `distance + radius`.
     pub radius: f64,
     /// Jc: 3×n Jacobian of C as a point of the link (for a link partner, of C relative to
@@ -46,7 +46,7 @@ pub struct CriticalPoint {
 
 impl CriticalPoint {
     /// The paper's C − O, measured from the link's axis: ρ n with ρ = clearance +
-    /// radius (kept ≥ radius/2 when penetrating so the row never vanishes) [m].
+    /// radius (kept ≥ radius/2 when penetrating so the row never vanishes) \[m\].
     pub fn offset(&self) -> Vector3<f64> {
         let rho = (self.distance + self.radius)
             .max(0.5 * self.radius)

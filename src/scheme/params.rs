@@ -24,7 +24,7 @@ pub struct SchemeParams {
     pub c: f64,
     /// Escape speed of eq. (2) at zero clearance [m/s]; it falls linearly to 0 at the margin.
     pub escape_speed: f64,
-    /// Safety margin [m]: surface clearance below which eq. (5), (6) and (2) act.
+    /// Safety margin \[m\]: surface clearance below which eq. (5), (6) and (2) act.
     pub safety_margin: f64,
     /// Feed each obstacle's velocity vO into its rows.
     pub obstacle_velocity: bool,
@@ -33,12 +33,12 @@ pub struct SchemeParams {
     /// ξ of the damper and of smooth activation [m/s]: the approach speed allowed at the
     /// activation distance.
     pub damper_gain: f64,
-    /// d_s [m]: clearance at which no approach is allowed; `None`: a fifth of the
+    /// d_s \[m\]: clearance at which no approach is allowed; `None`: a fifth of the
     /// activation distance.
     pub stop_distance: Option<f64>,
-    /// d_i of the damper [m]: clearance below which its row acts; `None`: the safety margin.
+    /// d_i of the damper \[m\]: clearance below which its row acts; `None`: the safety margin.
     pub influence_distance: Option<f64>,
-    /// The control period the rows are held for [s] (the controller sets its dt): the
+    /// The control period the rows are held for \[s\] (the controller sets its dt): the
     /// damper's rate constant ξ/(d_a − d_s) is capped at 1/period, the discrete-time form
     /// ([`SchemeParams::damper_rate`]). `None`: no cap (continuous time).
     pub period: Option<f64>,
@@ -61,7 +61,7 @@ impl Default for SchemeParams {
 }
 
 impl SchemeParams {
-    /// The clearance below which `scheme`'s rows act [m]: the damper's influence
+    /// The clearance below which `scheme`'s rows act \[m\]: the damper's influence
     /// distance, the safety margin for the others. Every scheme is named, so a new one
     /// says its range here, and [`SchemeParams::measuring_range`] follows.
     pub fn activation_distance(&self, scheme: Scheme) -> f64 {
@@ -73,19 +73,19 @@ impl SchemeParams {
         }
     }
 
-    /// d_s for `scheme` [m] (see [`SchemeParams::stop_distance`]).
+    /// d_s for `scheme` \[m\] (see [`SchemeParams::stop_distance`]).
     pub fn stop_distance_for(&self, scheme: Scheme) -> f64 {
         self.stop_distance
             .unwrap_or(0.2 * self.activation_distance(scheme))
     }
 
-    /// Whether a critical point at signed clearance `distance` [m] gets `scheme`'s rows.
+    /// Whether a critical point at signed clearance `distance` \[m\] gets `scheme`'s rows.
     /// The one place the activation distance gates the rows.
     pub fn is_active(&self, scheme: Scheme, distance: f64) -> bool {
         distance < self.activation_distance(scheme)
     }
 
-    /// The clearance within which distances must be measured exactly [m]: the safety
+    /// The clearance within which distances must be measured exactly \[m\]: the safety
     /// margin (the judge's margin events) or the farthest activation distance of any
     /// scheme, whichever is larger.
     pub fn measuring_range(&self) -> f64 {

@@ -43,9 +43,9 @@ pub struct Row {
     pub collision_rate: f64,
     /// 95 % Wilson interval of the collision rate.
     pub collision_ci95: (f64, f64),
-    /// Min clearance per run [m].
+    /// Min clearance per run \[m\].
     pub min_clearance: Option<Percentiles>,
-    /// Max tracking error per run [m].
+    /// Max tracking error per run \[m\].
     pub max_tracking_error: Option<Percentiles>,
     /// Mean row switches per run.
     pub mean_row_switches: f64,
@@ -55,9 +55,9 @@ pub struct Row {
     pub rejected_answers: usize,
     /// Share of simulated time in each safe action (none, track, avoid, hold).
     pub safe_action_share: BTreeMap<String, f64>,
-    /// Median over runs of each run's median control-step time [µs].
+    /// Median over runs of each run's median control-step time \[µs\].
     pub control_time_p50_us: f64,
-    /// Median over runs of each run's 99th-percentile control-step time [µs].
+    /// Median over runs of each run's 99th-percentile control-step time \[µs\].
     pub control_time_p99_us: f64,
     /// The runs' outcome classes, and the contact rate over the engaged runs.
     pub outcomes: Outcomes,

@@ -23,7 +23,7 @@ pub struct ScenarioParams {
     pub obstacles: usize,
     /// Fastest obstacle speed [m/s].
     pub max_speed: f64,
-    /// Largest obstacle size [m].
+    /// Largest obstacle size \[m\].
     pub max_radius: f64,
     /// Motion kind of each obstacle.
     pub motions: Vec<String>,
@@ -321,7 +321,7 @@ fn starts_outside_margin(w: &World, o: &Obstacle) -> bool {
 }
 
 /// The scenario of `seed`. Errors only if the base world cannot be extended (an
-/// obstacle that starts inside the arm after [`TRIES`] draws).
+/// obstacle that starts inside the arm after `TRIES` (200) draws).
 pub fn scenario(base: &World, spec: &StressSpec, seed: u64) -> Result<Scenario, WorldError> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let fail = |msg: String| WorldError::at(&base.file, &base.source, None, msg);

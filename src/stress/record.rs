@@ -37,17 +37,17 @@ pub struct RunRecord {
     /// The task kept within its tolerance (`Summary::task`).
     #[serde(default = "yes")]
     pub task_kept: bool,
-    /// Simulated time off the task, beyond its tolerance [s].
+    /// Simulated time off the task, beyond its tolerance \[s\].
     #[serde(default)]
     pub time_off_task: f64,
-    /// Largest deviation from the task [m] while off it (0 when it was kept).
+    /// Largest deviation from the task \[m\] while off it (0 when it was kept).
     #[serde(default)]
     pub worst_task_deviation: f64,
     /// The first contact.
     pub first_contact: Option<Contact>,
-    /// Smallest clearance [m] (None for a failed run).
+    /// Smallest clearance \[m\] (None for a failed run).
     pub min_clearance: Option<f64>,
-    /// Largest tracking error [m] (None for a failed run).
+    /// Largest tracking error \[m\] (None for a failed run).
     pub max_tracking_error: Option<f64>,
     /// Steps whose QP was infeasible.
     pub infeasible_steps: usize,
@@ -68,25 +68,25 @@ pub struct RunRecord {
     /// RMS of commanded − measured joint rates [rad/s].
     #[serde(default)]
     pub rate_error_rms: f64,
-    /// Time in each safe action [s].
+    /// Time in each safe action \[s\].
     #[serde(default)]
     pub safe_action_time: std::collections::BTreeMap<String, f64>,
-    /// Longest stretch off the task (a safe action other than none) [s].
+    /// Longest stretch off the task (a safe action other than none) \[s\].
     #[serde(default)]
     pub longest_off_task: f64,
-    /// |rd − re| after the last step [m] (None for a failed run).
+    /// |rd − re| after the last step \[m\] (None for a failed run).
     #[serde(default)]
     pub final_tracking_error: Option<f64>,
-    /// Largest tool orientation error [rad] (None for a free orientation or a failed run).
+    /// Largest tool orientation error \[rad\] (None for a free orientation or a failed run).
     #[serde(default)]
     pub max_orientation_error: Option<f64>,
-    /// Per-step control compute time, median and 99th percentile over the run [µs].
+    /// Per-step control compute time, median and 99th percentile over the run \[µs\].
     #[serde(default)]
     pub control_time_us: ControlTime,
-    /// Per-step measurement time (the distance queries), median and 99th percentile [µs].
+    /// Per-step measurement time (the distance queries), median and 99th percentile \[µs\].
     #[serde(default)]
     pub measure_time_us: ControlTime,
-    /// Wall time of the run [s].
+    /// Wall time of the run \[s\].
     pub wall_time: f64,
 }
 

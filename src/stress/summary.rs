@@ -69,9 +69,9 @@ pub struct Bin {
     /// Answers the independent check rejected, summed over the runs
     /// ([`RunRecord::rejected_answers`]).
     pub rejected_answers: usize,
-    /// Min clearance per run [m].
+    /// Min clearance per run \[m\].
     pub min_clearance: Option<Percentiles>,
-    /// Max tracking error per run [m].
+    /// Max tracking error per run \[m\].
     pub max_tracking_error: Option<Percentiles>,
     /// The runs' outcome classes, and the contact rate over the engaged runs.
     pub outcomes: Outcomes,

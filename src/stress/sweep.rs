@@ -111,7 +111,7 @@ pub struct VariantRun {
     pub summary: StressSummary,
     /// Seeds run now.
     pub ran: usize,
-    /// Wall time of the runs [s].
+    /// Wall time of the runs \[s\].
     pub wall: f64,
     /// `FILE:LINE: skipped …` notes of unreadable runs.jsonl lines.
     pub notes: Vec<String>,

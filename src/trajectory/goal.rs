@@ -7,7 +7,7 @@ use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 /// The desired tool motion at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Goal {
-    /// rd [m].
+    /// rd \[m\].
     pub position: Point3<f64>,
     /// ṙd [m/s].
     pub velocity: Vector3<f64>,

@@ -15,11 +15,11 @@ pub enum Motion {
     /// An orbit of `radius` about `center` in the plane ⟂ `axis`, one turn per
     /// `period`, starting in the direction of p0 from the center.
     Circle {
-        /// Orbit centre [m].
+        /// Orbit centre \[m\].
         center: Point3<f64>,
-        /// Orbit radius [m].
+        /// Orbit radius \[m\].
         radius: f64,
-        /// Time of one turn [s].
+        /// Time of one turn \[s\].
         period: f64,
         /// Rotation axis (right-handed).
         axis: Unit<Vector3<f64>>,
@@ -28,14 +28,14 @@ pub enum Motion {
     },
     /// p0 + amplitude · sin(2πt / period).
     Sine {
-        /// Amplitude per axis [m].
+        /// Amplitude per axis \[m\].
         amplitude: Vector3<f64>,
-        /// Period [s].
+        /// Period \[s\].
         period: f64,
     },
     /// Piecewise linear through timed points from p0 at t = 0; still after the last.
     Waypoints {
-        /// (time [s], point [m]), increasing in time.
+        /// (time \[s\], point \[m\]), increasing in time.
         points: Vec<(f64, Point3<f64>)>,
     },
 }

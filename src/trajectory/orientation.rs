@@ -45,7 +45,7 @@ impl Orientation {
     }
 }
 
-/// log(R_target R_actualᵀ) as a world-frame rotation vector [rad]: the turn that takes
+/// log(R_target R_actualᵀ) as a world-frame rotation vector \[rad\]: the turn that takes
 /// `actual` onto `target`, at most π.
 pub fn rotation_error(target: &UnitQuaternion<f64>, actual: &UnitQuaternion<f64>) -> Vector3<f64> {
     (target * actual.inverse()).scaled_axis()

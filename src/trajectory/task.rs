@@ -9,28 +9,28 @@ pub enum Task {
     /// The paper's circle: φ(t) = 2π sin²(πt/(2T)),
     /// rd = r0 + [r cos φ − r, r sin φ cos α, r sin φ sin α] (α = tilt about x).
     Circle {
-        /// Radius r [m].
+        /// Radius r \[m\].
         radius: f64,
-        /// Tilt α of the circle's plane about x [rad].
+        /// Tilt α of the circle's plane about x \[rad\].
         tilt_x: f64,
-        /// Duration T [s].
+        /// Duration T \[s\].
         duration: f64,
     },
     /// A straight line to `to`, smooth start and stop (3s² − 2s³).
     Line {
-        /// End point [m].
+        /// End point \[m\].
         to: Point3<f64>,
-        /// Duration [s].
+        /// Duration \[s\].
         duration: f64,
     },
     /// Through timed points from r0 at t = 0, smooth between consecutive points.
     Waypoints {
-        /// (time [s], point [m]) in increasing time.
+        /// (time \[s\], point \[m\]) in increasing time.
         points: Vec<(f64, Point3<f64>)>,
     },
     /// Stay at r0.
     Hold {
-        /// Duration [s].
+        /// Duration \[s\].
         duration: f64,
     },
 }
@@ -42,7 +42,7 @@ pub(super) fn smoothstep(s: f64) -> (f64, f64) {
 }
 
 impl Task {
-    /// How long the task lasts [s].
+    /// How long the task lasts \[s\].
     pub fn duration(&self) -> f64 {
         match self {
             Task::Circle { duration, .. }

@@ -213,7 +213,7 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
 }
 
 impl World {
-    /// Clearance [m] of obstacle `o` (at its start) from the arm at the initial joint
+    /// Clearance \[m\] of obstacle `o` (at its start) from the arm at the initial joint
     /// positions, with the link it is measured to (None for an arm without shapes).
     pub fn clearance_at_start(&self, o: &Obstacle) -> Option<(f64, usize)> {
         let frames = self.robot.forward(&self.initial_joints);

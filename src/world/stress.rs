@@ -39,7 +39,7 @@ pub struct StressSpec {
     pub seed: u64,
     /// Obstacles per scenario.
     pub obstacles: (usize, usize),
-    /// Obstacle size [m] (radius or half extent).
+    /// Obstacle size \[m\] (radius or half extent).
     pub radius: (f64, f64),
     /// Obstacle speed [m/s] (peak speed for oscillations, launch speed for throws).
     pub speed: (f64, f64),
@@ -47,9 +47,9 @@ pub struct StressSpec {
     pub motions: Vec<StressMotion>,
     /// Shapes drawn from.
     pub shapes: Vec<StressShape>,
-    /// Spawn shell: distance of a start point from the shoulder [m].
+    /// Spawn shell: distance of a start point from the shoulder \[m\].
     pub spawn: (f64, f64),
-    /// Mass of thrown bodies [kg].
+    /// Mass of thrown bodies \[kg\].
     pub mass: (f64, f64),
 }
 

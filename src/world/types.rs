@@ -12,11 +12,11 @@ use std::path::PathBuf;
 pub struct Expect {
     /// No arm–obstacle contact.
     pub collision_free: Option<bool>,
-    /// Largest tracking error [m].
+    /// Largest tracking error \[m\].
     pub max_tracking_error: Option<f64>,
-    /// Smallest clearance over all obstacles [m].
+    /// Smallest clearance over all obstacles \[m\].
     pub min_clearance: Option<f64>,
-    /// Largest tool orientation error [rad] (a task with an orientation).
+    /// Largest tool orientation error \[rad\] (a task with an orientation).
     pub max_orientation_error: Option<f64>,
     /// No contact between two links of the arm.
     pub self_collision_free: Option<bool>,
@@ -24,11 +24,11 @@ pub struct Expect {
     pub task_kept: Option<bool>,
 }
 
-/// The task tolerance's default [m]: a run whose tool stays within 10 mm of its goal
+/// The task tolerance's default \[m\]: a run whose tool stays within 10 mm of its goal
 /// kept its task.
 pub const DEFAULT_TASK_TOLERANCE: f64 = 0.01;
 
-/// The orientation tolerance's default [rad] (about 2.9°).
+/// The orientation tolerance's default \[rad\] (about 2.9°).
 pub const DEFAULT_ORIENTATION_TOLERANCE: f64 = 0.05;
 
 /// How a run is judged beyond contact: when the task counts as kept (`[task] tolerance`,
@@ -36,13 +36,13 @@ pub const DEFAULT_ORIENTATION_TOLERANCE: f64 = 0.05;
 /// engaged_distance`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Judge {
-    /// Largest tool position error that keeps the task [m].
+    /// Largest tool position error that keeps the task \[m\].
     pub tolerance: f64,
-    /// Largest tool orientation error that keeps the task [rad] (tasks with an
+    /// Largest tool orientation error that keeps the task \[rad\] (tasks with an
     /// orientation only).
     pub orientation_tolerance: f64,
     /// A run is engaged (tested) once a guarded pair — a link and an obstacle, or two
-    /// links when self-collision is guarded — comes closer than this [m]; `None`: the
+    /// links when self-collision is guarded — comes closer than this \[m\]; `None`: the
     /// controller's safety margin.
     pub engaged_distance: Option<f64>,
 }
@@ -58,7 +58,7 @@ impl Default for Judge {
 }
 
 impl Judge {
-    /// The engaged distance for a controller with safety margin `margin` [m].
+    /// The engaged distance for a controller with safety margin `margin` \[m\].
     pub fn engaged_within(&self, margin: f64) -> f64 {
         self.engaged_distance.unwrap_or(margin)
     }

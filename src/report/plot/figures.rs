@@ -47,7 +47,7 @@ fn time_chart(
     })
 }
 
-/// Fig. 6: tracking error [mm] over time.
+/// Fig. 6: tracking error \[mm\] over time.
 pub fn tracking_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError> {
     time_chart(
         runs,
@@ -57,7 +57,7 @@ pub fn tracking_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError> 
     )
 }
 
-/// Fig. 7: clearance per obstacle [m] (one run), or the smallest over obstacles (overlay).
+/// Fig. 7: clearance per obstacle \[m\] (one run), or the smallest over obstacles (overlay).
 pub fn clearance_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError> {
     let mut s = Vec::new();
     let mut margin = None;

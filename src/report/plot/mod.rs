@@ -5,8 +5,8 @@
 //! marks).
 //!
 //! What the figures hold ([`Chart`], [`Strip`], the `*_chart` builders, [`RunOutputs`])
-//! is always built; drawing them to SVG or PNG ([`render`], [`render_path`],
-//! [`plot_run`]) needs the default feature `cli` (plotters and its fonts).
+//! is always built; drawing them to SVG or PNG (`render`, `render_path`,
+//! `plot_run`) needs the default feature `cli` (plotters and its fonts).
 
 mod chart;
 #[cfg(feature = "cli")]

@@ -71,7 +71,7 @@ impl RunOutputs {
         })
     }
 
-    /// The controller's safety margin [m].
+    /// The controller's safety margin \[m\].
     pub fn safety_margin(&self) -> Option<f64> {
         self.summary.get("safety_margin").and_then(|v| v.as_f64())
     }

@@ -24,15 +24,15 @@ pub enum KeyItem {
     Mark(String, String),
 }
 
-/// Spans of a row: from [s], to [s], `#RRGGBB`.
+/// Spans of a row: from \[s\], to \[s\], `#RRGGBB`.
 pub type Spans = Vec<(f64, f64, String)>;
 
 /// A timeline strip: rows of coloured spans over time and marks at moments.
 #[derive(Debug, Clone, Default)]
 pub struct Strip {
-    /// Rows, top to bottom: the row's name and its spans (from [s], to [s], `#RRGGBB`).
+    /// Rows, top to bottom: the row's name and its spans (from \[s\], to \[s\], `#RRGGBB`).
     pub rows: Vec<(String, Spans)>,
-    /// Marks: time [s], `#RRGGBB`, label.
+    /// Marks: time \[s\], `#RRGGBB`, label.
     pub marks: Vec<(f64, String, String)>,
     /// The key drawn under it.
     pub key: Vec<KeyItem>,

@@ -72,9 +72,9 @@ pub enum MeshError {
         /// Its 0-based index among the positions as the file stores them (an STL's
         /// corners three per triangle).
         index: usize,
-        /// Its coordinates in the link frame [m].
+        /// Its coordinates in the link frame \[m\].
         got: String,
-        /// The limit [m].
+        /// The limit \[m\].
         max: f64,
     },
     /// No triangles: nothing to collide with.
