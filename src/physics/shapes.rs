@@ -55,6 +55,9 @@ fn hull(vertices: &[Point3<f64>]) -> SharedShape {
 /// the radius of the largest ball centred at its hull's centroid that fits inside the
 /// hull (the centroid's distance to the nearest hull face): a capsule-like link gets its
 /// capsule radius, a box-like one its smallest half extent, as the primitives do.
+// Hidden from the docs (not library API): outside its module only tests/meshes.rs uses
+// it.
+#[doc(hidden)]
 pub fn link_radius(g: &Geometry) -> f64 {
     match *g {
         Geometry::Sphere { radius }

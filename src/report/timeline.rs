@@ -24,8 +24,12 @@ pub const ACTION_COLORS: [(&str, &str); 5] = [
 ];
 
 /// A touching step (and a contact's mark).
+// Hidden from the docs (not library API): outside its module only tests/plot.rs uses it.
+#[doc(hidden)]
 pub const CONTACT_COLOR: &str = "#DD0000";
 /// A pair entering the safety margin (the obstacle green of the page).
+// Hidden from the docs (not library API): outside its module only tests/plot.rs uses it.
+#[doc(hidden)]
 pub const MARGIN_COLOR: &str = "#2E8B57";
 /// A self pair entering the margin.
 pub const SELF_MARGIN_COLOR: &str = "#AA00AA";
@@ -39,11 +43,15 @@ fn lookup(table: &[(&str, &'static str)], key: &str) -> Option<&'static str> {
 }
 
 /// The colour of a status word, if it is one.
+// Hidden from the docs (not library API): outside its module only tests/plot.rs uses it.
+#[doc(hidden)]
 pub fn status_color(status: &str) -> Option<&'static str> {
     lookup(&STATUS_COLORS, status)
 }
 
 /// The colour of a safe-action word, if it is one.
+// Hidden from the docs (not library API): outside its module only tests/plot.rs uses it.
+#[doc(hidden)]
 pub fn action_color(action: &str) -> Option<&'static str> {
     lookup(&ACTION_COLORS, action)
 }

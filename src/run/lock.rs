@@ -11,6 +11,9 @@ use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 /// The lock file's name inside the folder it guards.
+// Hidden from the docs (not library API): outside its module only tests/sweep_folders.rs
+// uses it.
+#[doc(hidden)]
 pub const LOCK_FILE: &str = "clearance.lock";
 
 /// Who holds (or last held) a folder: the content of its lock file.

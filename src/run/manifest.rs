@@ -215,6 +215,10 @@ impl RunManifest {
 /// when they are one run's, `Ok(Some(warning))` for a folder without run.json (written
 /// before runs had one: nothing to check against), an error naming the first file of
 /// another run.
+// Hidden from the docs (not library API): outside its module only the binary
+// (src/cli/plot_cmd.rs, src/cli/view_cmd.rs, src/cli/explain_cmd.rs) and
+// tests/sweep_folders.rs use it.
+#[doc(hidden)]
 pub fn check_run_files(dir: &Path, names: &[&str]) -> Result<Option<String>, ManifestError> {
     let Some(m) = RunManifest::read(dir)? else {
         return Ok(Some(format!(

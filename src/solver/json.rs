@@ -9,6 +9,9 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 /// Longest problem line accepted, in bytes without its newline (16 MiB). It bounds what
 /// one line can make the reader allocate; the solvers' own sizes are bounded by
 /// [`MAX_VARIABLES`] and [`MAX_ROWS`].
+// Hidden from the docs (not library API): outside its module only the binary
+// (src/cli/qp_cmd.rs) and tests/qp_bad_input.rs use it.
+#[doc(hidden)]
 pub const MAX_LINE_BYTES: usize = 16 << 20;
 
 /// One problem line: `A` and `F` as lists of rows; `null` in `lower`/`upper` is unbounded.
@@ -17,6 +20,9 @@ pub const MAX_LINE_BYTES: usize = 16 << 20;
     deny_unknown_fields,
     expecting = "a QP object: {\"A\": [[...]], \"b\": [...], \"F\": [[...]], \"lower\": [...], \"upper\": [...]} (\"Q\" and \"q\" optional)"
 )]
+// Hidden from the docs (not library API): outside its module only the binary
+// (src/cli/qp_cmd.rs) and tests/checked_answers.rs use it.
+#[doc(hidden)]
 pub struct QpJson {
     /// Equality rows.
     #[serde(rename = "A", default)]
@@ -43,6 +49,9 @@ pub struct QpJson {
 
 /// One result line.
 #[derive(Debug, Serialize, Deserialize)]
+// Hidden from the docs (not library API): outside its module only the binary
+// (src/cli/qp_cmd.rs) and tests/qp_bad_input.rs use it.
+#[doc(hidden)]
 pub struct ResultJson {
     /// "solved", "infeasible" or "not_converged", after the check.
     pub status: Status,

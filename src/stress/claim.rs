@@ -61,6 +61,9 @@ pub fn claim(dir: &Path, identity: &SweepIdentity, resume: bool) -> Result<Claim
 
 /// Takes the top folder of a `--vary` sweep, whose sweep.json names the whole sweep:
 /// one already there is refused unless `resume` and it is the same sweep.
+// Hidden from the docs (not library API): outside its module only the binary
+// (src/cli/stress_cmd.rs) uses it.
+#[doc(hidden)]
 pub fn claim_top(dir: &Path, identity: &SweepIdentity, resume: bool) -> Result<Claim, SweepError> {
     let claim = take(dir)?;
     let path = dir.join("sweep.json");

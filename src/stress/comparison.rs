@@ -18,6 +18,9 @@ pub const SPEED_BANDS: [(&str, f64, f64); 4] = [
 ];
 
 /// The band index of a run's fastest obstacle speed.
+// Hidden from the docs (not library API): outside its module only tests/stress.rs,
+// tests/variants.rs use it.
+#[doc(hidden)]
 pub fn band_of(speed: f64) -> usize {
     SPEED_BANDS
         .iter()
@@ -114,6 +117,9 @@ fn row(label: &str, runs: &[&RunRecord]) -> Row {
 
 /// Exact two-sided McNemar test: the probability, under "neither variant collides more
 /// often", of a split of the `b + c` discordant seeds at least as uneven as (b, c).
+// Hidden from the docs (not library API): outside its module only tests/variants.rs uses
+// it.
+#[doc(hidden)]
 pub fn mcnemar_exact(b: usize, c: usize) -> f64 {
     let n = b + c;
     if n == 0 {

@@ -8,6 +8,9 @@ use std::path::{Path, PathBuf};
 
 /// Folders found to be shards of one sweep.
 #[derive(Debug)]
+// Hidden from the docs: `same_sweep`'s answer, which only the binary
+// (src/cli/stress_cmd.rs) reads; not library API.
+#[doc(hidden)]
 pub struct SameSweep {
     /// The first folder's sweep.json (`None`: one folder without one, e.g. written from
     /// the library, summarized as it stands).
@@ -19,6 +22,9 @@ pub struct SameSweep {
 /// Refuses to merge folders of different sweeps, naming the first field that differs
 /// (the world too unless `combine_worlds`), and shards given twice or of different
 /// counts; notes shards missing.
+// Hidden from the docs (not library API): outside its module only the binary
+// (src/cli/stress_cmd.rs) uses it.
+#[doc(hidden)]
 pub fn same_sweep(dirs: &[PathBuf], combine_worlds: bool) -> Result<SameSweep, SweepError> {
     let mut notes = Vec::new();
     if let [only] = dirs
@@ -103,6 +109,9 @@ pub fn same_sweep(dirs: &[PathBuf], combine_worlds: bool) -> Result<SameSweep, S
 /// its folder's plan (sweep.json's first seed, `--runs` and shard) is refused: it is
 /// another sweep's, and counting it would change the rates. With `distinct_seeds`, a
 /// seed found in two folders (two worlds drawing it differently) is refused.
+// Hidden from the docs (not library API): outside its module only the binary
+// (src/cli/stress_cmd.rs) uses it.
+#[doc(hidden)]
 pub fn read_all(
     dirs: &[PathBuf],
     distinct_seeds: bool,
@@ -151,6 +160,9 @@ pub fn read_all(
 
 /// Refuses an output folder that is one of the inputs (its summary.json would be
 /// overwritten by the merge).
+// Hidden from the docs (not library API): outside its module only the binary
+// (src/cli/stress_cmd.rs) uses it.
+#[doc(hidden)]
 pub fn check_out(out: &Path, dirs: &[PathBuf]) -> Result<(), SweepError> {
     let canon = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
     let o = canon(out);

@@ -16,6 +16,9 @@ pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), Swee
 }
 
 /// Summarizes `records` into `dir/summary.json`.
+// Hidden from the docs (not library API): outside its module only the binary
+// (src/cli/stress_cmd.rs) uses it.
+#[doc(hidden)]
 pub fn write_summary(dir: &Path, records: &[RunRecord]) -> Result<StressSummary, SweepError> {
     let summary = summarize(records);
     write_json(&dir.join("summary.json"), &summary)?;
@@ -25,6 +28,9 @@ pub fn write_summary(dir: &Path, records: &[RunRecord]) -> Result<StressSummary,
 /// Compares the variants (name, overrides, records) into `out/comparison.json` and
 /// `out/comparison.md`; returns the comparison (its figure is the caller's to draw:
 /// [`Comparison::chart`]).
+// Hidden from the docs (not library API): outside its module only the binary
+// (src/cli/stress_cmd.rs) uses it.
+#[doc(hidden)]
 pub fn write_comparison(
     out: &Path,
     variants: &[(String, Vec<String>, Vec<RunRecord>)],

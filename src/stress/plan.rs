@@ -18,6 +18,9 @@ pub struct SeedPlan {
 pub const MAX_RUNS: u64 = 10_000_000;
 
 /// Most parallel runs (`--jobs`): each is a thread holding its own world.
+// Hidden from the docs (not library API): outside its module only the binary
+// (src/cli/stress_cmd.rs) uses it.
+#[doc(hidden)]
 pub const MAX_JOBS: usize = 1024;
 
 /// A plan that cannot be made.

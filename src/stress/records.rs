@@ -5,6 +5,9 @@ use std::collections::BTreeSet;
 use std::path::Path;
 
 /// Seeds already recorded in `runs.jsonl` (a torn last line is ignored).
+// Hidden from the docs (not library API): outside its module only tests/stress.rs uses
+// it.
+#[doc(hidden)]
 pub fn done_seeds(path: &Path) -> std::io::Result<BTreeSet<u64>> {
     Ok(read_records(path)?.into_iter().map(|r| r.seed).collect())
 }
@@ -17,6 +20,9 @@ pub fn read_records(path: &Path) -> std::io::Result<Vec<RunRecord>> {
 /// The records of a `runs.jsonl`, and a `FILE:LINE: why` note for each line skipped
 /// (invalid UTF-8 or not a record; a torn last line from an interrupted sweep is skipped
 /// without a note). Each line is read on its own, so one bad line loses only itself.
+// Hidden from the docs (not library API): outside its module only
+// tests/world_bad_input.rs uses it.
+#[doc(hidden)]
 pub fn read_records_noting(path: &Path) -> std::io::Result<(Vec<RunRecord>, Vec<String>)> {
     let bytes = match crate::input::read_capped(path, crate::input::MAX_RUNS_BYTES) {
         Ok(b) => b,

@@ -37,6 +37,9 @@ pub(super) fn percentiles(mut v: Vec<f64>) -> Option<Percentiles> {
 }
 
 /// Wilson score interval (95 %) for k successes in n trials.
+// Hidden from the docs (not library API): outside its module only tests/stress.rs uses
+// it.
+#[doc(hidden)]
 pub fn wilson(k: usize, n: usize) -> (f64, f64) {
     if n == 0 {
         return (0.0, 1.0);

@@ -79,6 +79,9 @@ pub enum VaryError {
 
 /// A variant whose world cannot be swept.
 #[derive(Debug, thiserror::Error)]
+// Hidden from the docs (not library API): outside its module only the binary
+// (src/cli/stress_cmd.rs) uses it.
+#[doc(hidden)]
 pub enum VariantWorldError {
     /// The world, with the variant's overrides, does not load.
     #[error("{}", error)]
@@ -120,6 +123,9 @@ fn in_variant(v: &str) -> String {
 /// Builds and checks every variant's world (the base world with `sets`, then the
 /// variant's overrides) before anything runs: each must load and have a `[stress]`
 /// table, and no two may be the same world.
+// Hidden from the docs (not library API): outside its module only the binary
+// (src/cli/stress_cmd.rs) uses it.
+#[doc(hidden)]
 pub fn load_variants(
     file: &Path,
     sets: &[String],

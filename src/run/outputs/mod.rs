@@ -82,6 +82,9 @@ pub fn run_to_dir(w: &World, dir: &Path) -> std::io::Result<Summary> {
 }
 
 /// As [`run_to_dir`], also returning the run's events.
+// Hidden from the docs (not library API): outside its module only the binary
+// (src/cli/explain_cmd.rs) uses it.
+#[doc(hidden)]
 pub fn run_to_dir_with_events(w: &World, dir: &Path) -> std::io::Result<(Summary, EventLog)> {
     let mut events = EventLog::default();
     let s = run_into(Runner::new(w), dir, &mut [&mut events])?;
