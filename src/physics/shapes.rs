@@ -55,6 +55,9 @@ fn hull(vertices: &[Point3<f64>]) -> SharedShape {
 /// the radius of the largest ball centred at its hull's centroid that fits inside the
 /// hull (the centroid's distance to the nearest hull face): a capsule-like link gets its
 /// capsule radius, a box-like one its smallest half extent, as the primitives do.
+// Hidden from the docs (not library API): outside its module only tests/meshes.rs uses
+// it.
+#[doc(hidden)]
 pub fn link_radius(g: &Geometry) -> f64 {
     match *g {
         Geometry::Sphere { radius }
@@ -244,7 +247,7 @@ pub struct PlacedShape {
     pub shape: SharedShape,
     /// Its pose in the link frame.
     pub local: Isometry3<f64>,
-    /// Radius about its axis (for |OC| of eq. 5) [m].
+    /// Radius about its axis (for |OC| of eq. 5) \[m\].
     pub radius: f64,
     /// Bounding sphere in the link frame (centre, radius): a cheap lower bound on
     /// distances before the exact query.

@@ -18,6 +18,9 @@ pub const SPEED_BANDS: [(&str, f64, f64); 4] = [
 ];
 
 /// The band index of a run's fastest obstacle speed.
+// Hidden from the docs (not library API): outside its module only tests/stress.rs,
+// tests/variants.rs use it.
+#[doc(hidden)]
 pub fn band_of(speed: f64) -> usize {
     SPEED_BANDS
         .iter()
@@ -43,9 +46,9 @@ pub struct BandFigures {
     pub collision_rate: f64,
     /// 95 % Wilson interval of the collision rate.
     pub collision_ci95: (f64, f64),
-    /// Min clearance per run [m].
+    /// Min clearance per run \[m\].
     pub min_clearance: Option<Percentiles>,
-    /// Max tracking error per run [m].
+    /// Max tracking error per run \[m\].
     pub max_tracking_error: Option<Percentiles>,
     /// Mean row switches per run.
     pub mean_row_switches: f64,
@@ -55,9 +58,9 @@ pub struct BandFigures {
     pub rejected_answers: usize,
     /// Share of simulated time in each safe action (none, track, avoid, hold).
     pub safe_action_share: BTreeMap<String, f64>,
-    /// Median over runs of each run's median control-step time [µs].
+    /// Median over runs of each run's median control-step time \[µs\].
     pub control_time_p50_us: f64,
-    /// Median over runs of each run's 99th-percentile control-step time [µs].
+    /// Median over runs of each run's 99th-percentile control-step time \[µs\].
     pub control_time_p99_us: f64,
     /// The runs' outcome classes, and the contact rate over the engaged runs.
     pub outcomes: Outcomes,
@@ -114,6 +117,9 @@ fn row(label: &str, runs: &[&RunRecord]) -> BandFigures {
 
 /// Exact two-sided McNemar test: the probability, under "neither variant collides more
 /// often", of a split of the `b + c` discordant seeds at least as uneven as (b, c).
+// Hidden from the docs (not library API): outside its module only tests/variants.rs uses
+// it.
+#[doc(hidden)]
 pub fn mcnemar_exact(b: usize, c: usize) -> f64 {
     let n = b + c;
     if n == 0 {

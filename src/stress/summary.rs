@@ -37,6 +37,9 @@ pub(super) fn percentiles(mut v: Vec<f64>) -> Option<Percentiles> {
 }
 
 /// Wilson score interval (95 %) for k successes in n trials.
+// Hidden from the docs (not library API): outside its module only tests/stress.rs uses
+// it.
+#[doc(hidden)]
 pub fn wilson(k: usize, n: usize) -> (f64, f64) {
     if n == 0 {
         return (0.0, 1.0);
@@ -69,9 +72,9 @@ pub struct Bin {
     /// Answers the independent check rejected, summed over the runs
     /// ([`RunRecord::rejected_answers`]).
     pub rejected_answers: usize,
-    /// Min clearance per run [m].
+    /// Min clearance per run \[m\].
     pub min_clearance: Option<Percentiles>,
-    /// Max tracking error per run [m].
+    /// Max tracking error per run \[m\].
     pub max_tracking_error: Option<Percentiles>,
     /// The runs' outcome classes, and the contact rate over the engaged runs.
     pub outcomes: Outcomes,
