@@ -2,7 +2,9 @@
 //! (`stress-report` refuses to merge different versions): `CLEARANCE_COMMIT` from the
 //! environment if set (a build without `.git`, e.g. in a container), else
 //! `git describe --always --dirty` (a `-dirty` suffix for uncommitted changes), else
-//! `unknown`.
+//! `unknown`. Also sets `cfg(browser)` when the headless browser of the page's tests is
+//! there (`CHROMIUM`, else Debian's `/usr/bin/chromium`), so that `cargo test` runs those
+//! tests where it can and counts them as ignored where it cannot.
 
 fn main() {
     println!("cargo:rerun-if-env-changed=CLEARANCE_COMMIT");
@@ -20,4 +22,13 @@ fn main() {
             .unwrap_or_else(|| "unknown".into())
     });
     println!("cargo:rustc-env=CLEARANCE_COMMIT={commit}");
+
+    println!("cargo::rustc-check-cfg=cfg(browser)");
+    println!("cargo:rerun-if-env-changed=CHROMIUM");
+    // installing or removing a package changes the folder, so the check runs again
+    println!("cargo:rerun-if-changed=/usr/bin");
+    let browser = std::env::var_os("CHROMIUM").unwrap_or_else(|| "/usr/bin/chromium".into());
+    if std::path::Path::new(&browser).is_file() {
+        println!("cargo:rustc-cfg=browser");
+    }
 }

@@ -8,18 +8,15 @@
 //! story's line) and a click on one moves the slider to its frame, its strip colours
 //! solved and contact frames, and a page without events.jsonl works and says so.
 //!
-//! The browser tests are `#[ignore]`d, so that on a machine without Chromium the
-//! runner counts them as ignored instead of passing them silently. Run them with
-//!
-//! ```sh
-//! cargo test --release --test view -- --ignored      # just these (.ci/run does, with
-//!                                                    # CLEARANCE_REQUIRE_BROWSER=1)
-//! ```
-//!
-//! (`CHROMIUM=/path/to/chromium` picks another browser.) Asked for, they fail when the
-//! browser is missing. Two tests that are not ignored guard the setup: under CI (`CI`
-//! set, and not `false` or `0`) or with `CLEARANCE_REQUIRE_BROWSER=1` the browser must be
-//! present, and with `CLEARANCE_REQUIRE_BROWSER=1` the run must include the ignored tests.
+//! The browser tests run where the build found the browser (`cfg(browser)`, set by
+//! build.rs from `CHROMIUM` or `/usr/bin/chromium`) and are `#[ignore]`d elsewhere, so that
+//! on a machine without Chromium the runner counts them as ignored instead of passing them
+//! silently. Installed later, the browser is found at the next build (build.rs watches
+//! /usr/bin and `CHROMIUM`); `cargo test --release --test view -- --include-ignored`
+//! asks for them regardless, and then they fail when the browser is missing. Two tests
+//! guard the setup: under CI (`CI` set, and not `false` or `0`) or with
+//! `CLEARANCE_REQUIRE_BROWSER=1` the browser must be present, and with
+//! `CLEARANCE_REQUIRE_BROWSER=1` the browser tests must be in the run.
 
 mod common;
 
@@ -78,12 +75,14 @@ fn the_browser_is_present_where_required() {
 #[test]
 fn where_required_the_browser_tests_are_run() {
     // the harness gets `--ignored` / `--include-ignored` after cargo's `--`
-    let asked = std::env::args().any(|a| a == "--ignored" || a == "--include-ignored");
+    let asked =
+        cfg!(browser) || std::env::args().any(|a| a == "--ignored" || a == "--include-ignored");
     let demanded = std::env::var("CLEARANCE_REQUIRE_BROWSER").is_ok_and(|v| v == "1");
     assert!(
         !demanded || asked,
-        "CLEARANCE_REQUIRE_BROWSER=1 asks for the browser tests, but they are ignored in \
-         this run: cargo test --release --test view -- --include-ignored"
+        "CLEARANCE_REQUIRE_BROWSER=1 asks for the browser tests, but the build found no \
+         browser and they are ignored in this run: cargo test --release --test view -- \
+         --include-ignored"
     );
 }
 
@@ -178,7 +177,10 @@ fn drawn(px: &[[u8; 3]], w: usize, h: usize) -> Vec<bool> {
 }
 
 #[test]
-#[ignore = "needs chromium: cargo test --release --test view -- --ignored"]
+#[cfg_attr(
+    not(browser),
+    ignore = "needs chromium (apt-get install chromium, or CHROMIUM=path), found when the tests are built"
+)]
 fn the_page_loads_draws_the_arm_and_the_slider_moves_it() {
     let chrome = chromium();
     let dir = tempfile::tempdir().unwrap();
@@ -223,7 +225,10 @@ fn the_page_loads_draws_the_arm_and_the_slider_moves_it() {
 }
 
 #[test]
-#[ignore = "needs chromium: cargo test --release --test view -- --ignored"]
+#[cfg_attr(
+    not(browser),
+    ignore = "needs chromium (apt-get install chromium, or CHROMIUM=path), found when the tests are built"
+)]
 fn a_contact_is_drawn_red() {
     let chrome = chromium();
     let dir = tempfile::tempdir().unwrap();
@@ -266,7 +271,10 @@ fn a_contact_is_drawn_red() {
 }
 
 #[test]
-#[ignore = "needs chromium: cargo test --release --test view -- --ignored"]
+#[cfg_attr(
+    not(browser),
+    ignore = "needs chromium (apt-get install chromium, or CHROMIUM=path), found when the tests are built"
+)]
 fn mesh_hulls_are_drawn() {
     let chrome = chromium();
     let dir = tempfile::tempdir().unwrap();
@@ -496,7 +504,10 @@ fn element_text(dom: &str, id: &str) -> String {
 }
 
 #[test]
-#[ignore = "needs chromium: cargo test --release --test view -- --ignored"]
+#[cfg_attr(
+    not(browser),
+    ignore = "needs chromium (apt-get install chromium, or CHROMIUM=path), found when the tests are built"
+)]
 fn t_in_the_url_picks_the_nearest_frame_and_the_page_names_and_explains_it() {
     let chrome = chromium();
     let dir = tempfile::tempdir().unwrap();
@@ -549,7 +560,10 @@ fn t_in_the_url_picks_the_nearest_frame_and_the_page_names_and_explains_it() {
 }
 
 #[test]
-#[ignore = "needs chromium: cargo test --release --test view -- --ignored"]
+#[cfg_attr(
+    not(browser),
+    ignore = "needs chromium (apt-get install chromium, or CHROMIUM=path), found when the tests are built"
+)]
 fn the_margin_shell_toggle_changes_the_drawn_pixels() {
     let chrome = chromium();
     let dir = tempfile::tempdir().unwrap();
@@ -572,7 +586,10 @@ fn the_margin_shell_toggle_changes_the_drawn_pixels() {
 }
 
 #[test]
-#[ignore = "needs chromium: cargo test --release --test view -- --ignored"]
+#[cfg_attr(
+    not(browser),
+    ignore = "needs chromium (apt-get install chromium, or CHROMIUM=path), found when the tests are built"
+)]
 fn point_obstacles_are_drawn_as_markers() {
     let chrome = chromium();
     let dir = tempfile::tempdir().unwrap();
@@ -642,7 +659,10 @@ fn event_frame(p: &Playback, t: f64) -> usize {
 }
 
 #[test]
-#[ignore = "needs chromium: cargo test --release --test view -- --ignored"]
+#[cfg_attr(
+    not(browser),
+    ignore = "needs chromium (apt-get install chromium, or CHROMIUM=path), found when the tests are built"
+)]
 fn the_timeline_shows_the_events_and_a_click_on_one_moves_the_slider_there() {
     let chrome = chromium();
     let dir = tempfile::tempdir().unwrap();
@@ -741,7 +761,10 @@ fn html_text(text: &str) -> String {
 }
 
 #[test]
-#[ignore = "needs chromium: cargo test --release --test view -- --ignored"]
+#[cfg_attr(
+    not(browser),
+    ignore = "needs chromium (apt-get install chromium, or CHROMIUM=path), found when the tests are built"
+)]
 fn without_events_jsonl_the_page_works_and_says_so() {
     let chrome = chromium();
     let dir = tempfile::tempdir().unwrap();
