@@ -3,18 +3,11 @@
 //! collision_free` prints it; `cargo test --release --example collision_free` runs the
 //! tests below, which is how a crate depending on clearance would write them.
 
-use clearance::{Summary, World, run};
+use clearance::verdict;
 use std::error::Error;
 
 /// The bundled world where a ball crosses the PA10's forearm at 0.1 m/s.
 const CROSSING: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/crossing.toml");
-
-/// Runs `path` with `--set`-style overrides, no trace.
-fn verdict(path: &str, sets: &[&str]) -> Result<Summary, Box<dyn Error>> {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let world = World::load_with(path, &sets)?;
-    Ok(run(&world, None)?)
-}
 
 fn main() -> Result<(), Box<dyn Error>> {
     for scheme in ["inequality", "none"] {
@@ -58,5 +51,16 @@ mod tests {
         assert!(!s.collision_free);
         let contact = s.first_contact.expect("a contact");
         assert_eq!(contact.obstacle, "crosser");
+    }
+
+    #[test]
+    fn a_bad_override_is_the_worlds_error_naming_the_file_and_key() {
+        let e = verdict(CROSSING, &["controller.shceme=none"]).unwrap_err();
+        assert!(matches!(e, clearance::run::VerdictError::World(_)), "{e:?}");
+        let text = e.to_string();
+        assert!(
+            text.contains("crossing.toml") && text.contains("`shceme`"),
+            "{text}"
+        );
     }
 }

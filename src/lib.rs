@@ -49,7 +49,7 @@ pub use nalgebra::{Point3, Vector3};
 pub use physics::{Body, Engine, EngineKind, Obstacle, ObstacleShape, SimSpec, Truth};
 pub use qp::{Qp, QpError};
 pub use robot::{Robot, RobotError};
-pub use run::{Runner, Summary, run, run_to_dir};
+pub use run::{Runner, Summary, run, run_to_dir, verdict};
 pub use scheme::{Scheme, SchemeParams};
 pub use solver::{Solver, SolverKind, Status};
 pub use trajectory::{Goal, Motion, Orientation, Task};

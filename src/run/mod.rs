@@ -14,6 +14,7 @@ mod runner;
 mod summary;
 pub mod trace;
 mod verdict;
+mod verdict_of;
 
 pub use events::{Event, EventLog, JOINT_LIMIT_BAND, What, describe, describe_what, short, story};
 pub use files::{AtomicFile, remove_stale_partials, write_atomic};
@@ -35,3 +36,4 @@ pub use summary::{
 };
 pub use trace::{Trace, TraceError};
 pub use verdict::{Outcome, TaskVerdict};
+pub use verdict_of::{VerdictError, verdict};
