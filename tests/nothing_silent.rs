@@ -193,3 +193,14 @@ fn the_cli_names_an_mjcf_file_given_as_a_urdf() {
         assert!(flat.contains(p), "{p} not in {flat}");
     }
 }
+
+#[test]
+fn a_text_file_that_is_not_xml_is_named_so() {
+    for text in ["hello world\n", "", "# a comment, no tags\n"] {
+        let e = load(text, None).unwrap_err().to_string();
+        assert!(
+            e.contains("no XML element in it: a URDF is an XML file whose root element is <robot>"),
+            "{text:?}: {e}"
+        );
+    }
+}

@@ -65,9 +65,14 @@ pub(super) fn load_str(
             }
         });
     }
-    if let Some((root, line)) = xml_scan::root(text)
-        && root != "robot"
-    {
+    let Some((root, line)) = xml_scan::root(text) else {
+        return Err(RobotError::Parse {
+            file,
+            message: "no XML element in it: a URDF is an XML file whose root element is <robot>"
+                .into(),
+        });
+    };
+    if root != "robot" {
         return Err(RobotError::NotUrdf {
             file,
             line,
