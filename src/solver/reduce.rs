@@ -48,8 +48,7 @@ fn split(a: &DMatrix<f64>) -> Split {
     let mut kept = Vec::new();
     let mut dependent = Vec::new();
     for i in 0..m {
-        let row = a.row(i).transpose();
-        let mut r = row.clone();
+        let mut r = a.row(i).transpose();
         for _ in 0..2 {
             for q in &basis {
                 r -= q * q.dot(&r);
@@ -92,14 +91,13 @@ fn contradiction(m: usize, kept: &[usize], i: usize, c: &DVector<f64>) -> DVecto
     lambda
 }
 
-/// `qp` with only the equality rows `kept`.
+/// `qp` with only the equality rows `kept` (validated once, with its cost).
 fn with_rows(qp: &Qp, kept: &[usize]) -> Option<Qp> {
     let n = qp.n();
     let a = DMatrix::from_fn(kept.len(), n, |k, j| qp.a[(kept[k], j)]);
     let b = DVector::from_fn(kept.len(), |k, _| qp.b[kept[k]]);
-    Qp::new(a, b, qp.f.clone(), qp.lower.clone(), qp.upper.clone())
-        .and_then(|r| r.with_cost(qp.cost.clone(), qp.linear.clone()))
-        .ok()
+    let (f, lower, upper) = (qp.f.clone(), qp.lower.clone(), qp.upper.clone());
+    Qp::with_parts(qp.cost.clone(), qp.linear.clone(), a, b, f, lower, upper).ok()
 }
 
 /// Multipliers of the reduced QP as multipliers of the whole one (zero on dropped rows:
