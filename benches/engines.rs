@@ -2,6 +2,10 @@
 //! (`paper_circle_network`, Rapier): one whole run per iteration, no trace. Real-time
 //! factor = 10 s / the reported time.
 
+/// The command line's allocator (`src/main.rs`), so these figures are the CLI's.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use clearance::run::run;
 use clearance::world::World;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};

@@ -4,6 +4,10 @@
 //! moving balls, and the Franka Panda with its mesh hulls in `worlds/panda_crossing.toml`
 //! (case `panda_meshes`). Time only: the accuracy of these runs is what the tests check.
 
+/// The command line's allocator (`src/main.rs`), so these figures are the CLI's.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use clearance::run::Runner;
 use clearance::world::World;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};

@@ -4,6 +4,10 @@
 //! Before timing, each case prints its iterations (median, max) and its worst distance
 //! to Clarabel's answer, so speed is compared at a known accuracy.
 
+/// The command line's allocator (`src/main.rs`), so these figures are the CLI's.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use clearance::qp::Qp;
 use clearance::robot::Robot;
 use clearance::solver::samples;

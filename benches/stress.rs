@@ -2,6 +2,10 @@
 //! on 1 job and on all cores (runs per second = 8 / the reported time); and drawing the
 //! 8 scenarios alone.
 
+/// The command line's allocator (`src/main.rs`), so these figures are the CLI's.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use clearance::stress;
 use clearance::world::World;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};

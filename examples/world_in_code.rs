@@ -26,6 +26,7 @@ fn world(engine: EngineKind) -> Result<World, Box<dyn Error>> {
         body: Body::Kinematic(Motion::Linear {
             velocity: Vector3::new(0.0, 0.1, 0.0),
         }),
+        orientation: clearance::UnitQuaternion::identity(),
     })?;
     w.sim.dt = 0.005;
     w.sim.engine = engine;
@@ -78,6 +79,7 @@ mod tests {
                 shape: ObstacleShape::Ball { radius: 0.01 },
                 position: tool,
                 body: Body::Fixed,
+                orientation: clearance::UnitQuaternion::identity(),
             })
             .unwrap_err();
         assert!(e.message.contains("starts inside link"), "{}", e.message);
@@ -92,6 +94,7 @@ mod tests {
                     mass: 0.0,
                     velocity: Vector3::zeros(),
                 },
+                orientation: clearance::UnitQuaternion::identity(),
             })
             .unwrap_err();
         assert!(

@@ -45,7 +45,7 @@ pub mod world;
 pub use control::{
     Controller, ControllerSpec, QpController, RateCommand, SafeAction, Sensed, Sensing,
 };
-pub use nalgebra::{Point3, Vector3};
+pub use nalgebra::{Point3, UnitQuaternion, Vector3};
 pub use physics::{Body, Engine, EngineKind, Obstacle, ObstacleShape, SimSpec, Truth};
 pub use qp::{Qp, QpError};
 pub use robot::{Robot, RobotError};

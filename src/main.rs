@@ -2,6 +2,12 @@
 
 mod cli;
 
+/// mimalloc: the control loop's many small matrices cost ~9 % fewer instructions per run
+/// than with the system allocator (callgrind, paper world, twin). A library user keeps
+/// their own allocator.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> std::process::ExitCode {
     cli::main()
 }

@@ -57,6 +57,7 @@ fn check_scene(w: &World, seed: u64, count: usize, stats: &mut [usize; 2]) {
                 rng.random_range(-0.5..1.8),
             ),
             body: Body::Fixed,
+            orientation: clearance::UnitQuaternion::identity(),
         })
         .collect();
     let poses: Vec<Isometry3<f64>> = obstacles

@@ -150,3 +150,49 @@ fn a_controller_sees_the_snapshot_of_latency_steps_ago() {
         );
     }
 }
+
+#[test]
+fn a_caller_steps_the_run_with_its_own_rates_and_bad_ones_advance_nothing() {
+    use clearance::run::RatesError;
+    let w = world("crossing", &["sim.engine=kinematic", "sim.duration=0.1"]);
+    let n = w.robot.dof();
+    // the same holds as the Hold controller's, given step by step
+    let mut runner = Runner::new(&w);
+    assert_eq!(
+        runner.step_with(vec![0.0; n - 1]).unwrap_err(),
+        RatesError::Length {
+            expected: n,
+            got: n - 1
+        }
+    );
+    let mut nan = vec![0.0; n];
+    nan[2] = f64::NAN;
+    let e = runner.step_with(nan).unwrap_err();
+    assert!(matches!(e, RatesError::NonFinite { joint: 2, .. }), "{e}");
+    assert_eq!(
+        runner.truth().exact.time,
+        0.0,
+        "a refused step moves nothing"
+    );
+    let mut times = Vec::new();
+    while !runner.finished() {
+        let goal = runner.goal_now();
+        assert!(goal.position.iter().all(|v| v.is_finite()));
+        times.push(runner.step_with(vec![0.0; n]).unwrap().time);
+    }
+    assert!(matches!(
+        runner.step_with(vec![0.0; n]),
+        Err(RatesError::Finished { .. })
+    ));
+    let stepped = runner.finish();
+    assert_eq!(stepped.controller, "external");
+    let mut held = Runner::new(&w).with_controller(Box::new(Hold));
+    let mut held_times = Vec::new();
+    while !held.finished() {
+        held_times.push(held.step().time);
+    }
+    let held = held.finish();
+    assert_eq!(times, held_times);
+    assert_eq!(stepped.min_clearance.overall, held.min_clearance.overall);
+    assert_eq!(stepped.max_tracking_error, held.max_tracking_error);
+}

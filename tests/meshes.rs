@@ -297,7 +297,7 @@ fn the_ros_package_path_of_the_environment_is_read() {
         "{}",
         String::from_utf8_lossy(&ok.stderr)
     );
-    assert!(String::from_utf8_lossy(&ok.stdout).contains("1 collision meshes"));
+    assert!(String::from_utf8_lossy(&ok.stdout).contains("1 collision mesh ("));
     let no = run(None);
     assert!(!no.status.success());
     assert!(

@@ -28,7 +28,8 @@ fn documented(doc: &str, heading: &str) -> BTreeSet<String> {
 }
 
 /// The dotted paths of a JSON value's fields; `leaf(path)` stops the descent (maps
-/// keyed by names, percentiles); an array of objects is described by its first element.
+/// keyed by names, percentiles); an array of objects is described by all its elements
+/// (an optional field, as `obstacles.environment`, may be in some only).
 fn paths(v: &Value, at: &str, leaf: &dyn Fn(&str) -> bool, out: &mut BTreeSet<String>) {
     let join = |k: &str| {
         if at.is_empty() {
@@ -46,8 +47,8 @@ fn paths(v: &Value, at: &str, leaf: &dyn Fn(&str) -> bool, out: &mut BTreeSet<St
             }
         }
         Value::Array(items) if !leaf(at) => {
-            if let Some(first @ Value::Object(_)) = items.first() {
-                paths(first, at, leaf, out);
+            for item in items.iter().filter(|i| i.is_object()) {
+                paths(item, at, leaf, out);
             }
         }
         _ => {}
@@ -134,6 +135,12 @@ fn summary_json_fields_are_the_documented_ones() {
             &["controller.self_collision=false", "sim.engine=kinematic"][..],
             "self",
         ),
+        // Environment bodies (a cuboid, a mesh) and an ignored pair.
+        (
+            "worlds/table.toml",
+            &["sim.engine=kinematic", "sim.duration=0.5"][..],
+            "environment",
+        ),
     ] {
         let dir = run(world, sets, name);
         paths(&read_json(&dir.join(heading)), "", &leaf, &mut seen);
@@ -189,7 +196,8 @@ fn summary_json_fields_are_the_documented_ones() {
         );
         std::fs::remove_dir_all(&dir).ok();
     }
-    assert_same(heading, &seen, &documented, &["divergence."]);
+    // `steered` is written only for a run a caller steered (tests/steering.rs).
+    assert_same(heading, &seen, &documented, &["divergence.", "steered"]);
     let h = "`clearance run`: trace.csv";
     assert_same(h, &columns, &self::documented(&doc, h), &[]);
     // The PA10's capsules and the Panda's hulls; a ball obstacle (no cuboid here).
@@ -347,7 +355,14 @@ fn sweep_files_fields_are_the_documented_ones() {
     if let Value::Object(m) = read_json(&variant.join("sweep.json")) {
         top.extend(m.keys().cloned());
     }
-    assert_same("sweep.json", &top, &documented(&doc, "### sweep.json"), &[]);
+    // `controllers` is written only for a sweep of a user's controllers (the Python
+    // package's tests).
+    assert_same(
+        "sweep.json",
+        &top,
+        &documented(&doc, "### sweep.json"),
+        &["controllers"],
+    );
 
     // comparison.json: rows documented once, as `row.…`.
     let h = "### comparison.json";

@@ -59,6 +59,7 @@ fn an_obstacle_beside_a_housing_is_measured_against_the_housing() {
                 shape: ObstacleShape::Ball { radius: 0.01 },
                 position: centre,
                 body: Body::Fixed,
+                orientation: clearance::UnitQuaternion::identity(),
             };
             let e = KinematicEngine::new(&w.robot, &w.initial_joints, &[o], &w.sim);
             let m = e.measure(1.0).exact;

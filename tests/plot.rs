@@ -48,6 +48,8 @@ fn numbers(header: &[String], rows: &[Vec<String>], name: &str) -> Vec<f64> {
 /// nearer than FAR, from the first time to the last, inside the axis ranges.
 fn assert_fig7_reads_right(dir: &Path, margin: f64) {
     let fig = svg::parse(&std::fs::read_to_string(dir.join("fig7_clearance.svg")).unwrap());
+    // Fig. 7 is in mm, as Fig. 6 and the console
+    let margin = 1e3 * margin;
     let (header, rows) = csv(dir);
     let time = numbers(&header, &rows, "time");
     let ((x0, x1), (y0, y1)) = fig.plot_area();
@@ -76,7 +78,7 @@ fn assert_fig7_reads_right(dir: &Path, margin: f64) {
             .iter()
             .zip(&d)
             .filter(|(_, v)| **v < FAR * 0.99)
-            .map(|(t, v)| (*t, *v))
+            .map(|(t, v)| (*t, 1e3 * *v))
             .collect();
         let stroke = palette(k);
         let lines = fig.lines_in(stroke, "1");
@@ -119,6 +121,7 @@ fn assert_fig7_reads_right(dir: &Path, margin: f64) {
         .iter()
         .flat_map(|n| numbers(&header, &rows, n))
         .filter(|v| *v < FAR * 0.99)
+        .map(|v| 1e3 * v)
         .chain([margin])
         .collect();
     let (lo, hi) = (
@@ -171,7 +174,7 @@ fn assert_figures(dir: &Path, obstacles: &[String]) {
     }
     let svg = |name: &str| std::fs::read_to_string(dir.join(format!("{name}.svg"))).unwrap();
     let fig7 = svg("fig7_clearance");
-    assert!(fig7.contains("time [s]") && fig7.contains("clearance [m]"));
+    assert!(fig7.contains("time [s]") && fig7.contains("clearance [mm]"));
     assert!(fig7.contains("safety margin"));
     for o in obstacles {
         assert!(
@@ -254,6 +257,15 @@ fn fixture_row(k: usize) -> (f64, f64, f64, f64, f64, f64, usize) {
 const OBSTACLE: [f64; 3] = [0.15, -0.1, 0.4];
 const OBSTACLE_RADIUS: f64 = 0.03;
 
+/// The fixture's obstacle B (a ball of the same radius) at playback frame time t: it moves
+/// along x.
+fn moving_obstacle(t: f64) -> [f64; 3] {
+    [-0.2 + 0.1 * t, 0.1, 0.5]
+}
+
+/// The fixture's link balls' radius.
+const LINK_RADIUS: f64 = 0.02;
+
 /// The fixture's link origins at playback frame time t (base, upper, fore) and tool.
 fn fixture_arm(t: f64) -> [[f64; 3]; 4] {
     [
@@ -301,15 +313,16 @@ fn fixed_outputs(dir: &Path) {
         .map(|&t| {
             let a = fixture_arm(t);
             serde_json::json!({"t": t, "links": [pose(a[0]), pose(a[1]), pose(a[2])],
-                "obstacles": [pose(OBSTACLE)], "desired": a[3], "actual": a[3],
+                "obstacles": [pose(OBSTACLE), pose(moving_obstacle(t))], "desired": a[3], "actual": a[3],
                 "critical": [], "contacts": [], "tracking_error": 0.0, "clearance": 0.1})
         })
         .collect();
     let playback = serde_json::json!({
         "world": "fixture", "controller": "inequality, sdnn", "safety_margin": 0.05,
-        "links": [{"name": "base", "shapes": [ball(0.02)]}, {"name": "upper", "shapes": [ball(0.02)]},
-                  {"name": "fore", "shapes": [ball(0.02)]}],
-        "obstacles": [{"name": "A", "shapes": [ball(OBSTACLE_RADIUS)]}],
+        "links": [{"name": "base", "shapes": [ball(LINK_RADIUS)]}, {"name": "upper", "shapes": [ball(LINK_RADIUS)]},
+                  {"name": "fore", "shapes": [ball(LINK_RADIUS)]}],
+        "obstacles": [{"name": "A", "shapes": [ball(OBSTACLE_RADIUS)]},
+                      {"name": "B", "shapes": [ball(OBSTACLE_RADIUS)]}],
         "frames": frames,
     });
     std::fs::write(dir.join("playback.json"), playback.to_string()).unwrap();
@@ -409,8 +422,13 @@ fn every_figure_matches_its_snapshot_and_reads_right() {
     // Fig. 7: margin 0.05 (summary.json), 41 rows over 0..2.0 s
     assert_fig7_reads_right(dir.path(), 0.05);
     let f7 = fig("fig7_clearance");
-    let want: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, r.4)).collect();
+    let want: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, 1e3 * r.4)).collect();
     assert_line_shows(&f7, f7.lines_in(palette(0), "1")[0], &want, "clearance_A");
+    assert!(
+        f7.has_text("Clearance to each obstacle, scheme inequality (Fig. 7)"),
+        "Fig. 7 names the scheme: {:?}",
+        f7.texts
+    );
     assert!(f7.has_text("clearance to A") && f7.has_text("safety margin"));
 
     // Fig. 6: the tracking error in mm from t = 0, the legend naming quantity and run
@@ -439,6 +457,15 @@ fn every_figure_matches_its_snapshot_and_reads_right() {
     let fi = fig("iterations");
     let want: Vec<(f64, f64)> = steps.iter().map(|r| (r.0, r.6 as f64)).collect();
     assert_line_shows(&fi, fi.lines_in(palette(0), "1")[0], &want, "iterations");
+    // a count: whole-number ticks, written without decimals
+    assert!(fi.y_ticks.len() >= 2, "{:?}", fi.y_ticks);
+    for label in &fi.y_tick_labels {
+        assert!(
+            label.parse::<u64>().is_ok(),
+            "iteration tick '{label}' is not a whole number: {:?}",
+            fi.y_tick_labels
+        );
+    }
     assert!(fi.has_text("iterations: fixture, inequality, sdnn"));
 
     // Fig. 8: J1 measured (pale, solid, from t = 0) and commanded (dashed, from t = dt)
@@ -489,53 +516,197 @@ fn every_figure_matches_its_snapshot_and_reads_right() {
         assert!(f8.has_text(t), "Fig. 8 lacks '{t}': {:?}", f8.texts);
     }
 
-    // Fig. 5: both views name their axes, show A where it is and the arm's joints
+    // Fig. 5: both views name their axes, show A where it is, B at each instant with its
+    // time, the arm by its links' collision outlines, and a legend of what is drawn
     let f5 = fig("fig5_path");
-    for ((view, axes), labels) in fig5_views(&f5)
+    assert_fig5_reads_right(&f5);
+}
+
+/// The `svg` colour "#RRGGBB" as numbers.
+fn rgb_of(c: &str) -> (f64, f64, f64) {
+    let v = |i: usize| f64::from(u8::from_str_radix(&c[i..i + 2], 16).unwrap());
+    (v(1), v(3), v(5))
+}
+
+/// Fig. 5 of the fixture, read as a reader reads it.
+fn assert_fig5_reads_right(f5: &svg::Figure) {
+    // the legend band under the title: each entry's sample is the element left of its text
+    let legend_text = |t: &str| {
+        f5.texts
+            .iter()
+            .find(|x| x.0 == t)
+            .map(|x| (x.1, x.2))
+            .unwrap_or_else(|| panic!("no legend entry '{t}': {:?}", f5.texts))
+    };
+    let beside = |(x, y): (f64, f64)| {
+        move |p: (f64, f64)| (x - 30.0..x).contains(&p.0) && (y - 4.0..y + 20.0).contains(&p.1)
+    };
+    let mut arm_colours = Vec::new();
+    for t in FRAMES {
+        let at = legend_text(&format!("arm at t = {t:.2} s (collision outline)"));
+        let sample: Vec<&svg::Polygon> = f5
+            .polygons
+            .iter()
+            .filter(|p| p.points.iter().all(|q| beside(at)(*q)))
+            .collect();
+        assert_eq!(sample.len(), 1, "the arm's legend sample at t = {t}");
+        arm_colours.push(sample[0].fill.clone());
+    }
+    // three colours a reader tells apart (not three greys)
+    for i in 0..arm_colours.len() {
+        for j in 0..i {
+            let (a, b) = (rgb_of(&arm_colours[i]), rgb_of(&arm_colours[j]));
+            let d = ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2) + (a.2 - b.2).powi(2)).sqrt();
+            assert!(d > 100.0, "arm colours {arm_colours:?} look alike");
+        }
+        let (r, g, b) = rgb_of(&arm_colours[i]);
+        assert!(
+            r.max(g).max(b) - r.min(g).min(b) > 60.0,
+            "{} is a grey",
+            arm_colours[i]
+        );
+    }
+    let red = palette(3);
+    let at = legend_text("obstacle: outline, centre ×");
+    let sample: Vec<&svg::Mark> = f5
+        .marks
+        .iter()
+        .filter(|m| beside(at)(m.from) && beside(at)(m.to))
+        .collect();
+    assert!(
+        sample.iter().all(|m| m.stroke == red)
+            && sample.iter().filter(|m| m.r == 0.0).count() == 2
+            && sample.iter().filter(|m| m.r > 0.0).count() == 1,
+        "the obstacle's sample is a red outline and a red cross: {sample:?}"
+    );
+    for t in ["desired rd", "simulated re"] {
+        let at = legend_text(t);
+        assert!(
+            f5.lines
+                .iter()
+                .any(|l| l.points.iter().all(|q| beside(at)(*q))),
+            "no sample line for '{t}'"
+        );
+    }
+    // no other entry: every legend text is one of these
+    let legend_band: Vec<&String> = f5
+        .texts
+        .iter()
+        .filter(|t| t.2 > 25.0 && t.2 < 70.0)
+        .map(|t| &t.0)
+        .collect();
+    assert_eq!(legend_band.len(), FRAMES.len() + 3, "{legend_band:?}");
+
+    for ((view, axes), labels) in fig5_views(f5)
         .iter()
         .zip([["x [m]", "y [m]"], ["x [m]", "z [m]"]])
     {
         let (dx, dy) = view.per_pixel();
+        let px = dx.max(dy);
+        let near = |c: (f64, f64), p: [f64; 3]| {
+            (c.0 - p[axes.0]).abs() <= 2.0 * dx && (c.1 - p[axes.1]).abs() <= 2.0 * dy
+        };
         for l in labels {
             assert!(view.has_text(l), "a view lacks '{l}': {:?}", view.texts);
         }
-        assert!(view.has_text("A"));
+        // obstacles: A (still) once, B (moving) at each instant; each a red outline
         let outlines = obstacle_outlines(view);
+        assert_eq!(outlines.len(), 1 + FRAMES.len(), "{outlines:?}");
         assert_eq!(
-            outlines.len(),
-            FRAMES.len(),
-            "A at each arm instant: {outlines:?}"
+            outlines.iter().filter(|(c, _)| near(*c, OBSTACLE)).count(),
+            1,
+            "A drawn once: {outlines:?}"
         );
-        for (c, r) in &outlines {
-            let at = (OBSTACLE[axes.0], OBSTACLE[axes.1]);
+        for t in FRAMES {
             assert!(
-                (c.0 - at.0).abs() <= 2.0 * dx && (c.1 - at.1).abs() <= 2.0 * dy,
-                "A drawn at {c:?}, it is at {at:?}"
-            );
-            assert!(
-                (r - OBSTACLE_RADIUS).abs() <= 2.0 * dx.max(dy),
-                "A's radius {r}"
+                outlines.iter().any(|(c, _)| near(*c, moving_obstacle(t))),
+                "B at t = {t} not drawn: {outlines:?}"
             );
         }
-        let arms: Vec<&svg::Line> = view
-            .lines_in("#3C3C3C", "2")
-            .into_iter()
-            .filter(|l| l.points.len() == 4)
+        for (_, r) in &outlines {
+            assert!((r - OBSTACLE_RADIUS).abs() <= 2.0 * px, "a radius {r}");
+        }
+        // each drawn position is labelled (B with its time) beside its cross, not on it
+        let crosses: Vec<(f64, f64)> = view
+            .marks
+            .iter()
+            .filter(|m| m.stroke == red && m.r == 0.0 && m.from.1 > 70.0)
+            .map(|m| (0.5 * (m.from.0 + m.to.0), 0.5 * (m.from.1 + m.to.1)))
             .collect();
-        assert_eq!(arms.len(), FRAMES.len(), "the arm at each instant");
-        for (line, t) in arms.iter().zip(FRAMES) {
-            let want: Vec<(f64, f64)> = fixture_arm(t)
+        let labelled = [("A".to_string(), OBSTACLE)].into_iter().chain(
+            FRAMES
                 .iter()
-                .map(|p| (p[axes.0], p[axes.1]))
-                .collect();
-            assert_line_shows(view, line, &want, &format!("the arm at t = {t}"));
+                .map(|&t| (format!("B at t = {t:.2} s"), moving_obstacle(t))),
+        );
+        for (label, p) in labelled {
+            let text = view
+                .texts
+                .iter()
+                .find(|t| t.0 == label)
+                .unwrap_or_else(|| panic!("no label '{label}': {:?}", view.texts));
+            let cross = crosses
+                .iter()
+                .find(|c| near((view.x(c.0), view.y(c.1)), p))
+                .unwrap_or_else(|| panic!("no cross at {label}: {crosses:?}"));
+            let (w, h) = (label.chars().count() as f64 * 6.0, 12.0);
+            let clear = text.1 >= cross.0 + 5.0
+                || text.1 + w <= cross.0 - 5.0
+                || text.2 >= cross.1 + 5.0
+                || text.2 + h <= cross.1 - 5.0;
+            assert!(
+                clear,
+                "'{label}' at ({}, {}) covers its cross {cross:?}",
+                text.1, text.2
+            );
+            assert!(
+                (text.1 - cross.0).abs() < 40.0 && (text.2 - cross.1).abs() < 80.0,
+                "'{label}' far from its cross"
+            );
         }
-    }
-    for t in FRAMES {
+        // the arm: at each instant, each link's collision outline (a ball of LINK_RADIUS
+        // at the link origin) in that instant's colour, filled pale and edged
+        for (t, colour) in FRAMES.iter().zip(&arm_colours) {
+            let edges: Vec<((f64, f64), f64)> = view
+                .lines_in(colour, "1")
+                .into_iter()
+                .filter(|l| l.points.len() > 8 && l.points[0] == l.points[l.points.len() - 1])
+                .map(|l| {
+                    let c = centroid(&l.points);
+                    let cd = (view.x(c.0), view.y(c.1));
+                    let r = l
+                        .points
+                        .iter()
+                        .map(|p| {
+                            ((view.x(p.0) - cd.0).powi(2) + (view.y(p.1) - cd.1).powi(2)).sqrt()
+                        })
+                        .fold(0.0, f64::max);
+                    (cd, r)
+                })
+                .collect();
+            let origins = &fixture_arm(*t)[..3];
+            assert_eq!(edges.len(), origins.len(), "the arm at t = {t}: {edges:?}");
+            for o in origins {
+                assert!(
+                    edges
+                        .iter()
+                        .any(|(c, r)| near(*c, *o) && (r - LINK_RADIUS).abs() <= 2.0 * px),
+                    "no link outline at {o:?} at t = {t}: {edges:?}"
+                );
+            }
+            let fills = view
+                .polygons
+                .iter()
+                .filter(|p| &p.fill == colour && p.opacity < 0.5 && p.points.len() > 8)
+                .count();
+            assert_eq!(fills, origins.len(), "filled outlines at t = {t}");
+        }
+        // no stick figure: no polyline joins the link origins
         assert!(
-            f5.has_text(&format!("arm at t = {t:.2} s")),
-            "{:?}",
-            f5.texts
+            !view
+                .lines
+                .iter()
+                .any(|l| l.points.len() == 4 && l.width == "2"),
+            "a stick figure is drawn"
         );
     }
 }
@@ -567,9 +738,7 @@ fn a_png_draws_the_dot_of_theta_dot_above_the_theta() {
         title: title.into(),
         x_label: "time [s]".into(),
         y_label: "y".into(),
-        series: vec![],
-        hlines: vec![],
-        keys: vec![],
+        ..plot::Chart::default()
     };
     let (plain, dotted) = (
         dir.path().join("theta.png"),
@@ -864,6 +1033,51 @@ fn assert_strip_reads_right(dir: &Path, marks: &[(f64, &str)]) {
     assert!(lines.len() >= marks.len());
 }
 
+/// Fig. 7's plot area shades the run's steps in contact (trace.csv's `contacts`, the
+/// physics' verdict): every touching step's middle is inside a shaded band, every band
+/// starts and ends where a stretch of touching steps does, and the legend names it;
+/// a run without contact has neither.
+fn assert_fig7_shades_contacts(dir: &Path) {
+    use clearance::report::timeline::CONTACT_COLOR;
+    let fig = svg::parse(&std::fs::read_to_string(dir.join("fig7_clearance.svg")).unwrap());
+    let (header, rows) = csv(dir);
+    let time = numbers(&header, &rows, "time");
+    let contacts = column(&header, &rows, "contacts");
+    let (dx, _) = fig.per_pixel();
+    // the chart's bands (the plot area's height), not the strip's contact row under it
+    // nor the legend's swatch
+    let ((_, _), (y0, y1)) = fig.plot_area();
+    let bands: Vec<(f64, f64)> = fig
+        .rects
+        .iter()
+        .filter(|r| r.fill.eq_ignore_ascii_case(CONTACT_COLOR) && r.y + r.height < 560.0)
+        .filter(|r| r.height >= 0.9 * (y1 - y0))
+        .map(|r| (fig.x(r.x), fig.x(r.x + r.width)))
+        .collect();
+    let mut stretches: Vec<(f64, f64)> = Vec::new();
+    for k in 1..time.len() {
+        if contacts[k].is_empty() {
+            continue;
+        }
+        match stretches.last_mut() {
+            Some(s) if s.1 == time[k - 1] => s.1 = time[k],
+            _ => stretches.push((time[k - 1], time[k])),
+        }
+    }
+    assert_eq!(
+        bands.len(),
+        stretches.len(),
+        "shaded bands {bands:?} vs contact stretches {stretches:?}"
+    );
+    for ((a, b), (s0, s1)) in bands.iter().zip(&stretches) {
+        assert!(
+            (a - s0).abs() <= 1.5 * dx && (b - s1).abs() <= 1.5 * dx.max(s1 - s0),
+            "band {a}..{b} for the contact stretch {s0}..{s1}"
+        );
+    }
+    assert_eq!(fig.has_text("contact (physics)"), !stretches.is_empty());
+}
+
 #[test]
 fn fig7_draws_the_runs_timeline_strip() {
     use clearance::report::timeline::{CONTACT_COLOR, MARGIN_COLOR};
@@ -905,6 +1119,7 @@ fn fig7_draws_the_runs_timeline_strip() {
             _ => assert!(marks.iter().any(|m| m.1 == CONTACT_COLOR)),
         }
         assert_fig7_reads_right(dir.path(), 0.05);
+        assert_fig7_shades_contacts(dir.path());
 
         // without events.jsonl (an older run folder): the marks from the trace, where an
         // obstacle's clearance falls below the margin and where one is newly touched

@@ -448,7 +448,7 @@ fn margin_shells_are_the_obstacles_grown_by_the_margin() {
                         );
                     }
                 }
-                ObstacleShape::Capsule { .. } => {}
+                ObstacleShape::Capsule { .. } | ObstacleShape::Mesh { .. } => {}
             }
         }
     }
@@ -531,10 +531,15 @@ fn t_in_the_url_picks_the_nearest_frame_and_the_page_names_and_explains_it() {
         );
         // the URL now names the frame by its time
         assert_eq!(data_attr(&body, "hash"), format!("#t={}", f.t), "#{hash}");
+        // distances in mm, to 0.01 mm
         let shown = element_text(&dom, "clearance");
-        let metres: f32 = shown.trim_end_matches(" m").parse().unwrap();
+        let mm: f32 = shown
+            .strip_suffix(" mm")
+            .unwrap_or_else(|| panic!("#{hash}: clearance '{shown}' not in mm"))
+            .parse()
+            .unwrap();
         assert!(
-            (metres - f.clearance).abs() <= 0.5e-4 + 1e-7,
+            (mm - 1e3 * f.clearance).abs() <= 0.005 + 1e-4,
             "#{hash}: readout {shown}, frame clearance {} m",
             f.clearance
         );
@@ -830,4 +835,89 @@ fn each_frame_carries_its_steps_status_and_every_change_is_a_frame() {
         "{changes} changes ({off_grid} between the 50/s frames): two_cubes goes \
          infeasible and back"
     );
+}
+
+#[test]
+#[cfg_attr(
+    not(browser),
+    ignore = "needs chromium (apt-get install chromium, or CHROMIUM=path), found when the tests are built"
+)]
+fn the_page_has_axes_a_scale_bar_visible_critical_points_and_reads_in_mm() {
+    let chrome = chromium();
+    let dir = tempfile::tempdir().unwrap();
+    let (page, p) = page_for("paper_circle", &["sim.duration=3"], dir.path());
+    // t = 0: O1 and O2 are within the margin, 39 and 8 mm from the arm (a few pixels)
+    let (body, dom) = dom_at(&chrome, &page, "t=0");
+    let f = &p.frames[0];
+    assert!(!f.critical.is_empty());
+    assert_eq!(data_attr(&body, "critical"), f.critical.len().to_string());
+    let shortest: f64 = data_attr(&body, "critical-px").parse().unwrap();
+    assert!(
+        shortest >= 23.5,
+        "a critical point's segment is {shortest} px on screen"
+    );
+    // the axis triad: x, y and z as the camera sees them; the world is z-up on screen
+    let triad = data_attr(&body, "triad");
+    let axis = |name: &str| -> (f64, f64) {
+        let part = triad
+            .split(' ')
+            .find_map(|a| a.strip_prefix(&format!("{name}:")))
+            .unwrap_or_else(|| panic!("no {name} axis in {triad}"));
+        let (x, y) = part.split_once(',').unwrap();
+        (x.parse().unwrap(), y.parse().unwrap())
+    };
+    assert!(axis("z").1 > 0.8, "z is not up on screen: {triad}");
+    let (x, y) = (axis("x"), axis("y"));
+    assert!(x.0.hypot(x.1) > 0.2 && y.0.hypot(y.1) > 0.2, "{triad}");
+    for name in ["x", "y", "z"] {
+        assert!(
+            dom.contains(&format!("data-axis=\"{name}\"")),
+            "the triad does not name {name}"
+        );
+    }
+    // the scale bar: a round length in mm, drawn 60–150 px long
+    let scale = data_attr(&body, "scale");
+    let (length, px) = scale.split_once(" = ").unwrap();
+    let mm: f64 = length.strip_suffix(" mm").unwrap().parse().unwrap();
+    let px: f64 = px.strip_suffix(" px").unwrap().parse().unwrap();
+    let lead = mm / 10f64.powf(mm.log10().floor());
+    assert!(
+        [1.0, 2.0, 5.0].iter().any(|m| (lead - m).abs() < 1e-9),
+        "{scale}: not a round length"
+    );
+    assert!((60.0..=150.0).contains(&px), "{scale}");
+    assert_eq!(element_text(&dom, "scalelabel"), length);
+    // one unit for distances: mm in the readout and the legend
+    // (the panels: from the readout to the hint, not the page's scripts)
+    let panels = &dom[dom.find("id=\"info\"").unwrap()..dom.find("id=\"hint\"").unwrap()];
+    assert!(panels.contains("(margin 50 mm)"), "the margin not in mm");
+    assert!(panels.contains("grown by the safety margin 50 mm"));
+    assert!(
+        !panels.contains(" m)") && !panels.contains(" m ") && !panels.contains("0.05"),
+        "a distance in m: {panels}"
+    );
+    // the readout: the frame's solve status and safe action, critical points counted
+    let plural = |n: usize| match n {
+        1 => "1 critical point".to_string(),
+        n => format!("{n} critical points"),
+    };
+    assert!(
+        dom.contains(&plural(f.critical.len())),
+        "{}",
+        plural(f.critical.len())
+    );
+    assert!(dom.contains("solve status"));
+    let one = p.frames.iter().position(|f| f.critical.len() == 1);
+    if let Some(k) = one {
+        let (_, dom) = dom_at(&chrome, &page, &format!("frame={k}"));
+        assert!(
+            dom.contains("1 critical point") && !dom.contains("1 critical points"),
+            "frame {k}"
+        );
+        assert_eq!(
+            element_text(&dom, "qp"),
+            p.frames[k].status.replace('_', " ")
+        );
+        assert_eq!(element_text(&dom, "action"), p.frames[k].safe_action);
+    }
 }

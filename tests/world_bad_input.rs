@@ -93,6 +93,7 @@ fn an_obstacle_built_in_code_meets_the_world_files_rules() {
             shape,
             position: Point3::new(2.0, 2.0, 2.0),
             body,
+            orientation: clearance::UnitQuaternion::identity(),
         })
         .map(|_| ())
         .map_err(|e| e.message)
@@ -128,7 +129,7 @@ fn an_obstacle_built_in_code_meets_the_world_files_rules() {
         mass: 1.0,
         velocity: Vector3::new(0.0, f64::NAN, 0.0),
     };
-    let e = add(ball, thrown).unwrap_err();
+    let e = add(ball.clone(), thrown).unwrap_err();
     assert!(e.contains("velocity must be three finite numbers"), "{e}");
     refused(
         |t| {
@@ -242,6 +243,14 @@ impl Engine for Diverging {
     fn advance(&mut self) {
         self.inner.advance();
         self.steps += 1;
+    }
+    fn steer_obstacle(
+        &mut self,
+        index: usize,
+        position: nalgebra::Point3<f64>,
+        velocity: nalgebra::Vector3<f64>,
+    ) -> Result<(), clearance::physics::SteerError> {
+        self.inner.steer_obstacle(index, position, velocity)
     }
 }
 

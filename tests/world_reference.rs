@@ -31,7 +31,7 @@ fn example_path() -> PathBuf {
 }
 
 /// The tables the reference documents: (heading token, where a probe key goes).
-const TABLES: [(&str, Probe); 10] = [
+const TABLES: [(&str, Probe); 12] = [
     ("The top level", Probe::Top),
     ("`[robot]`", Probe::After("[robot]")),
     ("`[task]`", Probe::After("[task]")),
@@ -40,7 +40,9 @@ const TABLES: [(&str, Probe); 10] = [
     ("`[[obstacle]]`", Probe::After("[[obstacle]]")),
     ("`shape`", Probe::Inline("shape = {")),
     ("`motion`", Probe::Inline("motion = {")),
+    ("`[[environment]]`", Probe::After("[[environment]]")),
     ("`[expect]`", Probe::After("[expect]")),
+    ("`[judge]`", Probe::After("[judge]")),
     ("`[stress]`", Probe::After("[stress]")),
 ];
 
@@ -82,7 +84,8 @@ fn parsed(text: &str, probe: Probe) -> BTreeSet<String> {
         msg.starts_with(&format!("unknown key `{bogus}`")),
         "not an unknown-key error: {msg}"
     );
-    let list = msg.split_once("expected one of").expect("the list").1;
+    // "expected one of `a`, `b`, …", or "expected `a` or `b`" for a table of two keys
+    let list = msg.split_once("expected").expect("the list").1;
     list.split('`')
         .skip(1)
         .step_by(2)
@@ -96,6 +99,8 @@ fn the_example_is_a_valid_world() {
     let w = World::from_str_with(&text, &example_path(), &[]).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(w.name, "example");
     assert_eq!(w.obstacles.len(), 3);
+    assert_eq!(w.environment.len(), 2);
+    assert_eq!(w.ignore, [("base_link".to_string(), "table".to_string())]);
     assert!(w.stress.is_some());
 }
 

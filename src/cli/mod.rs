@@ -30,12 +30,15 @@ macro_rules! eprintln {
 
 mod compare_cmd;
 mod explain_cmd;
+#[cfg(feature = "mcap")]
+mod export_cmd;
 mod plot_cmd;
 mod qp_cmd;
 mod robot_cmd;
 pub(crate) mod run_cmd;
 mod stress_cmd;
 mod view_cmd;
+pub(crate) mod words;
 
 use clap::{Parser, Subcommand};
 use std::fmt;
@@ -102,6 +105,9 @@ enum Command {
     /// safe actions, contacts, limits, the task lost and regained; or re-run one seed of
     /// a sweep and print its story.
     Explain(explain_cmd::ExplainArgs),
+    /// Export a run's output directory to MCAP for Foxglove (built with `--features mcap`).
+    #[cfg(feature = "mcap")]
+    Export(export_cmd::ExportArgs),
     /// Run one world under several schemes; overlay figures and a markdown table.
     Compare(compare_cmd::CompareArgs),
     /// Run many seeded scenarios of a world's [stress] table in parallel.
@@ -130,6 +136,8 @@ pub(crate) fn main() -> ExitCode {
         Command::Plot(a) => plot_cmd::run(a),
         Command::Explain(a) => explain_cmd::run(a),
         Command::Compare(a) => compare_cmd::run(a),
+        #[cfg(feature = "mcap")]
+        Command::Export(a) => export_cmd::run(a),
         Command::View(a) => view_cmd::run(a),
         Command::Stress(a) => stress_cmd::stress(a),
         Command::StressReport(a) => stress_cmd::report(a),

@@ -33,7 +33,11 @@ pub(crate) fn run(a: Args) -> Result<ExitCode> {
     let robot = Robot::from_urdf_file_with(&a.urdf, &options).into_diagnostic()?;
     let q = a.joints.unwrap_or_else(|| vec![0.0; robot.dof()]);
     robot.check_joint_vector(&q).into_diagnostic()?;
-    outln!("robot '{}': {} movable joints", robot.name, robot.dof())?;
+    outln!(
+        "robot '{}': {}",
+        robot.name,
+        crate::cli::words::count(robot.dof(), "movable joint", "movable joints")
+    )?;
     outln!(
         "{:<12} {:>10} {:>10} {:>10} {:>10}",
         "joint",
@@ -65,7 +69,10 @@ pub(crate) fn run(a: Args) -> Result<ExitCode> {
         .filter(|s| matches!(s.geometry, clearance::robot::Geometry::Mesh { .. }))
         .count();
     if meshes > 0 {
-        outln!("{meshes} collision meshes (collided with as convex hulls)")?;
+        outln!(
+            "{} (collided with as convex hulls)",
+            crate::cli::words::count(meshes, "collision mesh", "collision meshes")
+        )?;
     }
     Ok(ExitCode::SUCCESS)
 }

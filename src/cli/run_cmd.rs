@@ -1,5 +1,6 @@
 //! `clearance run WORLD` and `clearance check WORLD`.
 
+use crate::cli::words::{count, count_s, expected_value, mm, mrad, with_unit};
 use clearance::world::World;
 use miette::{IntoDiagnostic, Result, WrapErr};
 use std::path::PathBuf;
@@ -31,11 +32,23 @@ pub(crate) struct CheckArgs {
 pub(crate) fn check(a: CheckArgs) -> Result<ExitCode> {
     let w = World::load_with(&a.world, &a.sets)?;
     outln!(
-        "{}: ok ({}: {} joints, {} obstacles, {} s at dt {} s, scheme {}, solver {}, engine {})",
+        "{}: ok ({}: {}, {}{}, {} s at dt {} s, scheme {}, solver {}, engine {})",
         a.world.display(),
         w.name,
-        w.robot.dof(),
-        w.obstacles.len(),
+        count_s(w.robot.dof(), "joint"),
+        count_s(w.obstacles.len(), "obstacle"),
+        if w.environment.is_empty() {
+            String::new()
+        } else {
+            format!(
+                ", {}",
+                count(
+                    w.environment.len(),
+                    "environment body",
+                    "environment bodies"
+                )
+            )
+        },
         w.sim.duration,
         w.sim.dt,
         w.controller.scheme,
@@ -65,8 +78,8 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
         s.engine
     )?;
     outln!(
-        "  steps {} ({:.3} s simulated, {:.2} s wall, {:.1}× real time)",
-        s.steps,
+        "  {} ({:.3} s simulated, {:.2} s wall, {:.1}× real time)",
+        count_s(s.steps, "step"),
         s.duration,
         s.wall_time,
         s.realtime_factor
@@ -85,57 +98,86 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
             outln!("  collision free; no obstacles")?
         }
         None => outln!(
-            "  collision free; min clearance {:.4} m",
-            s.min_clearance.overall
+            "  collision free; min clearance {}",
+            mm(s.min_clearance.overall)
         )?,
         Some(c) => outln!(
-            "  CONTACT at t = {:.3} s: link {} shape {} – obstacle {} (depth {:.4} m, force {:.2} N); {} steps in contact",
+            "  CONTACT at t = {:.3} s: link {} shape {} – {} {} (depth {}, force {}); {} in contact",
             c.time,
             c.link,
             c.shape_name,
+            if s.environment.per_body.contains_key(&c.obstacle) {
+                "environment body"
+            } else {
+                "obstacle"
+            },
             c.obstacle,
-            c.depth,
-            c.force,
-            s.contact_steps
+            mm(c.depth),
+            with_unit(c.force, "N"),
+            count_s(s.contact_steps, "step")
         )?,
     }
     for (name, v) in &s.min_clearance.per_obstacle {
-        outln!("    clearance to {name}: {v:.4} m")?;
+        outln!("    clearance to {name}: {}", mm(*v))?;
+    }
+    let e = &s.environment;
+    if let (Some(body), false) = (&e.body, e.per_body.is_empty()) {
+        outln!(
+            "  environment: min clearance {} (link {} – {body}), apart from the obstacles'",
+            mm(e.min_clearance),
+            e.link.as_deref().unwrap_or("none within 100 m"),
+        )?;
+        if e.per_body.len() > 1 {
+            for (name, v) in &e.per_body {
+                outln!("    clearance to {name}: {}", mm(*v))?;
+            }
+        }
+    }
+    if !s.ignored_pairs.is_empty() {
+        let pairs: Vec<String> = s
+            .ignored_pairs
+            .iter()
+            .map(|[l, b]| format!("{l}–{b}"))
+            .collect();
+        outln!(
+            "  left out of the judging and the avoidance rows ([judge] ignore): {}",
+            pairs.join(", ")
+        )?;
     }
     match (&s.first_self_contact, s.min_self_clearance) {
         (Some(c), _) => outln!(
-            "  SELF-CONTACT at t = {:.3} s: link {} shape {} – link {} shape {} (depth {:.4} m); {} steps in self-contact",
+            "  SELF-CONTACT at t = {:.3} s: link {} shape {} – link {} shape {} (depth {}); {} in self-contact",
             c.time,
             c.link,
             c.shape_name,
             c.other,
             c.other_shape_name,
-            c.depth,
-            s.self_contact_steps
+            mm(c.depth),
+            count_s(s.self_contact_steps, "step")
         )?,
-        (None, Some(d)) => outln!("  no self-contact; min self clearance {d:.4} m")?,
+        (None, Some(d)) => outln!("  no self-contact; min self clearance {}", mm(d))?,
         (None, None) => {}
     }
     outln!(
-        "  tracking error max {:.3e} m, rms {:.3e} m",
-        s.max_tracking_error,
-        s.rms_tracking_error
+        "  tracking error max {}, rms {}",
+        mm(s.max_tracking_error),
+        mm(s.rms_tracking_error)
     )?;
     if let Some(e) = s.max_orientation_error {
-        outln!("  orientation error max {e:.3e} rad")?;
+        outln!("  orientation error max {}", mrad(e))?;
     }
     outln!(
-        "  ½‖θ̇‖² max {:.3e}, mean {:.3e}; iterations mean {:.1}, max {}",
-        s.max_objective,
-        s.mean_objective,
+        "  ½‖θ̇‖² max {}, mean {}; iterations mean {:.1}, max {}",
+        with_unit(s.max_objective, "rad²/s²"),
+        with_unit(s.mean_objective, "rad²/s²"),
         s.mean_iterations,
         s.max_iterations
     )?;
     outln!(
-        "  infeasible steps {}, not converged {} ({} rejected answers), not built {}, safe actions: track {}, avoid {}, relax {}, hold {}",
+        "  infeasible steps {}, not converged {} ({}), not built {}, safe actions: track {}, avoid {}, relax {}, hold {}",
         s.infeasible_steps,
         s.not_converged_steps,
-        s.rejected_answers,
+        count_s(s.rejected_answers, "rejected answer"),
         s.not_built_steps,
         s.track_steps,
         s.avoid_steps,
@@ -148,12 +190,12 @@ pub(crate) fn run(a: RunArgs) -> Result<ExitCode> {
             e.name,
             if e.pass { "pass" } else { "FAIL" },
             e.relation,
-            e.expected,
-            e.actual
+            expected_value(&e.name, &e.relation, e.expected),
+            expected_value(&e.name, &e.relation, e.actual)
         )?;
     }
     if !log.events.is_empty() {
-        outln!("  the story ({} events):", log.events.len())?;
+        outln!("  the story ({}):", count_s(log.events.len(), "event"))?;
         for line in clearance::run::story(&log.events, 20) {
             outln!("  {line}")?;
         }
@@ -190,7 +232,7 @@ pub(crate) fn verdict_line(s: &clearance::run::Summary) -> String {
     };
     let t = &s.task;
     let within = match t.orientation_tolerance {
-        Some(o) => format!("{:.1} mm and {:.3} rad", 1e3 * t.tolerance, o),
+        Some(o) => format!("{:.1} mm and {}", 1e3 * t.tolerance, mrad(o)),
         None => format!("{:.1} mm", 1e3 * t.tolerance),
     };
     let task = if t.kept {
@@ -198,7 +240,7 @@ pub(crate) fn verdict_line(s: &clearance::run::Summary) -> String {
     } else if let Some(first) = t.first_off {
         let mut worst = format!("worst {:.1} mm", 1e3 * t.worst_position_error);
         if let Some(o) = t.worst_orientation_error {
-            worst.push_str(&format!(", {o:.3} rad"));
+            worst.push_str(&format!(", {}", mrad(o)));
         }
         format!(
             "task ABANDONED for {:.3} s from t = {:.3} s (longest stretch {:.3} s), {worst} (tolerance {within})",

@@ -1,6 +1,7 @@
 //! `clearance stress WORLD --runs N [--vary KEY=V1,V2 ...]` and `clearance stress-report
 //! DIR...`.
 
+use crate::cli::words::count_s;
 use clearance::report::plot::{Format, render};
 use clearance::run::FolderLock;
 use clearance::stress::{
@@ -106,10 +107,11 @@ fn sweep_variant(
     let dir = claim.lock.dir();
     let (seeds, done) = stress::pending(plan, dir).map_err(report_err)?;
     eprintln!(
-        "stress {}: {} seeds to run ({} already done), {jobs} jobs, into {}",
+        "stress {}: {} to run ({} already done), {}, into {}",
         base.name,
-        seeds.len(),
+        count_s(seeds.len(), "seed"),
         done,
+        count_s(jobs, "job"),
         dir.display()
     );
     let bar = std::io::stderr().is_terminal().then(|| {
@@ -120,14 +122,20 @@ fn sweep_variant(
         );
         b
     });
-    let every = (seeds.len() / 20).max(1);
+    // Without a terminal (a log, a pipe): a line at each tenth of the seeds and at the
+    // end, never one a run.
+    let tenth = |done: usize, total: usize| 10 * done / total.max(1);
     let progress = |done: usize, total: usize, collisions: usize| match &bar {
         Some(b) => {
             b.set_position(done as u64);
-            b.set_message(format!("{collisions} collisions"));
+            b.set_message(count_s(collisions, "collision"));
         }
-        None if done.is_multiple_of(every) || done == total => {
-            eprintln!("stress: {done}/{total} done, {collisions} collisions");
+        None if done == total || tenth(done, total) > tenth(done.saturating_sub(1), total) => {
+            eprintln!(
+                "stress: {done}/{total} done ({} %), {}",
+                100 * done / total.max(1),
+                count_s(collisions, "collision")
+            );
         }
         None => {}
     };
@@ -138,8 +146,8 @@ fn sweep_variant(
     warn_all(&v.notes);
     out!("{}", v.summary)?;
     outln!(
-        "{} runs in {:.1} s wall ({:.1} runs/s); wrote {}",
-        v.ran,
+        "{} in {:.1} s wall ({:.1} runs/s); wrote {}",
+        count_s(v.ran, "run"),
         v.wall,
         v.ran as f64 / v.wall.max(1e-9),
         v.summary_path.display()
@@ -201,9 +209,9 @@ pub(crate) fn stress(a: StressArgs) -> Result<ExitCode> {
             .into_diagnostic()
             .wrap_err_with(|| format!("cannot write {}", path.display()))?;
         outln!(
-            "wrote {} ({} obstacles)",
+            "wrote {} ({})",
             path.display(),
-            sc.params.obstacles
+            count_s(sc.params.obstacles, "obstacle")
         )?;
         return Ok(ExitCode::SUCCESS);
     }

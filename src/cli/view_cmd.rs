@@ -61,13 +61,13 @@ pub(crate) fn run(a: ViewArgs) -> Result<ExitCode> {
         .into_diagnostic()
         .wrap_err_with(|| format!("cannot write {}", out.display()))?;
     let story = match &events {
-        Some(e) => format!("{} events", e.len()),
+        Some(e) => crate::cli::words::count_s(e.len(), "event"),
         None => "no events.jsonl: no timeline marks".into(),
     };
     outln!(
-        "wrote {} ({} frames of {}, {story})",
+        "wrote {} ({} of {}, {story})",
         out.display(),
-        playback.frames.len(),
+        crate::cli::words::count_s(playback.frames.len(), "frame"),
         playback.world
     )?;
     Ok(ExitCode::SUCCESS)

@@ -52,7 +52,7 @@ pub fn measure_pairs(
             continue;
         }
         for (li, pose) in link_poses.iter().enumerate() {
-            if bounds.link_bound(li, &oc, orad) >= range {
+            if shapes.is_ignored(li, j) || bounds.link_bound(li, &oc, orad) >= range {
                 continue;
             }
             for (si, (s, lb)) in shapes.links[li]
@@ -86,10 +86,27 @@ pub fn measure_pairs(
 /// is below the closest found. Far obstacles thus cost their queries only where a
 /// clearance is reported, not in the control step.
 pub fn clearances(shapes: &SceneShapes, truth: &Truth) -> Vec<f64> {
+    closest_links(shapes, truth)
+        .into_iter()
+        .map(|(d, _)| d)
+        .collect()
+}
+
+/// As [`clearances`], with the link each obstacle's clearance is to (`None` when no
+/// link shape is closer than [`FAR`]).
+pub fn closest_links(shapes: &SceneShapes, truth: &Truth) -> Vec<(f64, Option<usize>)> {
     let m = &truth.exact;
     let mut clear = vec![FAR; m.obstacle_poses.len()];
+    let mut link: Vec<Option<usize>> = vec![None; clear.len()];
     for pd in &m.pairs {
-        clear[pd.obstacle] = clear[pd.obstacle].min(pd.proximity.distance);
+        if pd.proximity.distance < clear[pd.obstacle] {
+            clear[pd.obstacle] = pd.proximity.distance;
+            link[pd.obstacle] = Some(pd.link);
+        }
+    }
+    // Every obstacle measured closer than the range: nothing more to query (often so).
+    if clear.iter().all(|&c| c < m.range) {
+        return clear.into_iter().zip(link).collect();
     }
     // measured[j·S + offset[li] + si]: (link li, shape si, obstacle j) is in the pairs.
     let mut offset = Vec::with_capacity(shapes.links.len());
@@ -111,6 +128,9 @@ pub fn clearances(shapes: &SceneShapes, truth: &Truth) -> Vec<f64> {
         let (oc, orad) = (op * ob.bound.0, ob.bound.1);
         order.clear();
         for li in 0..m.link_poses.len() {
+            if shapes.is_ignored(li, j) {
+                continue;
+            }
             for (si, lb) in bounds.shape_bounds(li, &oc, orad).enumerate() {
                 // A measured pair is already in clear[j].
                 if lb < clear[j] && !measured[j * total + offset[li] + si] {
@@ -129,10 +149,11 @@ pub fn clearances(shapes: &SceneShapes, truth: &Truth) -> Vec<f64> {
                 && p.distance < clear[j]
             {
                 clear[j] = p.distance;
+                link[j] = Some(li);
             }
         }
     }
-    clear
+    clear.into_iter().zip(link).collect()
 }
 
 /// The touches the distances show: every (link, shape, obstacle) at signed distance

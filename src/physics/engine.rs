@@ -1,8 +1,11 @@
 //! The engine interface: what the control loop needs from whatever moves the bodies.
 
 use super::Truth;
-use super::{KinematicEngine, Obstacle, RapierEngine, SceneShapes, SimSpec, spec::EngineKind};
+use super::{
+    KinematicEngine, Obstacle, RapierEngine, SceneShapes, SimSpec, SteerError, spec::EngineKind,
+};
 use crate::robot::Robot;
+use nalgebra::{Point3, Vector3};
 
 /// Something that moves the arm and the obstacles by dt and reports what it sees.
 pub trait Engine {
@@ -21,6 +24,16 @@ pub trait Engine {
     fn set_joint_rate_targets(&mut self, rates: &[f64]);
     /// Advances by one time step dt.
     fn advance(&mut self);
+    /// From the present time on, kinematic obstacle `index` moves at constant `velocity`
+    /// [m/s] from `position` \[m\] ([`Obstacle::steer`]): placed there now, seen there
+    /// by the next measurement, and carried on by the steps after. Refused for a fixed or
+    /// dynamic body.
+    fn steer_obstacle(
+        &mut self,
+        index: usize,
+        position: Point3<f64>,
+        velocity: Vector3<f64>,
+    ) -> Result<(), SteerError>;
 }
 
 /// The engine `spec` names, with the arm at `q0` and the obstacles at their starts.

@@ -4,8 +4,8 @@
 //! signed distance ≤ 0 on the same parry shapes Rapier uses.
 
 use super::{
-    Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, Truth, measure_arm, measure_pairs,
-    touches_of,
+    Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, SteerError, Truth, measure_arm,
+    measure_pairs, obstacle::steer_in, touches_of,
 };
 use crate::control::Sensed;
 use crate::robot::Robot;
@@ -30,7 +30,7 @@ impl KinematicEngine {
     pub fn new(robot: &Robot, q0: &[f64], obstacles: &[Obstacle], spec: &SimSpec) -> Self {
         KinematicEngine {
             robot: robot.clone(),
-            shapes: SceneShapes::new(robot, obstacles),
+            shapes: SceneShapes::new(robot, obstacles).ignoring(&spec.ignored_pairs),
             obstacles: obstacles.to_vec(),
             gravity: spec.gravity,
             dt: spec.dt,
@@ -41,7 +41,7 @@ impl KinematicEngine {
     }
 
     /// Position and velocity of obstacle `o` at time `t`: fixed, on its motion, or in
-    /// free flight p0 + v0 t + ½ g t².
+    /// free flight p0 + v0 t + ½ g t² (its orientation never changes).
     fn obstacle_state(&self, o: &Obstacle, t: f64) -> (Point3<f64>, Vector3<f64>) {
         match &o.body {
             Body::Fixed => (o.position, Vector3::zeros()),
@@ -76,7 +76,8 @@ impl Engine for KinematicEngine {
             .collect();
         let obstacle_poses: Vec<Isometry3<f64>> = states
             .iter()
-            .map(|(p, _)| Isometry3::translation(p.x, p.y, p.z))
+            .zip(&self.obstacles)
+            .map(|((p, _), o)| o.pose_at(*p))
             .collect();
         // Obstacles translate without turning: every material point has the body's velocity.
         let pairs = measure_pairs(&self.shapes, &link_poses, &obstacle_poses, range, |j, _| {
@@ -111,5 +112,14 @@ impl Engine for KinematicEngine {
             *q += self.dt * r;
         }
         self.time += self.dt;
+    }
+
+    fn steer_obstacle(
+        &mut self,
+        index: usize,
+        position: Point3<f64>,
+        velocity: Vector3<f64>,
+    ) -> Result<(), SteerError> {
+        steer_in(&mut self.obstacles, index, self.time, position, velocity)
     }
 }

@@ -14,17 +14,17 @@ mod shapes;
 mod spec;
 mod truth;
 
-pub use distance::{clearances, measure_pairs, proximity, touches_of};
+pub use distance::{clearances, closest_links, measure_pairs, proximity, touches_of};
 pub use engine::{Engine, build_engine};
 pub use kinematic::KinematicEngine;
-pub use obstacle::{Body, Obstacle, ObstacleShape, POINT_RADIUS};
+pub use obstacle::{Body, Obstacle, ObstacleShape, POINT_RADIUS, SteerError};
 pub use rapier::RapierEngine;
 pub use self_distance::{
     measure_arm, measure_self, reference_pose, self_collision_pairs, self_touches_of,
 };
 pub use shapes::{
     BodyShape, MAX_DECOMPOSITION_TRIANGLES, PlacedShape, SceneShapes, convexify_meshes,
-    link_radius, link_shape, obstacle_shape, shape_label, too_large_to_decompose,
+    link_radius, link_shape, mesh_hull, obstacle_shape, shape_label, too_large_to_decompose,
 };
 pub use spec::{EngineKind, SimSpec};
 pub use truth::{SelfTouch, Touch, Truth};

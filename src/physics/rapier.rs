@@ -4,8 +4,8 @@
 
 use super::convert::{from_pose, from_vec, to_pose, to_vec};
 use super::{
-    Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, Touch, Truth, measure_arm,
-    measure_pairs, touches_of,
+    Body, Engine, EngineKind, Obstacle, SceneShapes, SimSpec, SteerError, Touch, Truth,
+    measure_arm, measure_pairs, touches_of,
 };
 use crate::control::Sensed;
 use crate::robot::{JointKind, Robot};
@@ -32,8 +32,10 @@ struct ObstacleBody {
 /// A running Rapier world.
 pub struct RapierEngine {
     world: PhysicsWorld,
-    /// Body of each chain link.
+    /// Body of each chain link: its own, or the body of the link it is fixed to.
     links: Vec<RigidBodyHandle>,
+    /// Each link's pose in its body's frame (identity for a link with its own body).
+    offsets: Vec<Isometry3<f64>>,
     /// Multibody handle of each movable joint (joint-vector order), and its axis.
     motors: Vec<(MultibodyJointHandle, JointAxis)>,
     shapes: SceneShapes,
@@ -81,7 +83,7 @@ fn align_x(axis: &Vector3<f64>) -> Isometry3<f64> {
 impl RapierEngine {
     /// Builds the arm at joint positions `q0` and the obstacles at their starts.
     pub fn new(robot: &Robot, q0: &[f64], obstacles: &[Obstacle], spec: &SimSpec) -> Self {
-        let shapes = SceneShapes::new(robot, obstacles);
+        let shapes = SceneShapes::new(robot, obstacles).ignoring(&spec.ignored_pairs);
         let mut world = PhysicsWorld::new();
         world.gravity = to_vec(&spec.gravity);
         world.integration_parameters.dt = spec.dt;
@@ -90,17 +92,28 @@ impl RapierEngine {
         world.integration_parameters.num_internal_pgs_iterations = 10;
         world.integration_parameters.num_solver_iterations = spec.substeps;
         world.integration_parameters.normalized_prediction_distance = PREDICTION_DISTANCE;
-        let mut links = Vec::new();
-        let mut owners = HashMap::new();
-        let frames = robot.forward(&vec![0.0; robot.dof()]);
+        // A link fixed to its parent rides on the parent's body (its colliders and mass
+        // moved into the parent's frame): exact for a fixed joint, and each multibody
+        // link costs Rapier its share of the mass matrix, kinematics and solver every
+        // step (the PA10's tool: 1 of 9 links).
+        let mut host = Vec::with_capacity(robot.links.len());
+        let mut offsets: Vec<Isometry3<f64>> = Vec::with_capacity(robot.links.len());
+        for i in 0..robot.links.len() {
+            match i.checked_sub(1).map(|k| &robot.joints()[k]) {
+                Some(j) if j.kind == JointKind::Fixed => {
+                    host.push(host[i - 1]);
+                    offsets.push(offsets[i - 1] * j.origin);
+                }
+                _ => {
+                    host.push(i);
+                    offsets.push(Isometry3::identity());
+                }
+            }
+        }
+        let mut mass: Vec<Option<MassProperties>> = vec![None; robot.links.len()];
         for (i, link) in robot.links.iter().enumerate() {
-            let builder = if i == 0 {
-                RigidBodyBuilder::fixed()
-            } else {
-                RigidBodyBuilder::dynamic().can_sleep(false)
-            };
             let inert = &link.inertial;
-            let (mass, inertia) = if inert.mass > 0.0 {
+            let (m, inertia) = if inert.mass > 0.0 {
                 (inert.mass, inert.inertia)
             } else {
                 (MIN_LINK_MASS, nalgebra::Matrix3::identity() * 1e-6)
@@ -116,16 +129,41 @@ impl RapierEngine {
                 inertia[(1, 2)],
                 inertia[(2, 2)],
             ]);
-            let mprops =
-                MassProperties::with_inertia_matrix(to_vec(&inert.com.coords), mass, inertia);
-            let body = builder
-                .pose(to_pose(&frames.links[i]))
-                .additional_mass_properties(mprops)
-                .build();
-            let h = world.insert_body(body);
+            let own = MassProperties::with_inertia_matrix(to_vec(&inert.com.coords), m, inertia);
+            let own = if host[i] == i {
+                own
+            } else {
+                own.transform_by(&to_pose(&offsets[i]))
+            };
+            let slot = &mut mass[host[i]];
+            *slot = Some(match slot.take() {
+                Some(sum) => sum + own,
+                None => own,
+            });
+        }
+        let mut links: Vec<RigidBodyHandle> = Vec::new();
+        let mut owners = HashMap::new();
+        let frames = robot.forward(&vec![0.0; robot.dof()]);
+        for i in 0..robot.links.len() {
+            if host[i] == i {
+                let builder = if i == 0 {
+                    RigidBodyBuilder::fixed()
+                } else {
+                    RigidBodyBuilder::dynamic().can_sleep(false)
+                };
+                let mprops = mass[i].expect("every host link has its own mass");
+                let body = builder
+                    .pose(to_pose(&frames.links[i]))
+                    .additional_mass_properties(mprops)
+                    .build();
+                links.push(world.insert_body(body));
+            } else {
+                links.push(links[host[i]]);
+            }
+            let h = links[i];
             for (si, s) in shapes.links[i].iter().enumerate() {
                 let col = ColliderBuilder::new(s.shape.clone())
-                    .position(to_pose(&s.local))
+                    .position(to_pose(&(offsets[i] * s.local)))
                     .density(0.0)
                     .friction(0.5)
                     .active_collision_types(ActiveCollisionTypes::all())
@@ -133,12 +171,14 @@ impl RapierEngine {
                 let ch = world.insert_collider(col, Some(h));
                 owners.insert(ch, Owner::Link(i, si));
             }
-            links.push(h);
         }
         let mut motors = Vec::new();
         let limits = robot.limits();
         let mut k = 0;
         for (i, j) in robot.joints().iter().enumerate() {
+            if host[i + 1] != i + 1 {
+                continue;
+            }
             let align = align_x(&j.axis.into_inner());
             let mut data = match j.kind {
                 JointKind::Fixed => GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES),
@@ -147,7 +187,7 @@ impl RapierEngine {
                 }
                 _ => GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES),
             }
-            .local_frame1(to_pose(&(j.origin * align)))
+            .local_frame1(to_pose(&(offsets[i] * j.origin * align)))
             .local_frame2(to_pose(&align))
             .contacts_enabled(false)
             .build();
@@ -172,6 +212,7 @@ impl RapierEngine {
         let mut sim = RapierEngine {
             world,
             links,
+            offsets,
             motors,
             shapes,
             obstacles: Vec::new(),
@@ -216,8 +257,7 @@ impl RapierEngine {
     }
 
     fn add_obstacle(&mut self, o: &Obstacle) {
-        let p0 = o.start();
-        let pose = Isometry3::translation(p0.x, p0.y, p0.z);
+        let pose = o.start_pose();
         let builder = match &o.body {
             Body::Fixed => RigidBodyBuilder::fixed(),
             Body::Kinematic(_) => RigidBodyBuilder::kinematic_position_based(),
@@ -295,6 +335,9 @@ impl RapierEngine {
                 | (Some(Owner::Obstacle(o)), Some(Owner::Link(l, s))) => (*l, *s, *o),
                 _ => continue,
             };
+            if self.shapes.is_ignored(link, obstacle) {
+                continue;
+            }
             let impulse = pair.total_impulse_magnitude();
             if pair.has_any_active_contact() && impulse > 0.0 {
                 out.push(ContactForce {
@@ -326,7 +369,8 @@ impl Engine for RapierEngine {
         let link_poses: Vec<Isometry3<f64>> = self
             .links
             .iter()
-            .map(|h| from_pose(self.world.bodies[*h].position()))
+            .zip(&self.offsets)
+            .map(|(h, offset)| from_pose(self.world.bodies[*h].position()) * offset)
             .collect();
         let obstacle_poses: Vec<Isometry3<f64>> = self
             .obstacles
@@ -389,11 +433,32 @@ impl Engine for RapierEngine {
         for o in &self.obstacles {
             if let Body::Kinematic(m) = &o.spec.body {
                 let (p, _) = m.at(&o.spec.position, t_next);
-                let pose = Isometry3::translation(p.x, p.y, p.z);
+                let pose = o.spec.pose_at(p);
                 self.world.bodies[o.handle].set_next_kinematic_position(to_pose(&pose));
             }
         }
         self.world.step();
         self.time = t_next;
+    }
+
+    /// The body is placed at `position` now (a kinematic body teleported, not swept: no
+    /// contact impulse from the jump) and driven on from there by [`Engine::advance`].
+    fn steer_obstacle(
+        &mut self,
+        index: usize,
+        position: Point3<f64>,
+        velocity: Vector3<f64>,
+    ) -> Result<(), SteerError> {
+        let count = self.obstacles.len();
+        let o = self
+            .obstacles
+            .get_mut(index)
+            .ok_or(SteerError::NoSuch { index, count })?;
+        o.spec.steer(self.time, position, velocity)?;
+        let pose = to_pose(&o.spec.pose_at(position));
+        let body = &mut self.world.bodies[o.handle];
+        body.set_position(pose, true);
+        body.set_next_kinematic_position(pose);
+        Ok(())
     }
 }

@@ -145,6 +145,19 @@ fn joggled(points: &[Vector]) -> Vec<Vector> {
         .collect()
 }
 
+/// The vertices of the convex hull of `vertices` (joggled as the arm's meshes are, see
+/// [`convexify_meshes`]); `None` when they span no volume.
+pub fn mesh_hull(vertices: &[Point3<f64>]) -> Option<Vec<Point3<f64>>> {
+    let points: Vec<Vector> = vertices.iter().map(|p| to_vec(&p.coords)).collect();
+    if points.len() < 4 {
+        return None;
+    }
+    let (v, _) = try_convex_hull(&joggled(&points)).ok()?;
+    let hull: Vec<Point3<f64>> = v.iter().map(|p| Point3::from(from_vec(*p))).collect();
+    let pts: Vec<Vector> = hull.iter().map(|p| to_vec(&p.coords)).collect();
+    SharedShape::convex_hull(&pts).map(|_| hull)
+}
+
 /// Replaces each mesh shape of `robot` by its convex hull's vertices and triangles, or,
 /// with `decompose`, by the convex parts of a V-HACD decomposition (parry's, default
 /// parameters: voxel resolution 64, concavity 0.01), one [`Geometry::Mesh`] per part.
@@ -231,6 +244,7 @@ pub fn obstacle_shape(s: &ObstacleShape) -> SharedShape {
             radius,
         } => SharedShape::new(Capsule::new_z(half_height, radius)),
         ObstacleShape::Point => SharedShape::new(Ball::new(POINT_RADIUS)),
+        ObstacleShape::Mesh { ref vertices, .. } => hull(vertices),
     }
 }
 
@@ -291,6 +305,9 @@ pub struct SceneShapes {
     pub obstacles: Vec<BodyShape>,
     /// The link pairs checked for self-collision (see [`super::self_collision_pairs`]).
     pub self_pairs: Vec<(usize, usize)>,
+    /// (link, obstacle) index pairs left out of every measurement (`[judge] ignore`):
+    /// never a distance, a touch or a clearance, so neither judged nor avoided.
+    pub ignored: Vec<(usize, usize)>,
 }
 
 impl SceneShapes {
@@ -335,6 +352,19 @@ impl SceneShapes {
             links,
             obstacles,
             self_pairs,
+            ignored: Vec::new(),
         }
+    }
+
+    /// These shapes with the (link, obstacle) index pairs `pairs` left out of every
+    /// measurement.
+    pub fn ignoring(mut self, pairs: &[(usize, usize)]) -> Self {
+        self.ignored = pairs.to_vec();
+        self
+    }
+
+    /// Whether the pair of link `link` and obstacle `obstacle` is left out.
+    pub fn is_ignored(&self, link: usize, obstacle: usize) -> bool {
+        self.ignored.contains(&(link, obstacle))
     }
 }

@@ -32,6 +32,9 @@ pub struct SimSpec {
     pub gravity: Vector3<f64>,
     /// Simulated time \[s\].
     pub duration: f64,
+    /// (link, obstacle) index pairs the engine leaves out of its measurements (`[judge]
+    /// ignore`, resolved by [`crate::World::engine`]); they still collide.
+    pub ignored_pairs: Vec<(usize, usize)>,
 }
 
 impl SimSpec {
@@ -44,6 +47,7 @@ impl SimSpec {
             substeps: 1,
             gravity: Vector3::new(0.0, 0.0, -9.81),
             duration,
+            ignored_pairs: Vec::new(),
         }
     }
 }

@@ -52,7 +52,12 @@ pub fn proves_infeasible(qp: &Qp, cert: &Multipliers) -> bool {
     if lambda.len() != qp.m() || mu.len() != qp.p() {
         return false;
     }
-    if !lambda.iter().chain(mu.iter()).all(|v| v.is_finite()) {
+    if !lambda
+        .as_slice()
+        .iter()
+        .chain(mu.as_slice())
+        .all(|v| v.is_finite())
+    {
         return false;
     }
     let mut gap = ExactSum::new();

@@ -4,6 +4,7 @@
 //! of ½xᵀQx + qᵀx hold with them. Nothing here is shared with the solvers' own
 //! stopping rules.
 
+use super::gram::gram_condition_bound;
 use super::{Multipliers, Qp};
 use nalgebra::DVector;
 
@@ -47,18 +48,18 @@ fn f_norms(qp: &Qp) -> Vec<f64> {
 /// [`row_violation`] with the inequality rows' norms `norms` given (the check needs
 /// them twice: here and in the KKT residual).
 fn violation_with(qp: &Qp, x: &DVector<f64>, norms: &[f64]) -> f64 {
-    if !x.iter().all(|v| v.is_finite()) {
+    if !x.as_slice().iter().all(|v| v.is_finite()) {
         return f64::INFINITY;
     }
     let mut worst = 0.0_f64;
+    // A x and F x as two products (a row view times x would be a 1×1 matrix per row).
+    let (ax, fx) = (&qp.a * x, &qp.f * x);
     for i in 0..qp.m() {
-        let row = qp.a.row(i);
-        let r = (row * x)[0] - qp.b[i];
-        worst = worst.max(per_norm(r.abs(), row.norm()));
+        let r = ax[i] - qp.b[i];
+        worst = worst.max(per_norm(r.abs(), qp.a.row(i).norm()));
     }
     for (i, &norm) in norms.iter().enumerate().take(qp.p()) {
-        let row = qp.f.row(i);
-        let v = (row * x)[0];
+        let v = fx[i];
         let excess = (qp.lower[i] - v).max(v - qp.upper[i]).max(0.0);
         worst = worst.max(per_norm(excess, norm));
     }
@@ -103,9 +104,8 @@ pub fn check_solution(
 /// dropped) where A has dependent rows: more rows than columns, or a pivot of R below
 /// 1e-10 of the largest.
 fn least_squares(a: &nalgebra::DMatrix<f64>, g: &DVector<f64>) -> DVector<f64> {
-    let gram = a * a.transpose();
-    if let Some(c) = gram.clone().cholesky()
-        && c.inverse().norm() * gram.norm() <= 1e8
+    if gram_condition_bound(a).is_some_and(|bound| bound <= 1e8)
+        && let Some(c) = (a * a.transpose()).cholesky()
     {
         return c.solve(&(a * g));
     }
@@ -128,7 +128,7 @@ fn least_squares(a: &nalgebra::DMatrix<f64>, g: &DVector<f64>) -> DVector<f64> {
 
 /// The relative KKT residual of x with inequality multipliers μ (see [`check_solution`]).
 fn kkt_residual(qp: &Qp, x: &DVector<f64>, mu: &DVector<f64>, norms: &[f64]) -> f64 {
-    if mu.len() != qp.p() || x.len() != qp.n() || !mu.iter().all(|v| v.is_finite()) {
+    if mu.len() != qp.p() || x.len() != qp.n() || !mu.as_slice().iter().all(|v| v.is_finite()) {
         return f64::INFINITY;
     }
     let mut grad = qp.cost_times(x);

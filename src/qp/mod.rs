@@ -5,6 +5,7 @@
 mod certificate;
 mod check;
 mod exact;
+mod gram;
 mod problem;
 
 pub use certificate::{Multipliers, certify, equality_fit, proves_infeasible};

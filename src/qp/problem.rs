@@ -1,6 +1,7 @@
 //! The per-step QP in the paper's general form (7):
 //! minimize ½xᵀQx + qᵀx subject to A x = b and ξ⁻ ≤ F x ≤ ξ⁺ (±∞ allowed).
 
+use super::gram::gram_condition_bound;
 use nalgebra::{DMatrix, DVector};
 
 /// Most variables a [`Qp`] may have: the solvers allocate n×n matrices (and Clarabel a
@@ -47,7 +48,8 @@ pub struct Qp {
     /// Linear cost q (n); `None` means zero.
     pub linear: Option<DVector<f64>>,
     /// Equality matrix A (m×n); m may be 0, and may exceed n (dependent rows are
-    /// allowed: [`Qp::has_full_row_rank`]).
+    /// allowed: [`Qp::has_full_row_rank`], whose answer is kept: set A by building a
+    /// new `Qp`, not in place).
     pub a: DMatrix<f64>,
     /// Equality right-hand side b (m).
     pub b: DVector<f64>,
@@ -57,6 +59,27 @@ pub struct Qp {
     pub lower: DVector<f64>,
     /// Upper bounds ξ⁺ (p), +∞ for none.
     pub upper: DVector<f64>,
+    /// [`Qp::has_full_row_rank`]'s answer, once asked: the controller's builder asks
+    /// it and so does every solver's [`crate::solver::Reducing`], of the same A.
+    pub(crate) full_rank: RankMemo,
+}
+
+/// A remembered rank answer of one `Qp` value, not part of the problem (always equal,
+/// printed as `_`). Changing the public `a` of a built `Qp` in place is not noticed:
+/// build a new one.
+#[derive(Default, Clone)]
+pub(crate) struct RankMemo(std::sync::OnceLock<bool>);
+
+impl PartialEq for RankMemo {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for RankMemo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("_")
+    }
 }
 
 /// Why a QP was rejected before any solver saw it.
@@ -151,7 +174,8 @@ fn in_range(what: &'static str, v: impl Iterator<Item = f64>, bounds: bool) -> R
 /// that order). Scans the storage in place first: a matrix that passes (every step's
 /// QP) costs no transposed copy; only a failing one is scanned again row-major.
 fn matrix_in_range(what: &'static str, m: &DMatrix<f64>) -> Result<(), QpError> {
-    if m.iter().all(|v| v.is_finite() && v.abs() <= MAX_QP_ENTRY) {
+    // The contiguous storage, not nalgebra's strided iterator: ~5× fewer instructions.
+    if m.as_slice().iter().all(|v| v.abs() <= MAX_QP_ENTRY) {
         return Ok(());
     }
     in_range(what, m.transpose().iter().copied(), false)
@@ -184,16 +208,7 @@ fn shape(what: &'static str, unit: &str, expected: usize, got: usize) -> Result<
 /// above where rounding in AAᵀ matters); `false` means "look closer" (the SVD), not
 /// "rank deficient".
 fn clearly_full_rank(a: &DMatrix<f64>) -> bool {
-    let g = a * a.transpose();
-    let norm = g.norm();
-    match g.cholesky() {
-        Some(c) => {
-            let inv = c.inverse();
-            let bound = inv.norm() * norm;
-            bound.is_finite() && bound <= 1e8
-        }
-        None => false,
-    }
+    gram_condition_bound(a).is_some_and(|bound| bound <= 1e8)
 }
 
 impl Qp {
@@ -239,6 +254,7 @@ impl Qp {
             f,
             lower,
             upper,
+            full_rank: RankMemo::default(),
         }
         .validated()
     }
@@ -273,7 +289,7 @@ impl Qp {
         shape("lower", "entries", p, self.lower.len())?;
         shape("upper", "entries", p, self.upper.len())?;
         matrix_in_range("A", &self.a)?;
-        in_range("b", self.b.iter().copied(), false)?;
+        in_range("b", self.b.as_slice().iter().copied(), false)?;
         matrix_in_range("F", &self.f)?;
         for row in 0..p {
             let (lower, upper) = (self.lower[row], self.upper[row]);
@@ -281,8 +297,8 @@ impl Qp {
                 return Err(QpError::Bounds { row, lower, upper });
             }
         }
-        in_range("lower", self.lower.iter().copied(), true)?;
-        in_range("upper", self.upper.iter().copied(), true)?;
+        in_range("lower", self.lower.as_slice().iter().copied(), true)?;
+        in_range("upper", self.upper.as_slice().iter().copied(), true)?;
         if let Some(q) = &self.cost {
             if q.nrows() != n || q.ncols() != n {
                 return Err(QpError::Shape {
@@ -316,14 +332,16 @@ impl Qp {
     /// redundant or contradictory — and [`crate::solver::SolverKind::build`]'s solvers
     /// take it ([`crate::solver::Reducing`]).
     pub fn has_full_row_rank(&self) -> bool {
-        let (m, n) = (self.m(), self.n());
-        m == 0
-            || (m <= n
-                && (clearly_full_rank(&self.a) || {
-                    let sv = self.a.singular_values();
-                    let max = sv.max();
-                    max > 0.0 && sv.min() > 1e-10 * max
-                }))
+        *self.full_rank.0.get_or_init(|| {
+            let (m, n) = (self.m(), self.n());
+            m == 0
+                || (m <= n
+                    && (clearly_full_rank(&self.a) || {
+                        let sv = self.a.singular_values();
+                        let max = sv.max();
+                        max > 0.0 && sv.min() > 1e-10 * max
+                    }))
+        })
     }
 
     /// `Ok(self)` when A has full row rank ([`Qp::has_full_row_rank`]), else

@@ -15,7 +15,8 @@ pub use crate::input::{MAX_MESH_BYTES, MAX_URDF_BYTES};
 pub use error::RobotError;
 pub use kinematics::Frames;
 pub use mesh::{
-    MAX_MESH_POSITIONS, MAX_MESH_TRIANGLES, MAX_MESH_VERTICES, MeshError, MeshPlace, PackagePaths,
+    MAX_MESH_POSITIONS, MAX_MESH_TRIANGLES, MAX_MESH_VERTICES, MeshError, MeshParts, MeshPlace,
+    PackagePaths, read_mesh,
 };
 pub use urdf::MAX_CHAIN_JOINTS;
 pub use xml_scan::{MAX_XML_ATTRIBUTES, MAX_XML_DEPTH, MAX_XML_ELEMENTS};

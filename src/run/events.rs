@@ -290,7 +290,7 @@ impl EventLog {
                 What::MarginEnter {
                     link: robot.links[l].name.clone(),
                     shape: label(l, s),
-                    obstacle: w.obstacles[o].name.clone(),
+                    obstacle: w.body_name(o).to_string(),
                     clearance: d,
                 },
             );
@@ -306,7 +306,7 @@ impl EventLog {
                 What::MarginLeave {
                     link: robot.links[l].name.clone(),
                     shape: label(l, s),
-                    obstacle: w.obstacles[o].name.clone(),
+                    obstacle: w.body_name(o).to_string(),
                     clearance: d,
                 },
             );
@@ -372,7 +372,7 @@ impl EventLog {
                 What::ContactBegin {
                     link: robot.links[l].name.clone(),
                     shape: label(l, s),
-                    obstacle: w.obstacles[o].name.clone(),
+                    obstacle: w.body_name(o).to_string(),
                     depth,
                     force,
                 },
@@ -384,7 +384,7 @@ impl EventLog {
                 What::ContactEnd {
                     link: robot.links[l].name.clone(),
                     shape: label(l, s),
-                    obstacle: w.obstacles[o].name.clone(),
+                    obstacle: w.body_name(o).to_string(),
                     peak_depth,
                     peak_force,
                     steps,

@@ -1,7 +1,7 @@
 //! Output files written whole or not at all: beside the target, then renamed over it, so
 //! a full disk or a killed run never leaves a torn summary or trace behind.
 
-use std::io::{BufWriter, Write};
+use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 /// `e` with the path it concerns in its message.
@@ -45,18 +45,46 @@ impl AtomicFile {
     }
 
     /// Flushes, syncs and renames the file over its target.
-    pub fn commit(mut self) -> std::io::Result<()> {
+    pub fn commit(self) -> std::io::Result<()> {
+        self.finish(|tmp, target| std::fs::rename(tmp, target))
+    }
+
+    /// As [`AtomicFile::commit`], but never over an existing target: the file is linked
+    /// into place (which fails, `AlreadyExists`, if the target exists; checked then
+    /// renamed where the file system has no hard links) and its partial name removed.
+    pub fn commit_new(self) -> std::io::Result<()> {
+        self.finish(|tmp, target| match std::fs::hard_link(tmp, target) {
+            Ok(()) => std::fs::remove_file(tmp),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Err(e),
+            Err(_) if target.exists() => Err(std::io::ErrorKind::AlreadyExists.into()),
+            Err(_) => std::fs::rename(tmp, target),
+        })
+    }
+
+    /// Flushes and syncs the partial file, then `place`s it (partial, target); on any
+    /// failure the partial file is removed and the error names the target.
+    fn finish(
+        mut self,
+        place: impl FnOnce(&Path, &Path) -> std::io::Result<()>,
+    ) -> std::io::Result<()> {
         let target = self.target.clone();
         let out = self.out.take().expect("not yet committed");
         let done = out
             .into_inner()
             .map_err(|e| e.into_error())
             .and_then(|file| file.sync_all())
-            .and_then(|()| std::fs::rename(&self.tmp, &target));
+            .and_then(|()| place(&self.tmp, &target));
         if done.is_err() {
             let _ = std::fs::remove_file(&self.tmp);
         }
         done.map_err(|e| named(e, &target))
+    }
+}
+
+/// Writers that seek (an MCAP writer goes back to its chunk headers).
+impl Seek for AtomicFile {
+    fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
+        self.out.as_mut().expect("not yet committed").seek(pos)
     }
 }
 

@@ -60,6 +60,10 @@ pub struct BodyView {
     /// inscribed, within 4 % of the margin). Empty for links.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub margin_shell: Vec<ShapeView>,
+    /// An environment body (`[[environment]]`: drawn greyer); absent (false) for links
+    /// and obstacles.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub environment: bool,
 }
 
 /// One frame: the state measured at `t` (the first frame at t = 0, before any step).
@@ -84,10 +88,11 @@ pub struct Frame {
     pub contacts: Vec<[usize; 2]>,
     /// Tracking error |desired − actual| \[m\].
     pub tracking_error: f32,
-    /// Smallest clearance over the obstacles \[m\] (100 m, the cap, without obstacles).
+    /// Smallest clearance over the obstacles \[m\] (100 m, the cap, without obstacles);
+    /// the environment bodies' are in `clearances` only.
     pub clearance: f32,
-    /// Clearance per obstacle, in the order of [`Playback::obstacles`] \[m\] (capped at
-    /// 100 m).
+    /// Clearance per body, in the order of [`Playback::obstacles`] (obstacles, then
+    /// environment bodies) \[m\] (capped at 100 m).
     #[serde(default)]
     pub clearances: Vec<f32>,
     /// How the main QP of the step that ended at `t` ended (`solved`, `infeasible`,
@@ -112,7 +117,7 @@ pub struct Playback {
     pub safety_margin: f32,
     /// Links that have shapes.
     pub links: Vec<BodyView>,
-    /// Obstacles.
+    /// Obstacles, then the environment bodies (`environment` set).
     pub obstacles: Vec<BodyView>,
     /// Frames: the start (t = 0), then at most [`Playback::FPS`] per simulated second
     /// plus every touching step and every step whose status or safe action differs from
@@ -120,6 +125,9 @@ pub struct Playback {
     pub frames: Vec<Frame>,
     #[serde(skip)]
     link_index: Vec<usize>,
+    /// How many of `obstacles` are obstacles (the rest: environment bodies).
+    #[serde(skip)]
+    obstacle_count: usize,
     #[serde(skip)]
     every: usize,
     #[serde(skip)]
@@ -209,6 +217,18 @@ fn margin_shell(shape: &SharedShape, margin: f64) -> Option<ShapeView> {
             }));
         }
         SharedShape::convex_hull(&points)?
+    } else if let Some(c) = shape.as_convex_polyhedron() {
+        // a mesh body's hull: each vertex offset as the cuboid's corners are
+        let dirs = shell_directions();
+        let mut points = Vec::with_capacity(c.points().len() * dirs.len());
+        for v in c.points() {
+            let v = from_vec(*v);
+            points.extend(dirs.iter().map(|u| {
+                let p = v + u * margin;
+                rapier3d_f64::math::Vector::new(p.x, p.y, p.z)
+            }));
+        }
+        SharedShape::convex_hull(&points)?
     } else {
         return None;
     };
@@ -233,15 +253,17 @@ impl Playback {
                     name: l.name.clone(),
                     shapes,
                     margin_shell: Vec::new(),
+                    environment: false,
                 });
                 link_index.push(i);
             }
         }
         let obstacles = w
-            .obstacles
+            .bodies()
             .iter()
             .zip(&scene.obstacles)
-            .map(|(o, s)| {
+            .enumerate()
+            .map(|(j, (o, s))| {
                 let mut view = shape_view(&s.shape, &Isometry3::identity());
                 if o.shape == ObstacleShape::Point {
                     view.kind = "point".into();
@@ -252,6 +274,7 @@ impl Playback {
                     margin_shell: margin_shell(&s.shape, w.controller.params.safety_margin)
                         .into_iter()
                         .collect(),
+                    environment: w.is_environment(j),
                 }
             })
             .collect();
@@ -263,6 +286,7 @@ impl Playback {
             obstacles,
             frames: Vec::new(),
             link_index,
+            obstacle_count: w.obstacles.len(),
             every: ((1.0 / Self::FPS / w.sim.dt).round() as usize).max(1),
             step: 0,
             last: None,
@@ -352,7 +376,10 @@ impl Playback {
                 .filter_map(|&(l, o)| self.link_index.iter().position(|&i| i == l).map(|k| [k, o]))
                 .collect(),
             tracking_error: (desired - actual).norm() as f32,
-            clearance: clearance.iter().copied().fold(FAR, f64::min) as f32,
+            clearance: clearance[..self.obstacle_count.min(clearance.len())]
+                .iter()
+                .copied()
+                .fold(FAR, f64::min) as f32,
             clearances: clearance.iter().map(|&c| c as f32).collect(),
             status: String::new(),
             safe_action: String::new(),

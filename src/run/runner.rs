@@ -4,15 +4,16 @@
 use super::metrics::{StepMetrics, Tally};
 use super::quantile;
 use super::summary::{
-    Clearance, Contact, ControlTime, Divergence, RunStatus, SelfContact, Summary, expectations,
+    Clearance, Contact, ControlTime, Divergence, EnvironmentClearance, RunStatus, SelfContact,
+    Summary, expectations,
 };
 use super::verdict::{Outcome, VerdictTally};
 use crate::control::{Controller, FAR, QpController, RateCommand, SafeAction, Sensed};
-use crate::physics::{Engine, Truth, build_engine, clearances, shape_label};
+use crate::physics::{Engine, SteerError, Truth, closest_links, shape_label};
 use crate::solver::{SolveReport, Status};
 use crate::trajectory::{Goal, Orientation, rotation_error};
 use crate::world::World;
-use nalgebra::{Isometry3, Point3};
+use nalgebra::{Isometry3, Point3, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::collections::{BTreeMap, VecDeque};
@@ -33,9 +34,10 @@ pub struct StepRecord {
     pub tracking_error: f64,
     /// Angle of R_d R_eᵀ on the simulated tool \[rad\]; 0 for a free orientation.
     pub orientation_error: f64,
-    /// Clearance per obstacle at `time` \[m\] (capped at [`FAR`]).
+    /// Clearance per body at `time` \[m\] (capped at [`FAR`]): each obstacle, then each
+    /// environment body ([`World::bodies`]).
     pub clearance: Vec<f64>,
-    /// Touching (link, obstacle) index pairs at `time`.
+    /// Touching (link, body) index pairs at `time` (bodies as in [`World::bodies`]).
     pub contacts: Vec<(usize, usize)>,
     /// Row switch, command jump, rate error and saturation of the step.
     pub metrics: StepMetrics,
@@ -56,6 +58,7 @@ pub struct StepRecord {
 /// let mut closest = start.clearance.iter().copied().fold(f64::INFINITY, f64::min);
 /// while !runner.finished() {
 ///     let record = runner.step();
+///     // one clearance per obstacle, then per environment body (this world has none)
 ///     closest = record.clearance.iter().copied().fold(closest, f64::min);
 /// }
 /// let summary = runner.finish();
@@ -78,15 +81,65 @@ pub struct Runner<'w> {
     noise: ChaCha8Rng,
     control_times: Vec<f64>,
     measure_times: Vec<f64>,
-    per_obstacle: Vec<f64>,
+    /// Smallest clearance of each body of [`World::bodies`] so far, with its link.
+    per_obstacle: Vec<(f64, Option<usize>)>,
     sum_sq: f64,
     fallback_iterations: usize,
     iterations: Vec<usize>,
     tally: Tally,
     verdict: VerdictTally,
     done: usize,
+    /// True once a step took the caller's rates ([`Runner::step_with`]).
+    stepped_by_caller: bool,
+    /// The caller's goal ([`Runner::set_goal`]) and the time it was set \[s\].
+    set_goal: Option<(f64, Goal)>,
     start: Instant,
     s: Summary,
+}
+
+/// Why [`Runner::step_with`] refused the caller's rates: nothing was advanced.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RatesError {
+    /// Not one rate per movable joint.
+    #[error("expected {expected} joint rates (one per movable joint), got {got}")]
+    Length {
+        /// The arm's degrees of freedom.
+        expected: usize,
+        /// How many were given.
+        got: usize,
+    },
+    /// A rate is NaN or infinite.
+    #[error("joint rate {joint} is {value}, not a finite number")]
+    NonFinite {
+        /// Its index in the joint vector.
+        joint: usize,
+        /// The value given.
+        value: f64,
+    },
+    /// The world's duration was simulated already, or the run diverged.
+    #[error("the run is finished ({done} steps taken); no step is left")]
+    Finished {
+        /// The steps taken.
+        done: usize,
+    },
+}
+
+/// The rates' problem for an arm of `dof` joints: `None` when there is one finite rate a
+/// joint.
+pub fn rates_problem(rates: &[f64], dof: usize) -> Option<RatesError> {
+    if rates.len() != dof {
+        return Some(RatesError::Length {
+            expected: dof,
+            got: rates.len(),
+        });
+    }
+    rates
+        .iter()
+        .position(|v| !v.is_finite())
+        .map(|joint| RatesError::NonFinite {
+            joint,
+            value: rates[joint],
+        })
 }
 
 impl std::fmt::Debug for Runner<'_> {
@@ -103,12 +156,11 @@ impl<'w> Runner<'w> {
     /// Builds the world's engine and controller and takes the first measurement; no
     /// step yet.
     pub fn new(w: &'w World) -> Self {
-        let engine = build_engine(&w.robot, &w.initial_joints, &w.obstacles, &w.sim);
-        Self::with_engine(w, engine)
+        Self::with_engine(w, w.engine())
     }
 
     /// As [`Runner::new`], on an engine of the caller's (built for `w`'s robot, initial
-    /// joints and obstacles).
+    /// joints and bodies, [`World::bodies`]).
     pub fn with_engine(w: &'w World, engine: Box<dyn Engine>) -> Self {
         let start = Instant::now();
         let ctrl = Box::new(QpController::new(&w.controller, &w.robot, w.sim.dt));
@@ -126,7 +178,7 @@ impl<'w> Runner<'w> {
             std::iter::repeat_n(first, w.sensing.latency_steps + 1).collect()
         };
         // The run's minima start at the start state, the t = 0 row of the trace.
-        let per_obstacle = clearances(engine.shapes(), &last);
+        let per_obstacle = closest_links(engine.shapes(), &last);
         let min_self_clearance = last.exact.self_clearance();
         let judge = w.judge;
         let mut verdict = VerdictTally::new(
@@ -135,7 +187,8 @@ impl<'w> Runner<'w> {
             w.orientation != Orientation::Free,
             w.sim.dt,
         );
-        verdict.engaged(0.0, guarded_closest(w, &per_obstacle, &last.exact));
+        let start_clear: Vec<f64> = per_obstacle.iter().map(|c| c.0).collect();
+        verdict.engaged(0.0, guarded_closest(w, &start_clear, &last.exact));
         let task = verdict.finish(false);
         Runner {
             world: w,
@@ -156,6 +209,8 @@ impl<'w> Runner<'w> {
             tally,
             verdict,
             done: 0,
+            stepped_by_caller: false,
+            set_goal: None,
             start,
             s: Summary {
                 world: w.name.clone(),
@@ -175,6 +230,11 @@ impl<'w> Runner<'w> {
                     overall: FAR,
                     per_obstacle: BTreeMap::new(),
                 },
+                ignored_pairs: w
+                    .ignore
+                    .iter()
+                    .map(|(l, b)| [l.clone(), b.clone()])
+                    .collect(),
                 ..Default::default()
             },
         }
@@ -291,7 +351,8 @@ impl<'w> Runner<'w> {
         s.max_tracking_error = s.max_tracking_error.max(err);
         s.final_tracking_error = err;
         self.sum_sq += err * err;
-        let clear = clearances(self.engine.shapes(), truth);
+        let closest = closest_links(self.engine.shapes(), truth);
+        let clear: Vec<f64> = closest.iter().map(|c| c.0).collect();
         if let Some(t) = truth.touches.first() {
             s.contact_steps += 1;
             s.collision_free = false;
@@ -300,7 +361,7 @@ impl<'w> Runner<'w> {
                 link: robot.links[t.link].name.clone(),
                 shape: t.shape,
                 shape_name: shape_label(robot, t.link, t.shape),
-                obstacle: w.obstacles[t.obstacle].name.clone(),
+                obstacle: w.body_name(t.obstacle).to_string(),
                 depth: t.depth,
                 force: t.force,
             });
@@ -322,8 +383,10 @@ impl<'w> Runner<'w> {
         }
         self.min_self_clearance = self.min_self_clearance.min(m.self_clearance());
         let contacts = contacts_of(truth);
-        for (lo, c) in self.per_obstacle.iter_mut().zip(&clear) {
-            *lo = lo.min(*c);
+        for (lo, c) in self.per_obstacle.iter_mut().zip(closest) {
+            if c.0 < lo.0 {
+                *lo = c;
+            }
         }
         let closest = guarded_closest(w, &clear, m);
         self.verdict.step(time, err, orientation_error, closest);
@@ -379,7 +442,10 @@ impl<'w> Runner<'w> {
             actual,
             tracking_error: (desired - actual).norm(),
             orientation_error: 0.0,
-            clearance: clearances(self.engine.shapes(), truth),
+            clearance: closest_links(self.engine.shapes(), truth)
+                .into_iter()
+                .map(|c| c.0)
+                .collect(),
             contacts,
             metrics: StepMetrics {
                 row_switch: false,
@@ -399,12 +465,79 @@ impl<'w> Runner<'w> {
 
     /// The world's goal at `t`, from the tool's measured start pose.
     fn goal(&self, t: f64) -> Goal {
+        if let Some((t0, g)) = &self.set_goal {
+            return Goal {
+                position: g.position + g.velocity * (t - t0),
+                ..*g
+            };
+        }
         Goal::at(
             &self.world.task,
             &self.world.orientation,
             &self.start_pose,
             t,
         )
+    }
+
+    /// From the present time on, the task's goal is `goal`'s position moving on at its
+    /// velocity (rd = position + velocity·(t − now), the orientation held as given): the
+    /// controller is given it and the judge measures tracking against it. The summary
+    /// says the run was steered.
+    pub fn set_goal(&mut self, goal: Goal) {
+        self.set_goal = Some((self.last.exact.time, goal));
+        self.s.steered = true;
+    }
+
+    /// Steers kinematic obstacle `index` ([`Engine::steer_obstacle`]): from the present
+    /// time on it moves at `velocity` [m/s] from `position` \[m\], seen there by the next
+    /// measurement (the present one, and what the controller is shown now, stay as
+    /// measured). The summary says the run was steered.
+    pub fn steer_obstacle(
+        &mut self,
+        index: usize,
+        position: Point3<f64>,
+        velocity: Vector3<f64>,
+    ) -> Result<(), SteerError> {
+        self.engine.steer_obstacle(index, position, velocity)?;
+        self.s.steered = true;
+        Ok(())
+    }
+
+    /// The task's goal at the present time: what [`Runner::control`] gives the controller
+    /// with [`Runner::sensed`].
+    pub fn goal_now(&self) -> Goal {
+        self.goal(self.last.exact.time)
+    }
+
+    /// One step with the caller's joint rates in place of the controller's command: the
+    /// caller is the controller (it reads [`Runner::sensed`] and [`Runner::goal_now`]),
+    /// and the step is judged as every step is. Refused, with nothing advanced, when the
+    /// rates are not one finite number a movable joint or the run is finished. The
+    /// command counts as one without a QP ([`RateCommand::rates`]), and the summary names
+    /// the controller "external".
+    ///
+    /// ```
+    /// use clearance::{Runner, World};
+    ///
+    /// let world = World::load_with("worlds/crossing.toml", &["sim.duration=0.1".into()])?;
+    /// let mut runner = Runner::new(&world);
+    /// assert!(runner.step_with(vec![0.0; 3]).is_err()); // the PA10 has 7 joints
+    /// while !runner.finished() {
+    ///     let hold = vec![0.0; runner.sensed().joint_rates.len()];
+    ///     runner.step_with(hold).unwrap();
+    /// }
+    /// assert_eq!(runner.finish().controller, "external");
+    /// # Ok::<(), clearance::WorldError>(())
+    /// ```
+    pub fn step_with(&mut self, rates: Vec<f64>) -> Result<StepRecord, RatesError> {
+        if self.finished() {
+            return Err(RatesError::Finished { done: self.done });
+        }
+        if let Some(e) = rates_problem(&rates, self.world.robot.dof()) {
+            return Err(e);
+        }
+        self.stepped_by_caller = true;
+        Ok(self.apply(RateCommand::rates(rates)))
     }
 
     /// One whole step: [`Runner::control`] then [`Runner::apply`].
@@ -416,7 +549,11 @@ impl<'w> Runner<'w> {
     /// The summary of the steps taken, with the world's expectations checked.
     pub fn finish(self) -> Summary {
         let mut s = self.s;
-        s.controller = self.ctrl.name().to_string();
+        s.controller = if self.stepped_by_caller {
+            "external".to_string()
+        } else {
+            self.ctrl.name().to_string()
+        };
         let n = self.done.max(1) as f64;
         s.steps = self.done;
         s.duration = self.done as f64 * self.world.sim.dt;
@@ -429,10 +566,25 @@ impl<'w> Runner<'w> {
         if s.fallback_steps > 0 {
             s.fallback_mean_iterations = self.fallback_iterations as f64 / s.fallback_steps as f64;
         }
-        for (o, m) in self.world.obstacles.iter().zip(&self.per_obstacle) {
-            s.min_clearance.per_obstacle.insert(o.name.clone(), *m);
+        let w = self.world;
+        let n = w.obstacles.len();
+        for (o, m) in w.obstacles.iter().zip(&self.per_obstacle) {
+            s.min_clearance.per_obstacle.insert(o.name.clone(), m.0);
         }
-        s.min_clearance.overall = self.per_obstacle.iter().copied().fold(FAR, f64::min);
+        s.min_clearance.overall = self.per_obstacle[..n]
+            .iter()
+            .map(|c| c.0)
+            .fold(FAR, f64::min);
+        let mut env = EnvironmentClearance::default();
+        for (e, m) in w.environment.iter().zip(&self.per_obstacle[n..]) {
+            env.per_body.insert(e.name.clone(), m.0);
+            if env.body.is_none() || m.0 < env.min_clearance {
+                env.min_clearance = m.0;
+                env.body = Some(e.name.clone());
+                env.link = m.1.map(|l| w.robot.links[l].name.clone());
+            }
+        }
+        s.environment = env;
         s.wall_time = self.start.elapsed().as_secs_f64();
         s.realtime_factor = s.duration / s.wall_time.max(1e-9);
         s.hardest_steps = self.tally.finish(s.duration);
@@ -458,9 +610,13 @@ impl<'w> Runner<'w> {
 }
 
 /// The closest guarded pair's clearance [m] in `m`: the closest obstacle (`clear`, one
-/// per obstacle), and the closest self pair when self-collision is guarded.
+/// per body; the environment bodies, which stay near the arm, engage no run), and the
+/// closest self pair when self-collision is guarded.
 fn guarded_closest(w: &World, clear: &[f64], m: &Sensed) -> f64 {
-    let obstacles = clear.iter().copied().fold(FAR, f64::min);
+    let obstacles = clear[..w.obstacles.len()]
+        .iter()
+        .copied()
+        .fold(FAR, f64::min);
     if w.controller.self_collision {
         obstacles.min(m.self_clearance())
     } else {

@@ -82,6 +82,31 @@ pub struct Clearance {
     pub per_obstacle: BTreeMap<String, f64>,
 }
 
+/// The environment's smallest clearance \[m\], apart from the obstacles': over every
+/// `[[environment]]` body and every judged link (pairs of `[judge] ignore` left out).
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+pub struct EnvironmentClearance {
+    /// Smallest over the environment bodies \[m\] (100, the cap, without any).
+    pub min_clearance: f64,
+    /// The link it was measured to; absent without environment bodies.
+    pub link: Option<String>,
+    /// The environment body it was measured to; absent without environment bodies.
+    pub body: Option<String>,
+    /// Per environment body name \[m\].
+    pub per_body: BTreeMap<String, f64>,
+}
+
+impl Default for EnvironmentClearance {
+    fn default() -> Self {
+        EnvironmentClearance {
+            min_clearance: crate::control::FAR,
+            link: None,
+            body: None,
+            per_body: BTreeMap::new(),
+        }
+    }
+}
+
 /// One `[expect]` entry and whether it held.
 #[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
 pub struct Expectation {
@@ -135,6 +160,11 @@ pub struct Summary {
     /// The controller in the loop: "qp" (the world's scheme and solver), or the name of a
     /// user's own ([`crate::control::Controller::name`]).
     pub controller: String,
+    /// The caller moved an obstacle or the goal between steps ([`crate::Runner::set_goal`],
+    /// [`crate::Runner::steer_obstacle`]): the run is not the world file's scenario alone.
+    /// Written only when true.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub steered: bool,
     /// The URDF's movable joint names, base to tip: the order of every per-joint list
     /// (and of trace.csv's joint columns).
     pub joints: Vec<String>,
@@ -180,8 +210,17 @@ pub struct Summary {
     /// The run in one word: untested, avoided, avoided_off_task, collided,
     /// self_collided or diverged ([`Outcome::of`]).
     pub outcome: Outcome,
-    /// Smallest clearances \[m\].
+    /// Smallest clearances \[m\] over the obstacles (the environment's are in
+    /// `environment`).
     pub min_clearance: Clearance,
+    /// The environment bodies' smallest clearance, reported apart from the obstacles'
+    /// (contacts with them count in `collision_free` as any contact does).
+    #[serde(default)]
+    pub environment: EnvironmentClearance,
+    /// The (link, body) pairs left out of the judging and the avoidance rows (`[judge]
+    /// ignore`), as `[link, body]` names.
+    #[serde(default)]
+    pub ignored_pairs: Vec<[String; 2]>,
     /// No contact in a self-collision pair (links more than one movable joint apart,
     /// apart at the zero pose; signed distance ≤ 0 on the simulated link poses); counted
     /// apart from obstacle contacts.
@@ -317,6 +356,14 @@ pub(super) fn expectations(e: &Expect, s: &Summary) -> Vec<Expectation> {
             false,
             m,
             s.min_clearance.overall,
+        ));
+    }
+    if let Some(m) = e.min_environment_clearance {
+        out.push(Expectation::bound(
+            "min_environment_clearance",
+            false,
+            m,
+            s.environment.min_clearance,
         ));
     }
     out

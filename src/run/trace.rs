@@ -105,7 +105,7 @@ pub(super) fn header(w: &World) -> String {
         h.extend(col::AXES.iter().map(|a| format!("{p}_{a}")));
     }
     h.push(col::TRACKING_ERROR.into());
-    h.extend(w.obstacles.iter().map(|o| col::clearance(&o.name)));
+    h.extend(w.bodies().iter().map(|o| col::clearance(&o.name)));
     h.extend(
         [
             col::OBJECTIVE,
@@ -181,7 +181,7 @@ fn write_row(
     for (k, t) in truth.touches.iter().enumerate() {
         let sep = if k > 0 { ";" } else { "" };
         let link = &w.robot.links[t.link].name;
-        let obstacle = &w.obstacles[t.obstacle].name;
+        let obstacle = w.body_name(t.obstacle);
         let _ = write!(line, "{sep}{link}/{}:{obstacle}", t.shape);
     }
 }

@@ -92,10 +92,18 @@ impl Network<'_> {
         (1.1 * lambda).min(gershgorin)
     }
 
-    /// The Gershgorin bound on λmax(G): cheap, and never below it.
+    /// The Gershgorin bound on λmax(G): cheap, and never below it. G is symmetric, so
+    /// each row's sum is taken down its column (contiguous storage).
     fn gershgorin(&self) -> f64 {
         (0..self.d.len())
-            .map(|i| self.g.row(i).iter().map(|v| v.abs()).sum::<f64>())
+            .map(|i| {
+                self.g
+                    .column(i)
+                    .as_slice()
+                    .iter()
+                    .map(|v| v.abs())
+                    .sum::<f64>()
+            })
             .fold(0.0, f64::max)
     }
 
@@ -349,7 +357,7 @@ pub(crate) fn conclude(
     multipliers: Multipliers,
     proof: Option<Multipliers>,
 ) -> Solution {
-    if run.drift.is_some() || !u.iter().all(|v| v.is_finite()) {
+    if run.drift.is_some() || !u.as_slice().iter().all(|v| v.is_finite()) {
         *u = DVector::zeros(u.len());
     }
     if run.drift.is_some() {

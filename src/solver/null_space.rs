@@ -76,8 +76,12 @@ pub(crate) fn null_space(at: &DMatrix<f64>, b: &DVector<f64>) -> Option<NullSpac
     }
     apply_q(&mut y);
     let least_norm = DVector::from_vec(y);
-    (basis.iter().chain(least_norm.iter()).all(|v| v.is_finite()))
-        .then_some(NullSpace { basis, least_norm })
+    (basis
+        .as_slice()
+        .iter()
+        .chain(least_norm.as_slice())
+        .all(|v| v.is_finite()))
+    .then_some(NullSpace { basis, least_norm })
 }
 
 #[cfg(test)]

@@ -54,10 +54,19 @@ pub(crate) fn projection(qp: &Qp) -> Option<Projection> {
             None => qp.a.transpose(),
         };
         let ns = null_space(&at, &qp.b)?;
-        let x = l_inv_t(DMatrix::from_column_slice(n, 1, ns.least_norm.as_slice()));
-        (l_inv_t(ns.basis), DVector::from_column_slice(x.as_slice()))
+        if chol.is_none() {
+            (ns.basis, ns.least_norm)
+        } else {
+            let x = l_inv_t(DMatrix::from_column_slice(n, 1, ns.least_norm.as_slice()));
+            (l_inv_t(ns.basis), DVector::from_column_slice(x.as_slice()))
+        }
     };
-    if !basis.iter().chain(s.iter()).all(|v| v.is_finite()) {
+    if !basis
+        .as_slice()
+        .iter()
+        .chain(s.as_slice())
+        .all(|v| v.is_finite())
+    {
         return None;
     }
     if let Some(q) = &qp.linear {
@@ -106,7 +115,7 @@ impl Solver for Sdnn {
         let (mut lo, mut hi) = (qp.lower.clone(), qp.upper.clone());
         let mut norms = DVector::from_element(p, 1.0);
         for i in 0..p {
-            let nrm = qp.f.row(i).norm();
+            let nrm = ft.column(i).norm();
             if nrm > 0.0 {
                 ft.column_mut(i).unscale_mut(nrm);
                 lo[i] /= nrm;

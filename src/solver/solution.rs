@@ -41,7 +41,8 @@ pub struct SolveReport {
     /// that did not claim a solution, the violation.
     pub residual: f64,
     /// The check's largest distance from x to a row's set [x's units]
-    /// (`qp::row_violation`).
+    /// (`qp::row_violation`). NaN only on a solver's own unchecked claim of a solution
+    /// (`SolverKind::build_unchecked`): the check measures it, once.
     pub violation: f64,
     /// The check's relative KKT residual with the solver's multipliers, where it
     /// returned them for a claimed solution.
@@ -85,6 +86,15 @@ pub struct Solution {
     pub certificate: Option<Multipliers>,
 }
 
+/// `x` if every entry is finite, else zero: a `Solution`'s x is always finite.
+fn finite_or_zero(qp: &Qp, x: DVector<f64>) -> DVector<f64> {
+    if x.as_slice().iter().all(|v| v.is_finite()) {
+        x
+    } else {
+        DVector::zeros(qp.n())
+    }
+}
+
 impl Solution {
     /// A claimed solution with the solver's own residual and its multipliers.
     pub(crate) fn solved(
@@ -94,19 +104,27 @@ impl Solution {
         residual: f64,
         multipliers: Option<Multipliers>,
     ) -> Self {
-        let mut s = Solution::failed(qp, x, Status::Solved, iterations);
-        s.report.residual = residual;
-        s.multipliers = multipliers;
-        s
+        let x = finite_or_zero(qp, x);
+        Solution {
+            report: SolveReport {
+                status: Status::Solved,
+                claimed: Status::Solved,
+                iterations,
+                residual,
+                // Measured once, by the check that decides the claim (`Checked`).
+                violation: f64::NAN,
+                kkt: None,
+                objective: qp.objective(&x),
+            },
+            x,
+            multipliers,
+            certificate: None,
+        }
     }
 
     /// A finite answer for a solve that ended with `status`: `x` if finite, else zero.
     pub(crate) fn failed(qp: &Qp, x: DVector<f64>, status: Status, iterations: usize) -> Self {
-        let x = if x.iter().all(|v| v.is_finite()) {
-            x
-        } else {
-            DVector::zeros(qp.n())
-        };
+        let x = finite_or_zero(qp, x);
         let violation = row_violation(qp, &x);
         Solution {
             report: SolveReport {

@@ -58,6 +58,7 @@ impl Comparison {
                 ("over all runs".into(), false),
                 ("over engaged runs".into(), true),
             ],
+            ..Chart::default()
         }
     }
 }

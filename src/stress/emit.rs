@@ -23,6 +23,20 @@ pub(super) fn absolute_paths(robot: &mut toml::Table, dir: &Path) {
     }
 }
 
+/// A body table's mesh file (`shape.file`) made absolute against the world's folder
+/// `dir`, as [`absolute_paths`] does for the robot's.
+pub(super) fn absolute_mesh_path(body: &mut toml::Value, dir: &Path) {
+    if let Some(toml::Value::Table(shape)) = body.get_mut("shape")
+        && let Some(toml::Value::String(f)) = shape.get_mut("file")
+    {
+        let joined = dir.join(&*f);
+        *f = std::fs::canonicalize(&joined)
+            .unwrap_or(joined)
+            .display()
+            .to_string();
+    }
+}
+
 /// `path` relative to the folder `dir` (both absolute): `..` up to their common
 /// ancestor, then down. `path` itself when they share no root.
 fn relative(path: &Path, dir: &Path) -> PathBuf {

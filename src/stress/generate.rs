@@ -173,7 +173,7 @@ fn obstacle(base: &World, spec: &StressSpec, rng: &mut ChaCha8Rng, k: usize) -> 
         d.z = d.z.abs();
         shoulder + d * draw(rng, spec.spawn)
     };
-    // A name the base world's own obstacles do not use.
+    // A name the base world's own bodies do not use.
     let name = (0..)
         .map(|n| {
             if n == 0 {
@@ -182,7 +182,7 @@ fn obstacle(base: &World, spec: &StressSpec, rng: &mut ChaCha8Rng, k: usize) -> 
                 format!("s{k}_{n}")
             }
         })
-        .find(|c| base.obstacles.iter().all(|o| &o.name != c))
+        .find(|c| base.bodies().iter().all(|o| &o.name != c))
         .expect("a free name");
     let mut o: Vec<(&str, toml::Value)> = vec![("name", name.clone().into()), ("shape", shape)];
     let (position, body) = match kind {
@@ -276,12 +276,7 @@ fn obstacle(base: &World, spec: &StressSpec, rng: &mut ChaCha8Rng, k: usize) -> 
     };
     Drawn {
         table: table(o),
-        obstacle: Obstacle {
-            name,
-            shape: typed_shape,
-            position,
-            body,
-        },
+        obstacle: Obstacle::new(name, typed_shape, position, body),
         speed,
         size,
         kind,
@@ -337,16 +332,42 @@ pub fn scenario(base: &World, spec: &StressSpec, seed: u64) -> Result<Scenario, 
     }
     let count = rng.random_range(spec.obstacles.0..=spec.obstacles.1);
     let mut list = match root.remove("obstacle") {
-        Some(toml::Value::Array(a)) => a,
+        Some(toml::Value::Array(a)) if !spec.replace_obstacles => a,
         _ => Vec::new(),
     };
+    if let Some(toml::Value::Array(envs)) = root.get_mut("environment") {
+        for e in envs {
+            super::emit::absolute_mesh_path(e, base.file.parent().unwrap_or(Path::new(".")));
+        }
+    }
+    for o in &mut list {
+        super::emit::absolute_mesh_path(o, base.file.parent().unwrap_or(Path::new(".")));
+    }
+    let mut world = base.clone();
+    if spec.replace_obstacles {
+        // Pairs naming a replaced obstacle go with it.
+        world.obstacles.clear();
+        world
+            .ignore
+            .retain(|(_, b)| base.environment.iter().any(|e| &e.name == b));
+        if let Some(toml::Value::Table(judge)) = root.get_mut("judge")
+            && let Some(toml::Value::Array(pairs)) = judge.get_mut("ignore")
+        {
+            pairs.retain(|p| {
+                p.as_array()
+                    .and_then(|p| p.get(1))
+                    .and_then(|b| b.as_str())
+                    .is_some_and(|b| base.environment.iter().any(|e| e.name == b))
+            });
+        }
+    }
     let mut params = ScenarioParams {
         obstacles: count,
         max_speed: 0.0,
         max_radius: 0.0,
         motions: Vec::new(),
     };
-    let mut obstacles = base.obstacles.clone();
+    let mut obstacles = world.obstacles.clone();
     for k in 0..count {
         let mut placed = false;
         for _ in 0..TRIES {
@@ -381,7 +402,6 @@ pub fn scenario(base: &World, spec: &StressSpec, seed: u64) -> Result<Scenario, 
         }
     }
     let text = toml::to_string(&root).expect("a table serializes");
-    let mut world = base.clone();
     world.sensing.seed = noise_seed;
     world.name = seeded_name(&base.name, seed);
     world.obstacles = obstacles;

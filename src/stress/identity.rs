@@ -10,7 +10,15 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The fields of sweep.json that shards of one sweep share (the shard differs).
-pub const SWEEP_FIELDS: [&str; 6] = ["world", "sets", "vary", "runs", "code", "world_text"];
+pub const SWEEP_FIELDS: [&str; 7] = [
+    "world",
+    "sets",
+    "vary",
+    "controllers",
+    "runs",
+    "code",
+    "world_text",
+];
 
 /// DIR/sweep.json. Its fields are in sorted order, as sweep.json has always been
 /// written.
@@ -24,6 +32,12 @@ pub struct SweepIdentity {
     /// sweep.json named it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
+    /// The user's controllers in the loop instead of the built-in one, by name (the
+    /// Python package's `stress(controllers=…)`): all of them in a sweep's top folder,
+    /// the one in its variant's folder; empty (and absent from sweep.json) for the
+    /// built-in controller.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub controllers: Vec<String>,
     /// The `--set` overrides (with a variant's own, in a variant's folder).
     pub sets: Vec<String>,
     /// Which seeds this folder holds.
@@ -67,11 +81,18 @@ impl SweepIdentity {
             world_text: fingerprint(&world.source),
             sets: sets.to_vec(),
             vary: vary.to_vec(),
+            controllers: Vec::new(),
             runs: plan.runs,
             seed: Some(plan.first),
             shard: plan.shard.into(),
             code: CODE_VERSION.to_string(),
         }
+    }
+
+    /// The same sweep with the user's `controllers` in the loop (by name).
+    pub fn with_controllers(mut self, controllers: Vec<String>) -> Self {
+        self.controllers = controllers;
+        self
     }
 
     /// The seeds this folder may hold, when sweep.json names its first seed.

@@ -39,11 +39,11 @@ pub use merge::{SameSweep, check_out, read_all, same_sweep};
 pub use outcomes::{Outcomes, Share};
 pub use outputs::{write_comparison, write_json, write_summary};
 pub use plan::{MAX_JOBS, MAX_RUNS, PlanError, SeedPlan};
-pub use record::{RunRecord, run_seed};
+pub use record::{RunRecord, run_seed, run_seed_with};
 pub use records::{done_seeds, read_records, read_records_noting};
 pub use shard::{MAX_SHARDS, SHARD_COUNT_VAR, Shard, ShardError};
 pub use summary::{Bin, Percentiles, StressSummary, summarize, wilson};
-pub use sweep::{Progress, VariantRun, pending, run_variant, sweep};
+pub use sweep::{Progress, VariantRun, pending, run_variant, run_variant_with, sweep, try_sweep};
 pub use variants::{
     FIXED_KEYS, MAX_VARIANTS, Variant, VariantWorldError, VaryError, load_variants, variants,
 };

@@ -196,13 +196,23 @@ impl RunRecord {
 
 /// Generates and runs the scenario of `seed` (no trace).
 pub fn run_seed(base: &World, seed: u64) -> RunRecord {
+    run_seed_with(base, seed, &|w| run(w, None))
+}
+
+/// Generates the scenario of `seed` and runs its world with `run_world` (a user's
+/// controller in the loop, say); the record as [`run_seed`] makes it.
+pub fn run_seed_with(
+    base: &World,
+    seed: u64,
+    run_world: &dyn Fn(&World) -> std::io::Result<Summary>,
+) -> RunRecord {
     let start = Instant::now();
     let Some(spec) = &base.stress else {
         return RunRecord::failed(seed, "the world has no [stress] table".into(), None, 0.0);
     };
     match scenario(base, spec, seed) {
         Err(e) => RunRecord::failed(seed, e.to_string(), None, start.elapsed().as_secs_f64()),
-        Ok(sc) => match run(&sc.world, None) {
+        Ok(sc) => match run_world(&sc.world) {
             Err(e) => RunRecord::failed(
                 seed,
                 e.to_string(),

@@ -54,7 +54,8 @@ pub fn wilson(k: usize, n: usize) -> (f64, f64) {
 /// Figures for a set of runs (all, or one bin).
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Bin {
-    /// What the bin holds, e.g. "speed 0.10–0.20 m/s".
+    /// What the bin holds: "all", a speed band's label as in [`SPEED_BANDS`] and
+    /// comparison.md (e.g. "0.2–0.5 m/s"), or an obstacle count ("1 obstacle", "3 obstacles").
     pub label: String,
     /// Runs that finished.
     pub runs: usize,
@@ -149,7 +150,8 @@ pub fn summarize(records: &[RunRecord]) -> StressSummary {
                 .copied()
                 .filter(|r| band_of(speed(r)) == b)
                 .collect();
-            (!members.is_empty()).then(|| bin(format!("speed {label}"), &members))
+            // the label comparison.md's columns carry, so both read the same
+            (!members.is_empty()).then(|| bin(label.to_string(), &members))
         })
         .collect();
     let counts: std::collections::BTreeSet<usize> = ok.iter().map(|r| count(r)).collect();
@@ -157,7 +159,8 @@ pub fn summarize(records: &[RunRecord]) -> StressSummary {
         .into_iter()
         .map(|c| {
             let members: Vec<&RunRecord> = ok.iter().copied().filter(|r| count(r) == c).collect();
-            bin(format!("{c} obstacles"), &members)
+            let word = if c == 1 { "obstacle" } else { "obstacles" };
+            bin(format!("{c} {word}"), &members)
         })
         .collect();
     StressSummary {
@@ -172,16 +175,17 @@ pub fn summarize(records: &[RunRecord]) -> StressSummary {
 
 impl std::fmt::Display for StressSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let runs = |n: usize| format!("{n} run{}", if n == 1 { "" } else { "s" });
         writeln!(
             f,
-            "{} runs, {} failed, {} diverged",
-            self.records,
+            "{}, {} failed, {} diverged",
+            runs(self.records),
             self.failed.len(),
             self.diverged.len()
         )?;
         writeln!(
             f,
-            "{:<22} {:>5} {:>7} {:>8} {:>20} {:>20} {:>10} {:>12} {:>12}",
+            "{:<22} {:>5} {:>7} {:>8} {:>20} {:>20} {:>10} {:>13} {:>13}",
             "bin",
             "runs",
             "engaged",
@@ -189,35 +193,49 @@ impl std::fmt::Display for StressSummary {
             "rate, all (95% CI)",
             "rate, engaged",
             "infeasible",
-            "clear. p5 mm",
-            "track p95 mm"
+            "clear. p5",
+            "track p95"
         )?;
-        for b in std::iter::once(&self.overall)
-            .chain(&self.by_speed)
-            .chain(&self.by_count)
-        {
-            let mm = |p: &Option<Percentiles>, pick: fn(&Percentiles) -> f64| {
-                p.as_ref()
-                    .map_or("-".to_string(), |p| format!("{:.2}", 1e3 * pick(p)))
-            };
-            let e = &b.outcomes.engaged_contact;
-            writeln!(
-                f,
-                "{:<22} {:>5} {:>7} {:>8} {:>6.3} ({:.3}–{:.3}) {:>6.3} ({:.3}–{:.3}) {:>9.1}% {:>12} {:>12}",
-                b.label,
-                b.runs,
-                b.outcomes.engaged,
-                b.collisions,
-                b.collision_rate,
-                b.collision_ci95.0,
-                b.collision_ci95.1,
-                e.rate,
-                e.ci95.0,
-                e.ci95.1,
-                100.0 * b.infeasible_rate,
-                mm(&b.min_clearance, |p| p.p5),
-                mm(&b.max_tracking_error, |p| p.p95),
-            )?;
+        let groups: [(&str, &[Bin]); 3] = [
+            ("", std::slice::from_ref(&self.overall)),
+            ("by the fastest obstacle's speed:", &self.by_speed),
+            ("by obstacle count:", &self.by_count),
+        ];
+        for (head, bins) in groups {
+            if !head.is_empty() && !bins.is_empty() {
+                writeln!(f, "{head}")?;
+            }
+            for b in bins {
+                let mm = |p: &Option<Percentiles>, pick: fn(&Percentiles) -> f64| {
+                    p.as_ref()
+                        .map_or("-".to_string(), |p| format!("{:.2} mm", 1e3 * pick(p)))
+                };
+                let e = &b.outcomes.engaged_contact;
+                let engaged = match b.outcomes.engaged {
+                    0 => "- (none engaged)".to_string(),
+                    _ => format!("{:.3} ({:.3}–{:.3})", e.rate, e.ci95.0, e.ci95.1),
+                };
+                let label = if head.is_empty() {
+                    b.label.clone()
+                } else {
+                    format!("  {}", b.label)
+                };
+                writeln!(
+                    f,
+                    "{:<22} {:>5} {:>7} {:>8} {:>6.3} ({:.3}–{:.3}) {:>20} {:>9.1}% {:>13} {:>13}",
+                    label,
+                    b.runs,
+                    b.outcomes.engaged,
+                    b.collisions,
+                    b.collision_rate,
+                    b.collision_ci95.0,
+                    b.collision_ci95.1,
+                    engaged,
+                    100.0 * b.infeasible_rate,
+                    mm(&b.min_clearance, |p| p.p5),
+                    mm(&b.max_tracking_error, |p| p.p95),
+                )?;
+            }
         }
         let classes: Vec<String> = crate::run::Outcome::ALL
             .iter()

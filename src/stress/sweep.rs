@@ -27,6 +27,20 @@ pub fn sweep(
     run_one: &(dyn Fn(u64) -> RunRecord + Sync),
     progress: Progress,
 ) -> std::io::Result<Vec<RunRecord>> {
+    try_sweep(seeds, jobs, out, &|seed| Ok(run_one(seed)), progress)
+}
+
+/// As [`sweep`], with a `run_one` that can stop the sweep: its first error (a user's
+/// controller that failed, say) is returned once the seeds in flight are done, no
+/// record of that seed is written, and the records already written stay whole lines
+/// (a resumed sweep runs the rest).
+pub fn try_sweep(
+    seeds: &[u64],
+    jobs: usize,
+    out: &Path,
+    run_one: &(dyn Fn(u64) -> std::io::Result<RunRecord> + Sync),
+    progress: Progress,
+) -> std::io::Result<Vec<RunRecord>> {
     let mut file = OpenOptions::new()
         .create(true)
         .append(true)
@@ -57,13 +71,13 @@ pub fn sweep(
                     .map(|s| s.to_string())
                     .or_else(|| p.downcast_ref::<String>().cloned())
                     .unwrap_or_else(|| "panic".into());
-                RunRecord::failed(
+                Ok(RunRecord::failed(
                     seed,
                     format!("panicked: {msg}"),
                     None,
                     start.elapsed().as_secs_f64(),
-                )
-            });
+                ))
+            })?;
             let mut line = serde_json::to_string(&record).map_err(std::io::Error::other)?;
             line.push('\n');
             let mut guard = sink.lock().unwrap_or_else(|e| e.into_inner());
@@ -129,20 +143,32 @@ pub fn run_variant(
     jobs: usize,
     progress: Progress,
 ) -> Result<VariantRun, SweepError> {
+    run_variant_with(
+        seeds,
+        dir,
+        jobs,
+        &|seed| Ok(super::run_seed(base, seed)),
+        progress,
+    )
+}
+
+/// As [`run_variant`], each seed run by `run_one` (the scenario of a seed with a user's
+/// controller in the loop, say: [`super::run_seed_with`]); its first error stops the
+/// sweep ([`try_sweep`]).
+pub fn run_variant_with(
+    seeds: &[u64],
+    dir: &Path,
+    jobs: usize,
+    run_one: &(dyn Fn(u64) -> std::io::Result<RunRecord> + Sync),
+    progress: Progress,
+) -> Result<VariantRun, SweepError> {
     let runs = dir.join("runs.jsonl");
     let io = |source| SweepError::Io {
         path: runs.clone(),
         source,
     };
     let started = Instant::now();
-    sweep(
-        seeds,
-        jobs,
-        &runs,
-        &|seed| super::run_seed(base, seed),
-        progress,
-    )
-    .map_err(io)?;
+    try_sweep(seeds, jobs, &runs, run_one, progress).map_err(io)?;
     let wall = started.elapsed().as_secs_f64();
     let (records, notes) = read_records_noting(&runs).map_err(io)?;
     let summary = summarize(&records);

@@ -61,6 +61,8 @@ impl World {
             orientation: Orientation::Free,
             sensing: Sensing::default(),
             obstacles: Vec::new(),
+            environment: Vec::new(),
+            ignore: Vec::new(),
             expect: Expect::default(),
             judge: Judge::default(),
             stress: None,
@@ -81,7 +83,7 @@ impl World {
         if let Some((_, why)) = start::obstacle_values_problem(&obstacle) {
             return Err(fail(format!("obstacle '{}': {why}", obstacle.name)));
         }
-        if let Some(why) = start::obstacle_name_taken(&self.obstacles, &obstacle.name) {
+        if let Some(why) = start::obstacle_name_taken(&self.bodies(), &obstacle.name) {
             return Err(fail(why));
         }
         let frames = self.robot.forward(&self.initial_joints);
@@ -89,6 +91,40 @@ impl World {
             return Err(fail(why));
         }
         self.obstacles.push(obstacle);
+        Ok(self)
+    }
+
+    /// The world with the fixed environment body `body` added (a table, a floor: see
+    /// [`World::environment`]); refused as [`World::with_obstacle`] refuses an obstacle,
+    /// and when its body is not [`Body::Fixed`](crate::physics::Body::Fixed). A link
+    /// that rests on it must be in [`World::ignore`] before it is added.
+    pub fn with_environment(mut self, body: Obstacle) -> Result<World, WorldError> {
+        let fail = |message: String| WorldError::at(&self.file, "", None, message);
+        if let Some(why) = start::obstacle_name_problem(&body.name) {
+            return Err(fail(why.replace("obstacle name", "environment name")));
+        }
+        if body.body != crate::physics::Body::Fixed {
+            return Err(fail(format!(
+                "environment body '{}' must be fixed (a moving body is an obstacle)",
+                body.name
+            )));
+        }
+        if let Some((_, why)) = start::obstacle_values_problem(&body) {
+            return Err(fail(format!("environment body '{}': {why}", body.name)));
+        }
+        if let Some(why) = start::obstacle_name_taken(&self.bodies(), &body.name) {
+            return Err(fail(why));
+        }
+        let frames = self.robot.forward(&self.initial_joints);
+        let skip = |li: usize| {
+            self.ignore
+                .iter()
+                .any(|(l, b)| *b == body.name && self.robot.link_index(l) == Some(li))
+        };
+        if let Some(why) = start::obstacle_inside_problem_but(&self.robot, &frames, &body, &skip) {
+            return Err(fail(why));
+        }
+        self.environment.push(body);
         Ok(self)
     }
 }

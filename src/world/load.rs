@@ -3,7 +3,7 @@
 
 use super::ctx::Ctx;
 use super::error::in_world_words;
-use super::obstacles::build_obstacle;
+use super::obstacles::{build_environment, build_obstacle};
 use super::overrides::{apply_overrides, blame};
 use super::raw::RawWorld;
 use super::tables::{
@@ -138,17 +138,50 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
     let sensing = build_sensing(ctx, &raw)?;
     let mut obstacles = Vec::new();
     for o in &raw.obstacle {
-        let built = build_obstacle(ctx, o)?;
+        let built = build_obstacle(ctx, dir, o)?;
         if let Some(why) = start::obstacle_name_taken(&obstacles, &built.name) {
             return Err(ctx.err(o.get_ref().name.span(), why));
         }
         obstacles.push(built);
     }
-    // No obstacle may start inside the arm, nor the arm touching itself.
+    let mut environment: Vec<Obstacle> = Vec::new();
+    for e in &raw.environment {
+        let built = build_environment(ctx, dir, e)?;
+        let taken = obstacles
+            .iter()
+            .chain(&environment)
+            .any(|o| o.name == built.name);
+        if taken {
+            return Err(ctx.err(
+                e.get_ref().name.span(),
+                format!(
+                    "body name '{}' is used twice (obstacles and environment bodies share one set of names)",
+                    built.name
+                ),
+            ));
+        }
+        environment.push(built);
+    }
+    let ignore = build_ignore(ctx, &raw, &robot, &obstacles, &environment)?;
+    // No obstacle may start inside the arm (but through a pair left out of the judging),
+    // nor the arm touching itself.
     let frames = robot.forward(&q0);
-    for (o, raw_o) in obstacles.iter().zip(&raw.obstacle) {
-        if let Some(why) = start::obstacle_inside_problem(&robot, &frames, o) {
-            return Err(ctx.err(raw_o.get_ref().position.span(), why));
+    let starts = obstacles
+        .iter()
+        .zip(raw.obstacle.iter().map(|o| o.get_ref().position.span()))
+        .chain(
+            environment
+                .iter()
+                .zip(raw.environment.iter().map(|e| e.get_ref().position.span())),
+        );
+    for (o, at) in starts {
+        let skip = |li: usize| {
+            ignore
+                .iter()
+                .any(|(l, b)| *b == o.name && robot.link_index(l) == Some(li))
+        };
+        if let Some(why) = start::obstacle_inside_problem_but(&robot, &frames, o, &skip) {
+            return Err(ctx.err(at, why));
         }
     }
     if let Some(why) = start::self_touch_problem(&robot, &frames) {
@@ -167,6 +200,11 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
                 .min_clearance
                 .as_ref()
                 .map(|v| ctx.finite(v, "expect.min_clearance"))
+                .transpose()?,
+            min_environment_clearance: e
+                .min_environment_clearance
+                .as_ref()
+                .map(|v| ctx.finite(v, "expect.min_environment_clearance"))
                 .transpose()?,
             max_orientation_error: e
                 .max_orientation_error
@@ -201,6 +239,8 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
         sim,
         sensing,
         obstacles,
+        environment,
+        ignore,
         expect,
         judge,
         stress: raw
@@ -219,4 +259,83 @@ impl World {
         let frames = self.robot.forward(&self.initial_joints);
         start::clearance(&self.robot, &frames, o)
     }
+}
+
+/// `[judge] ignore`: each entry a [link, body] pair naming a link of the chain and an
+/// obstacle or environment body of this world, each pair once.
+fn build_ignore(
+    ctx: &Ctx,
+    raw: &RawWorld,
+    robot: &Robot,
+    obstacles: &[Obstacle],
+    environment: &[Obstacle],
+) -> Result<Vec<(String, String)>, WorldError> {
+    let Some(list) = raw.judge.as_ref().and_then(|j| j.ignore.as_ref()) else {
+        return Ok(Vec::new());
+    };
+    let links = || {
+        robot
+            .links
+            .iter()
+            .map(|l| l.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let bodies = || {
+        let names: Vec<&str> = obstacles
+            .iter()
+            .chain(environment)
+            .map(|o| o.name.as_str())
+            .collect();
+        if names.is_empty() {
+            "none: this world has no obstacle or environment body".to_string()
+        } else {
+            names.join(", ")
+        }
+    };
+    let mut out: Vec<(String, String)> = Vec::new();
+    for pair in list.get_ref() {
+        let [link, body] = pair.get_ref().as_slice() else {
+            return Err(ctx.err(
+                pair.span(),
+                format!(
+                    "judge.ignore: each entry is a [link, body] pair of two names; this one has {}",
+                    pair.get_ref().len()
+                ),
+            ));
+        };
+        if robot.link_index(link.get_ref()).is_none() {
+            return Err(ctx.err(
+                link.span(),
+                format!(
+                    "judge.ignore: unknown link '{}'; the chain's links are: {}",
+                    link.get_ref(),
+                    links()
+                ),
+            ));
+        }
+        if !obstacles
+            .iter()
+            .chain(environment)
+            .any(|o| &o.name == body.get_ref())
+        {
+            return Err(ctx.err(
+                body.span(),
+                format!(
+                    "judge.ignore: unknown body '{}'; the obstacles and environment bodies are: {}",
+                    body.get_ref(),
+                    bodies()
+                ),
+            ));
+        }
+        let p = (link.get_ref().clone(), body.get_ref().clone());
+        if out.contains(&p) {
+            return Err(ctx.err(
+                pair.span(),
+                format!("judge.ignore: the pair [{}, {}] is given twice", p.0, p.1),
+            ));
+        }
+        out.push(p);
+    }
+    Ok(out)
 }

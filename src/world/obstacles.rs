@@ -1,17 +1,99 @@
-//! The `[[obstacle]]` tables: shape, body and motion.
+//! The `[[obstacle]]` and `[[environment]]` tables: shape (a mesh file read here),
+//! orientation, body and motion.
 
 use super::WorldError;
 use super::ctx::Ctx;
-use super::raw::{RawMotion, RawObstacle, RawShape, S};
+use super::raw::{Numbers, RawEnvironment, RawMotion, RawObstacle, RawShape, S};
 use super::start::{
     ObstacleValue, body_problem, obstacle_name_problem, position_problem, shape_problem,
 };
 use crate::physics::{Body, Obstacle, ObstacleShape};
 use crate::trajectory::Motion;
-use nalgebra::{Point3, Unit, Vector3};
+use nalgebra::{Point3, Unit, UnitQuaternion, Vector3};
 use std::ops::Range;
+use std::path::Path;
 
-fn build_shape(ctx: &Ctx, s: &S<RawShape>) -> Result<ObstacleShape, WorldError> {
+/// Largest magnitude of an orientation angle \[rad\], as for the task's orientations.
+const MAX_ANGLE: f64 = 100.0;
+
+/// `orientation = [roll, pitch, yaw]` \[rad\] (URDF's fixed-axis rpy), identity when
+/// absent.
+fn build_orientation(
+    ctx: &Ctx,
+    v: &Option<S<Numbers<3>>>,
+) -> Result<UnitQuaternion<f64>, WorldError> {
+    let Some(v) = v else {
+        return Ok(UnitQuaternion::identity());
+    };
+    let [r, p, y] = v.get_ref().0;
+    if ![r, p, y]
+        .iter()
+        .all(|a| a.is_finite() && a.abs() <= MAX_ANGLE)
+    {
+        return Err(ctx.err(
+            v.span(),
+            format!("orientation must be [roll, pitch, yaw] in rad, each finite and within ±{MAX_ANGLE}, got [{r}, {p}, {y}]"),
+        ));
+    }
+    Ok(UnitQuaternion::from_euler_angles(r, p, y))
+}
+
+/// A `mesh` shape: the file (relative to the world file's folder `dir`) read and scaled,
+/// kept as its convex hull's vertices.
+fn build_mesh(
+    ctx: &Ctx,
+    dir: &Path,
+    s: &RawShape,
+    span: Range<usize>,
+) -> Result<ObstacleShape, WorldError> {
+    let file = ctx.required(&s.file, span, "file", "a mesh shape")?;
+    let scale = match &s.scale {
+        Some(v) => {
+            let a = ctx.finite3(v, "scale")?;
+            if a.min() <= 0.0 {
+                return Err(ctx.err(
+                    v.span(),
+                    format!(
+                        "scale must be three numbers > 0, got [{}, {}, {}]",
+                        a.x, a.y, a.z
+                    ),
+                ));
+            }
+            a
+        }
+        None => Vector3::repeat(1.0),
+    };
+    let path = dir.join(file.get_ref());
+    if !path.is_file() {
+        return Err(ctx.err(
+            file.span(),
+            format!(
+                "no mesh file at {} (file = '{}' is relative to the world file's folder)",
+                path.display(),
+                file.get_ref()
+            ),
+        ));
+    }
+    let (vertices, _) = crate::robot::read_mesh(&path, scale)
+        .map_err(|e| ctx.err(file.span(), format!("mesh {}: {e}", path.display())))?;
+    let Some(hull) = crate::physics::mesh_hull(&vertices) else {
+        return Err(ctx.err(
+            file.span(),
+            format!("mesh {}: its vertices span no volume", path.display()),
+        ));
+    };
+    let source = file
+        .get_ref()
+        .rsplit(['/', '\\'])
+        .next()
+        .unwrap_or(file.get_ref());
+    Ok(ObstacleShape::Mesh {
+        vertices: hull.into(),
+        source: source.into(),
+    })
+}
+
+fn build_shape(ctx: &Ctx, dir: &Path, s: &S<RawShape>) -> Result<ObstacleShape, WorldError> {
     let span = s.span();
     let s = s.get_ref();
     let kind = s.kind.get_ref().as_str();
@@ -20,11 +102,12 @@ fn build_shape(ctx: &Ctx, s: &S<RawShape>) -> Result<ObstacleShape, WorldError> 
         "cuboid" => &["half_extents"],
         "capsule" => &["half_height", "radius"],
         "point" => &[],
+        "mesh" => &["file", "scale"],
         _ => {
             return Err(ctx.err(
                 s.kind.span(),
                 format!(
-                    "unknown shape type '{kind}'; expected one of: ball, cuboid, capsule, point"
+                    "unknown shape type '{kind}'; expected one of: ball, cuboid, capsule, point, mesh"
                 ),
             ));
         }
@@ -37,8 +120,13 @@ fn build_shape(ctx: &Ctx, s: &S<RawShape>) -> Result<ObstacleShape, WorldError> 
             ("radius", s.radius.as_ref().map(|v| v.span())),
             ("half_extents", s.half_extents.as_ref().map(|v| v.span())),
             ("half_height", s.half_height.as_ref().map(|v| v.span())),
+            ("file", s.file.as_ref().map(|v| v.span())),
+            ("scale", s.scale.as_ref().map(|v| v.span())),
         ],
     )?;
+    if kind == "mesh" {
+        return build_mesh(ctx, dir, s, span);
+    }
     let what = format!("a {kind} shape");
     let number = |v: &Option<S<f64>>, key: &str| {
         ctx.required(v, span.clone(), key, &what)
@@ -152,13 +240,43 @@ fn build_motion(ctx: &Ctx, m: &S<RawMotion>, p0: &Point3<f64>) -> Result<Motion,
     })
 }
 
-pub(super) fn build_obstacle(ctx: &Ctx, o: &S<RawObstacle>) -> Result<Obstacle, WorldError> {
+/// One `[[environment]]` table: a fixed body of the scene, collided with and avoided as
+/// an obstacle is and reported apart.
+pub(super) fn build_environment(
+    ctx: &Ctx,
+    dir: &Path,
+    e: &S<RawEnvironment>,
+) -> Result<Obstacle, WorldError> {
+    let e = e.get_ref();
+    if let Some(why) = obstacle_name_problem(e.name.get_ref()) {
+        return Err(ctx.err(
+            e.name.span(),
+            why.replace("obstacle name", "environment name"),
+        ));
+    }
+    let shape = build_shape(ctx, dir, &e.shape)?;
+    let position = Point3::from(e.position.get_ref().0);
+    if let Some((_, why)) = position_problem(&position) {
+        return Err(ctx.err(e.position.span(), why));
+    }
+    Ok(Obstacle {
+        orientation: build_orientation(ctx, &e.orientation)?,
+        ..Obstacle::new(e.name.get_ref().clone(), shape, position, Body::Fixed)
+    })
+}
+
+pub(super) fn build_obstacle(
+    ctx: &Ctx,
+    dir: &Path,
+    o: &S<RawObstacle>,
+) -> Result<Obstacle, WorldError> {
     let span = o.span();
     let o = o.get_ref();
     if let Some(why) = obstacle_name_problem(o.name.get_ref()) {
         return Err(ctx.err(o.name.span(), why));
     }
-    let shape = build_shape(ctx, &o.shape)?;
+    let shape = build_shape(ctx, dir, &o.shape)?;
+    let orientation = build_orientation(ctx, &o.orientation)?;
     let position = Point3::from(o.position.get_ref().0);
     if let Some((_, why)) = position_problem(&position) {
         return Err(ctx.err(o.position.span(), why));
@@ -209,9 +327,7 @@ pub(super) fn build_obstacle(ctx: &Ctx, o: &S<RawObstacle>) -> Result<Obstacle, 
         }
     };
     Ok(Obstacle {
-        name: o.name.get_ref().clone(),
-        shape,
-        position,
-        body,
+        orientation,
+        ..Obstacle::new(o.name.get_ref().clone(), shape, position, body)
     })
 }

@@ -8,6 +8,9 @@ use toml::Spanned;
 
 pub(super) type S<T> = Spanned<T>;
 
+/// A `[link, body]` pair as written (its length checked by the loader, which points at it).
+pub(super) type NamePair = Vec<S<String>>;
+
 /// Exactly N numbers: serde's fixed-size arrays would silently take extra entries.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Numbers<const N: usize>(pub [f64; N]);
@@ -26,7 +29,7 @@ impl<'de, const N: usize> Deserialize<'de> for Numbers<N> {
 #[derive(Debug, Deserialize)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a world file: tables [robot], [task] and optional [controller], [sim], [[obstacle]], [expect], [judge], [stress]"
+    expecting = "a world file: tables [robot], [task] and optional [controller], [sim], [[obstacle]], [[environment]], [expect], [judge], [stress]"
 )]
 pub(super) struct RawWorld {
     pub name: S<String>,
@@ -40,6 +43,8 @@ pub(super) struct RawWorld {
     pub sim: Option<S<RawSim>>,
     #[serde(default)]
     pub obstacle: Vec<S<RawObstacle>>,
+    #[serde(default)]
+    pub environment: Vec<S<RawEnvironment>>,
     #[serde(default)]
     pub expect: Option<RawExpect>,
     #[serde(default)]
@@ -61,6 +66,9 @@ pub(super) struct RawStress {
     pub spawn: S<Numbers<2>>,
     #[serde(default)]
     pub mass: Option<S<Numbers<2>>>,
+    /// The drawn obstacles replace the world's own instead of joining them.
+    #[serde(default)]
+    pub replace_obstacles: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -144,7 +152,7 @@ pub(super) struct RawSim {
 #[derive(Debug, Deserialize)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a shape table such as { type = \"ball\", radius = 0.05 } (type: ball, cuboid, capsule or point)"
+    expecting = "a shape table such as { type = \"ball\", radius = 0.05 } (type: ball, cuboid, capsule, point or mesh)"
 )]
 pub(super) struct RawShape {
     #[serde(rename = "type")]
@@ -152,6 +160,10 @@ pub(super) struct RawShape {
     pub radius: Option<S<f64>>,
     pub half_extents: Option<S<Numbers<3>>>,
     pub half_height: Option<S<f64>>,
+    /// A mesh file (STL, OBJ, COLLADA), relative to the world file.
+    pub file: Option<S<String>>,
+    /// A mesh's scale per axis, in its own frame.
+    pub scale: Option<S<Numbers<3>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -186,6 +198,21 @@ pub(super) struct RawObstacle {
     pub motion: Option<S<RawMotion>>,
     pub mass: Option<S<f64>>,
     pub velocity: Option<S<Numbers<3>>>,
+    /// [roll, pitch, yaw] of the body frame [rad].
+    pub orientation: Option<S<Numbers<3>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "an [[environment]] table with name, shape and position"
+)]
+pub(super) struct RawEnvironment {
+    pub name: S<String>,
+    pub shape: S<RawShape>,
+    pub position: S<Numbers<3>>,
+    /// [roll, pitch, yaw] of the body frame [rad].
+    pub orientation: Option<S<Numbers<3>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -194,6 +221,7 @@ pub(super) struct RawExpect {
     pub collision_free: Option<bool>,
     pub max_tracking_error: Option<S<f64>>,
     pub min_clearance: Option<S<f64>>,
+    pub min_environment_clearance: Option<S<f64>>,
     pub max_orientation_error: Option<S<f64>>,
     pub self_collision_free: Option<bool>,
     pub task_kept: Option<bool>,
@@ -203,4 +231,6 @@ pub(super) struct RawExpect {
 #[serde(deny_unknown_fields, expecting = "a [judge] table")]
 pub(super) struct RawJudge {
     pub engaged_distance: Option<S<f64>>,
+    /// [link, body] name pairs left out of the judging and of the avoidance rows.
+    pub ignore: Option<S<Vec<S<NamePair>>>>,
 }

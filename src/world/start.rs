@@ -54,6 +54,8 @@ pub(super) enum ObstacleValue {
     Mass,
     /// A dynamic body's initial velocity.
     Velocity,
+    /// A mesh shape's vertices.
+    Mesh,
 }
 
 /// Why `shape`'s sizes cannot be: each finite, > 0 and at most 1e6 (a capsule's half
@@ -79,6 +81,17 @@ pub(super) fn shape_problem(shape: &ObstacleShape) -> Option<(ObstacleValue, Str
             .map(|why| (V::HalfHeight, why))
             .or_else(|| positive_problem(radius, "radius").map(|why| (V::Radius, why))),
         ObstacleShape::Point => None,
+        // The loader's mesh reader checked every vertex and that they span a volume.
+        ObstacleShape::Mesh { ref vertices, .. } => vertices
+            .iter()
+            .find_map(|v| finite3_problem([v.x, v.y, v.z], "a mesh vertex"))
+            .or_else(|| {
+                crate::physics::mesh_hull(vertices).is_none().then(|| {
+                    "a mesh shape's vertices must span a volume (at least four not in a plane)"
+                        .into()
+                })
+            })
+            .map(|why| (V::Mesh, why)),
     }
 }
 
@@ -156,7 +169,18 @@ pub(super) fn obstacle_inside_problem(
     frames: &Frames,
     o: &Obstacle,
 ) -> Option<String> {
-    let (d, li) = clearance(robot, frames, o)?;
+    obstacle_inside_problem_but(robot, frames, o, &|_| false)
+}
+
+/// As [`obstacle_inside_problem`], the links for which `skip` holds left out (pairs the
+/// world's `[judge] ignore` leaves out).
+pub(super) fn obstacle_inside_problem_but(
+    robot: &Robot,
+    frames: &Frames,
+    o: &Obstacle,
+    skip: &dyn Fn(usize) -> bool,
+) -> Option<String> {
+    let (d, li) = clearance_but(robot, frames, o, skip)?;
     (d <= 0.0).then(|| {
         format!(
             "obstacle '{}' starts inside link '{}' (penetration {:.4} m); move it out of the arm",
@@ -168,11 +192,20 @@ pub(super) fn obstacle_inside_problem(
 /// Smallest signed distance [m] from obstacle `o` (where it starts) to the arm's link
 /// shapes posed by `frames`, with the link index; None for an arm without shapes.
 pub(super) fn clearance(robot: &Robot, frames: &Frames, o: &Obstacle) -> Option<(f64, usize)> {
+    clearance_but(robot, frames, o, &|_| false)
+}
+
+/// As [`clearance`], over the links for which `skip` does not hold.
+fn clearance_but(
+    robot: &Robot,
+    frames: &Frames,
+    o: &Obstacle,
+    skip: &dyn Fn(usize) -> bool,
+) -> Option<(f64, usize)> {
     let shape = obstacle_shape(&o.shape);
-    let p0 = o.start();
-    let pose = nalgebra::Isometry3::translation(p0.x, p0.y, p0.z);
+    let pose = o.start_pose();
     let mut best: Option<(f64, usize)> = None;
-    for (li, link) in robot.links.iter().enumerate() {
+    for (li, link) in robot.links.iter().enumerate().filter(|(li, _)| !skip(*li)) {
         for s in &link.shapes {
             let (ls, local) = link_shape(&s.geometry);
             let lp = frames.links[li] * s.origin * local;

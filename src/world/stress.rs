@@ -51,6 +51,9 @@ pub struct StressSpec {
     pub spawn: (f64, f64),
     /// Mass of thrown bodies \[kg\].
     pub mass: (f64, f64),
+    /// The drawn obstacles replace the world's own (`replace_obstacles = true`) instead
+    /// of joining them; the environment stays.
+    pub replace_obstacles: bool,
 }
 
 fn range(
@@ -160,5 +163,6 @@ pub(super) fn build_stress(ctx: &Ctx, raw: &S<RawStress>) -> Result<StressSpec, 
             Some(m) => range(ctx, m, "mass", true)?,
             None => (0.1, 1.0),
         },
+        replace_obstacles: r.replace_obstacles.unwrap_or(false),
     })
 }

@@ -16,6 +16,8 @@ pub struct Expect {
     pub max_tracking_error: Option<f64>,
     /// Smallest clearance over all obstacles \[m\].
     pub min_clearance: Option<f64>,
+    /// Smallest clearance over the environment bodies \[m\].
+    pub min_environment_clearance: Option<f64>,
     /// Largest tool orientation error \[rad\] (a task with an orientation).
     pub max_orientation_error: Option<f64>,
     /// No contact between two links of the arm.
@@ -89,6 +91,12 @@ pub struct World {
     pub sensing: Sensing,
     /// Obstacles.
     pub obstacles: Vec<Obstacle>,
+    /// The fixed environment (`[[environment]]`: a table, a floor, a wall): collided
+    /// with and avoided as obstacles are, its clearance reported apart from theirs.
+    pub environment: Vec<Obstacle>,
+    /// (link, body) name pairs left out of the judging and the avoidance rows (`[judge]
+    /// ignore`); the body an obstacle or an environment body.
+    pub ignore: Vec<(String, String)>,
     /// Expectations.
     pub expect: Expect,
     /// How the run is judged beyond contact: task tolerance, engagement.
@@ -97,4 +105,53 @@ pub struct World {
     pub stress: Option<StressSpec>,
     /// The world's TOML text after `--set` overrides (stress scenarios extend it).
     pub source: String,
+}
+
+impl World {
+    /// Every body the engine moves or holds, in the order of its indices: the obstacles,
+    /// then the environment bodies.
+    pub fn bodies(&self) -> Vec<Obstacle> {
+        self.obstacles
+            .iter()
+            .chain(&self.environment)
+            .cloned()
+            .collect()
+    }
+
+    /// The name of body `j` of [`World::bodies`].
+    pub fn body_name(&self, j: usize) -> &str {
+        match j.checked_sub(self.obstacles.len()) {
+            None => &self.obstacles[j].name,
+            Some(k) => &self.environment[k].name,
+        }
+    }
+
+    /// Whether body `j` of [`World::bodies`] is an environment body.
+    pub fn is_environment(&self, j: usize) -> bool {
+        j >= self.obstacles.len()
+    }
+
+    /// The `ignore` pairs as (link, body) indices of the chain and of [`World::bodies`];
+    /// a pair whose body is not in the world (an obstacle a stress run replaced) is
+    /// dropped.
+    pub fn ignored_pairs(&self) -> Vec<(usize, usize)> {
+        let bodies = self.bodies();
+        self.ignore
+            .iter()
+            .filter_map(|(l, b)| {
+                Some((
+                    self.robot.link_index(l)?,
+                    bodies.iter().position(|o| &o.name == b)?,
+                ))
+            })
+            .collect()
+    }
+
+    /// The world's engine (`[sim] engine`) over [`World::bodies`], with the `ignore`
+    /// pairs left out of its measurements.
+    pub fn engine(&self) -> Box<dyn crate::physics::Engine> {
+        let mut spec = self.sim.clone();
+        spec.ignored_pairs = self.ignored_pairs();
+        crate::physics::build_engine(&self.robot, &self.initial_joints, &self.bodies(), &spec)
+    }
 }

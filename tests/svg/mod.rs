@@ -22,6 +22,25 @@ pub(crate) struct Rect {
     pub(crate) fill: String,
 }
 
+/// One `<polygon>`: fill, opacity and pixel points.
+#[derive(Debug, Clone)]
+pub(crate) struct Polygon {
+    pub(crate) fill: String,
+    pub(crate) opacity: f64,
+    pub(crate) points: Vec<(f64, f64)>,
+}
+
+/// One `<line>` (a segment) or `<circle>` outline: stroke and pixel geometry.
+#[derive(Debug, Clone)]
+pub(crate) struct Mark {
+    pub(crate) stroke: String,
+    /// A segment's ends, or a circle's centre twice.
+    pub(crate) from: (f64, f64),
+    pub(crate) to: (f64, f64),
+    /// A circle's radius; 0 for a segment.
+    pub(crate) r: f64,
+}
+
 /// A figure's ticks and lines.
 #[derive(Debug)]
 pub(crate) struct Figure {
@@ -31,8 +50,13 @@ pub(crate) struct Figure {
     pub(crate) y_ticks: Vec<(f64, f64)>,
     /// Pixel x of each y tick's label.
     y_tick_x: Vec<f64>,
+    /// Each y tick's label as written.
+    pub(crate) y_tick_labels: Vec<String>,
     pub(crate) lines: Vec<Line>,
     pub(crate) rects: Vec<Rect>,
+    pub(crate) polygons: Vec<Polygon>,
+    /// Segments and circles.
+    pub(crate) marks: Vec<Mark>,
     /// (text, pixel x, pixel y) of every text that is not a number.
     pub(crate) texts: Vec<(String, f64, f64)>,
 }
@@ -49,8 +73,11 @@ pub(crate) fn parse(svg: &str) -> Figure {
     let mut x_ticks = Vec::new();
     let mut y_ticks = Vec::new();
     let mut y_tick_x = Vec::new();
+    let mut y_tick_labels = Vec::new();
     let mut lines = Vec::new();
     let mut rects = Vec::new();
+    let mut polygons = Vec::new();
+    let mut marks = Vec::new();
     let mut texts = Vec::new();
     let mut rest = svg;
     while let Some(i) = rest.find('<') {
@@ -72,6 +99,36 @@ pub(crate) fn parse(svg: &str) -> Figure {
                 opacity: attr(tag, "opacity").map_or(1.0, |o| o.parse().unwrap()),
                 points,
             });
+        } else if tag.starts_with("<polygon") {
+            polygons.push(Polygon {
+                fill: attr(tag, "fill").unwrap_or_default(),
+                opacity: attr(tag, "opacity").map_or(1.0, |o| o.parse().unwrap()),
+                points: attr(tag, "points")
+                    .unwrap_or_default()
+                    .split_whitespace()
+                    .map(|p| {
+                        let (x, y) = p.split_once(',').expect("a point x,y");
+                        (x.parse().unwrap(), y.parse().unwrap())
+                    })
+                    .collect(),
+            });
+        } else if tag.starts_with("<line ") || tag.starts_with("<circle") {
+            let num = |name: &str| attr(tag, name).map_or(0.0, |v| v.parse().unwrap());
+            let stroke = attr(tag, "stroke").unwrap_or_default();
+            marks.push(match tag.starts_with("<line") {
+                true => Mark {
+                    stroke,
+                    from: (num("x1"), num("y1")),
+                    to: (num("x2"), num("y2")),
+                    r: 0.0,
+                },
+                false => Mark {
+                    stroke,
+                    from: (num("cx"), num("cy")),
+                    to: (num("cx"), num("cy")),
+                    r: num("r"),
+                },
+            });
         } else if tag.starts_with("<rect") {
             let num = |name: &str| attr(tag, name).map_or(0.0, |v| v.parse().unwrap());
             rects.push(Rect {
@@ -91,6 +148,7 @@ pub(crate) fn parse(svg: &str) -> Figure {
                     Some("end") => {
                         y_ticks.push((v, y));
                         y_tick_x.push(x);
+                        y_tick_labels.push(body.to_string());
                     }
                     Some("middle") => x_ticks.push((v, x)),
                     _ => {}
@@ -107,8 +165,11 @@ pub(crate) fn parse(svg: &str) -> Figure {
         x_ticks,
         y_ticks,
         y_tick_x,
+        y_tick_labels,
         lines,
         rects,
+        polygons,
+        marks,
         texts,
     }
 }
@@ -155,6 +216,10 @@ impl Figure {
                 .copied()
                 .filter(|x| inside(*x))
                 .collect(),
+            y_tick_labels: (self.y_tick_labels.iter().zip(&self.y_tick_x))
+                .filter(|(_, x)| inside(**x))
+                .map(|(t, _)| t.clone())
+                .collect(),
             lines: self
                 .lines
                 .iter()
@@ -162,6 +227,18 @@ impl Figure {
                 .cloned()
                 .collect(),
             rects: self.rects.iter().filter(|r| inside(r.x)).cloned().collect(),
+            polygons: self
+                .polygons
+                .iter()
+                .filter(|p| p.points.first().is_some_and(|q| inside(q.0)))
+                .cloned()
+                .collect(),
+            marks: self
+                .marks
+                .iter()
+                .filter(|m| inside(m.from.0))
+                .cloned()
+                .collect(),
             texts: self.texts.iter().filter(|t| inside(t.1)).cloned().collect(),
         }
     }

@@ -42,7 +42,7 @@ pub struct Series {
 }
 
 /// A 2D line chart.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Chart {
     /// Title on top.
     pub title: String,
@@ -57,4 +57,12 @@ pub struct Chart {
     /// Legend entries for a line style alone, drawn black: (text, dashed), e.g.
     /// ("measured", false) and ("commanded", true).
     pub keys: Vec<(String, bool)>,
+    /// The y axis counts (iterations): ticks at whole numbers only, labelled without
+    /// decimals.
+    pub integer_y: bool,
+    /// Shaded time intervals (from, to) behind the lines, e.g. the steps in contact,
+    /// with their legend text (no entry when there are none).
+    pub shaded: Vec<(f64, f64)>,
+    /// The legend text of `shaded`.
+    pub shaded_label: String,
 }

@@ -33,6 +33,9 @@ pub(crate) fn register_font() {
     });
 }
 
+/// Opacity of a chart's shaded intervals (contact).
+pub(crate) const SHADE_OPACITY: f64 = 0.2;
+
 /// Dash and gap lengths of a dashed series [px].
 pub(crate) const DASH: (u32, u32) = (5, 4);
 
@@ -79,6 +82,10 @@ fn bounds(chart: &Chart) -> ((f64, f64), (f64, f64)) {
     }
     if !y.0.is_finite() {
         y = (0.0, 1.0);
+    }
+    if chart.integer_y {
+        // a count from 0, at least to 1
+        y = (y.0.min(0.0).floor(), y.1.max(1.0).ceil());
     }
     if x.1 <= x.0 {
         x.1 = x.0 + 1.0;
@@ -133,14 +140,34 @@ fn draw_chart<'a, DB: DrawingBackend + 'a>(
     let mut ctx = b
         .build_cartesian_2d(x.0..x.1, y.0..y.1)
         .map_err(|e| e.to_string())?;
-    ctx.configure_mesh()
-        .x_desc(&chart.x_label)
+    let mut mesh = ctx.configure_mesh();
+    mesh.x_desc(&chart.x_label)
         .y_desc(&chart.y_label)
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 16))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .light_line_style(RGBColor(235, 235, 235));
+    let whole = |v: &f64| format!("{v:.0}");
+    if chart.integer_y {
+        // at most as many ticks as whole numbers in range: plotters' steps (1, 2, 5 × 10^k)
+        // are then whole numbers
+        let wholes = (y.1.floor() - y.0.ceil()).max(0.0) as usize + 1;
+        mesh.y_labels(wholes.clamp(2, 10)).y_label_formatter(&whole);
+    }
+    mesh.draw().map_err(|e| e.to_string())?;
+    if !chart.shaded.is_empty() {
+        // behind the lines; an interval shorter than a pixel is drawn a pixel wide
+        let px = (x.1 - x.0) / f64::from(root.dim_in_pixel().0.max(1));
+        let fill = color_of(CONTACT_COLOR).mix(SHADE_OPACITY).filled();
+        ctx.draw_series(
+            chart
+                .shaded
+                .iter()
+                .map(|&(a, b)| Rectangle::new([(a, y.0), (b.max(a + px), y.1)], fill)),
+        )
+        .map_err(|e| e.to_string())?
+        .label(chart.shaded_label.clone())
+        .legend(move |(px, py)| Rectangle::new([(px, py - 5), (px + 18, py + 5)], fill));
+    }
     for (label, h) in &chart.hlines {
         let style = ShapeStyle::from(&BLACK).stroke_width(1);
         ctx.draw_series(DashedLineSeries::new(

@@ -16,9 +16,13 @@ fn series(label: &str, points: Vec<(f64, f64)>, color: usize, dashed: bool) -> S
     }
 }
 
-/// Clearance points below [`FAR`] (farther means "no obstacle in range").
-fn near(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
-    points.into_iter().filter(|p| p.1 < FAR * 0.99).collect()
+/// Clearance points \[m\] below [`FAR`] (farther means "no obstacle in range"), in mm.
+fn near_mm(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    points
+        .into_iter()
+        .filter(|p| p.1 < FAR * 0.99)
+        .map(|(t, d)| (t, 1e3 * d))
+        .collect()
 }
 
 /// One trace column (times `scale`) over time, one line per run labelled as given;
@@ -42,8 +46,7 @@ fn time_chart(
         x_label: "time [s]".into(),
         y_label: y_label.into(),
         series: s,
-        hlines: vec![],
-        keys: vec![],
+        ..Chart::default()
     })
 }
 
@@ -57,23 +60,65 @@ pub fn tracking_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError> 
     )
 }
 
-/// Fig. 7: clearance per obstacle \[m\] (one run), or the smallest over obstacles (overlay).
+/// The steps in contact of a run as time intervals (from, to): step k (its trace row at
+/// `t[k]`) touched over `t[k−1]..t[k]` when its `contacts` cell (physics' contacts on the
+/// simulated bodies) is not empty; consecutive steps are one interval.
+fn contact_intervals(r: &RunOutputs) -> Result<Vec<(f64, f64)>, PlotError> {
+    let t = r.col(col::TIME)?;
+    let Some(contacts) = r.trace.text(col::CONTACTS) else {
+        return Ok(Vec::new());
+    };
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for k in 1..t.len().min(contacts.len()) {
+        if contacts[k].is_empty() {
+            continue;
+        }
+        match out.last_mut() {
+            Some(last) if last.1 == t[k - 1] => last.1 = t[k],
+            _ => out.push((t[k - 1], t[k])),
+        }
+    }
+    Ok(out)
+}
+
+/// Fig. 7: clearance per obstacle and environment body \[mm\] (one run, its steps in
+/// contact shaded and its scheme in the title), or the smallest over the obstacles
+/// (overlay, one line per run; environment bodies, known from the playback, left out).
 pub fn clearance_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError> {
     let mut s = Vec::new();
     let mut margin = None;
+    let mut shaded = Vec::new();
+    let mut title = "Clearance: link surface to obstacle (Fig. 7)".to_string();
     for (i, (label, r)) in runs.iter().enumerate() {
         margin = margin.or(r.safety_margin());
-        let names = r.trace.named(col::CLEARANCE);
+        let environment: Vec<&str> = r.playback.as_ref().map_or(Vec::new(), |p| {
+            p.obstacles
+                .iter()
+                .filter(|o| o.environment)
+                .map(|o| o.name.as_str())
+                .collect()
+        });
+        let mut names = r.trace.named(col::CLEARANCE);
         if runs.len() == 1 {
             for (k, (col, obstacle)) in names.iter().enumerate() {
+                let env = if environment.contains(&obstacle.as_str()) {
+                    " (environment)"
+                } else {
+                    ""
+                };
                 s.push(series(
-                    &format!("clearance to {obstacle}"),
-                    near(r.xy(col, 1.0)?),
+                    &format!("clearance to {obstacle}{env}"),
+                    near_mm(r.xy(col, 1.0)?),
                     k,
                     false,
                 ));
             }
+            shaded = contact_intervals(r)?;
+            if let Some(scheme) = r.summary.get("scheme").and_then(|v| v.as_str()) {
+                title = format!("Clearance to each obstacle, scheme {scheme} (Fig. 7)");
+            }
         } else {
+            names.retain(|(_, o)| !environment.contains(&o.as_str()));
             let t = r.col(col::TIME)?;
             let mut min = vec![FAR; t.len()];
             for (col, _) in &names {
@@ -83,21 +128,26 @@ pub fn clearance_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError>
             }
             s.push(series(
                 label,
-                near(t.iter().copied().zip(min).collect()),
+                near_mm(t.iter().copied().zip(min).collect()),
                 i,
                 false,
             ));
         }
     }
     Ok(Chart {
-        title: "Clearance: link surface to obstacle (Fig. 7)".into(),
+        title,
         x_label: "time [s]".into(),
-        y_label: "clearance [m]".into(),
+        y_label: "clearance [mm]".into(),
         series: s,
         hlines: margin
-            .map(|m| vec![("safety margin".to_string(), m)])
+            .map(|m| vec![("safety margin".to_string(), 1e3 * m)])
             .unwrap_or_default(),
-        keys: vec![],
+        shaded_label: match shaded.is_empty() {
+            true => String::new(),
+            false => "contact (physics)".into(),
+        },
+        shaded,
+        ..Chart::default()
     })
 }
 
@@ -118,8 +168,8 @@ pub fn joint_rate_chart(r: &RunOutputs) -> Result<Chart, PlotError> {
         x_label: "time [s]".into(),
         y_label: "joint rate θ̇ [rad/s]".into(),
         series: s,
-        hlines: vec![],
         keys: vec![("measured".into(), false), ("commanded".into(), true)],
+        ..Chart::default()
     })
 }
 
@@ -135,10 +185,13 @@ pub fn objective_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError>
 
 /// Solver iterations per control step.
 pub fn iterations_chart(runs: &[(&str, &RunOutputs)]) -> Result<Chart, PlotError> {
-    time_chart(
-        runs,
-        (col::ITERATIONS, 1.0, true),
-        "Solver iterations per control step",
-        "iterations [-]",
-    )
+    Ok(Chart {
+        integer_y: true,
+        ..time_chart(
+            runs,
+            (col::ITERATIONS, 1.0, true),
+            "Solver iterations per control step",
+            "iterations [-]",
+        )?
+    })
 }

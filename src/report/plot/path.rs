@@ -15,13 +15,37 @@ use std::path::Path;
 /// Instants at which the arm is drawn: the first, middle and last playback frames.
 const ARM_INSTANTS: usize = 3;
 
-/// The arm's colour (dark grey, paler for earlier instants).
-pub(crate) const ARM: RGBColor = RGBColor(60, 60, 60);
+/// The arm's colour at each instant, first to last: three hues apart from each other and
+/// from the paths' blue and orange and the obstacles' red (Tableau green, purple, olive).
+pub(crate) fn arm_color(instant: usize) -> RGBColor {
+    chart::color([2, 4, 8][instant % ARM_INSTANTS])
+}
+
+/// Opacity of the arm's filled outline (its edge is drawn opaque).
+const ARM_FILL: f64 = 0.22;
 
 /// The obstacles' colour.
 pub(crate) fn obstacle_color() -> RGBColor {
     chart::color(3)
 }
+
+/// The environment bodies' colour: a grey apart from the arm's hues and the obstacles' red.
+pub(crate) fn environment_color() -> RGBColor {
+    RGBColor(140, 145, 150)
+}
+
+/// Half size of an obstacle's centre cross [px].
+const CROSS: u32 = 4;
+
+/// Where an obstacle's label sits from its centre [px]: right of and above the cross, so
+/// it never covers it.
+const LABEL_OFFSET: (i32, i32) = (7, -17);
+
+/// Width of a label's character, for placing labels apart [px].
+const LABEL_CHAR: f64 = 7.0;
+
+/// An obstacle that moves less than this between the drawn instants is drawn once [m].
+const STILL: f64 = 1e-4;
 
 fn isometry(p: &PackedPose) -> Isometry3<f64> {
     let f = p.map(f64::from);
@@ -125,14 +149,28 @@ const VIEWS: [View; 2] = [
     },
 ];
 
+/// One drawn obstacle position.
+struct ObstacleAt {
+    /// Its label: the name, and for a moving obstacle the time of this position.
+    label: String,
+    /// Its centre (the body's origin).
+    centre: Point3<f64>,
+    /// Outline points of each of its shapes.
+    shapes: Vec<Vec<Point3<f64>>>,
+    /// An environment body (a table, a floor): drawn grey, and clipped (it does not
+    /// widen the view).
+    environment: bool,
+}
+
 /// What Fig. 5 draws, in world coordinates.
 struct Scene {
     desired: Vec<Point3<f64>>,
     actual: Vec<Point3<f64>>,
-    /// (time, link origins base to tip and the tool point) per instant.
-    arms: Vec<(f64, Vec<Point3<f64>>)>,
-    /// (name, outline points) per obstacle and instant.
-    obstacles: Vec<(String, Vec<Point3<f64>>)>,
+    /// (time, outline points of each link shape) per instant: the arm's collision
+    /// geometry as the playback carries it.
+    arms: Vec<(f64, Vec<Vec<Point3<f64>>>)>,
+    /// Each obstacle at each instant (once when it does not move).
+    obstacles: Vec<ObstacleAt>,
 }
 
 fn instants(p: &Playback) -> Vec<&Frame> {
@@ -162,16 +200,43 @@ fn scene(r: &RunOutputs) -> Result<Scene, PlotError> {
         obstacles: Vec::new(),
     };
     if let Some(p) = &r.playback {
-        for f in instants(p) {
-            // the link origins, base to tip, then the tool point
-            let tool = Point3::from(f.actual.map(f64::from));
-            let origins = f.links.iter().map(|l| isometry(l) * Point3::origin());
-            s.arms
-                .push((f64::from(f.t), origins.chain([tool]).collect()));
-            for (o, pose) in p.obstacles.iter().zip(&f.obstacles) {
-                let body = isometry(pose);
-                let points = o.shapes.iter().flat_map(|sh| outline_points(sh, &body));
-                s.obstacles.push((o.name.clone(), points.collect()));
+        let drawn = instants(p);
+        for f in &drawn {
+            let shapes = p
+                .links
+                .iter()
+                .zip(&f.links)
+                .flat_map(|(l, pose)| {
+                    let body = isometry(pose);
+                    l.shapes.iter().map(move |sh| outline_points(sh, &body))
+                })
+                .collect();
+            s.arms.push((f64::from(f.t), shapes));
+        }
+        for (j, o) in p.obstacles.iter().enumerate() {
+            let poses: Vec<(f64, Isometry3<f64>)> = drawn
+                .iter()
+                .filter_map(|f| f.obstacles.get(j).map(|q| (f64::from(f.t), isometry(q))))
+                .collect();
+            let moves = poses.windows(2).any(|w| {
+                (w[1].1.translation.vector - w[0].1.translation.vector).norm() > STILL
+                    || w[1].1.rotation.angle_to(&w[0].1.rotation) > STILL
+            });
+            let shown = if moves {
+                &poses[..]
+            } else {
+                &poses[..poses.len().min(1)]
+            };
+            for (t, body) in shown {
+                s.obstacles.push(ObstacleAt {
+                    label: match moves {
+                        true => format!("{} at t = {t:.2} s", o.name),
+                        false => o.name.clone(),
+                    },
+                    centre: body * Point3::origin(),
+                    shapes: o.shapes.iter().map(|sh| outline_points(sh, body)).collect(),
+                    environment: o.environment,
+                });
             }
         }
     }
@@ -185,8 +250,14 @@ fn ranges(s: &Scene, v: View, aspect: f64) -> ((f64, f64), (f64, f64)) {
         .desired
         .iter()
         .chain(&s.actual)
-        .chain(s.arms.iter().flat_map(|a| &a.1))
-        .chain(s.obstacles.iter().flat_map(|o| &o.1));
+        .chain(s.arms.iter().flat_map(|a| a.1.iter().flatten()))
+        // environment bodies (a table, a floor) are drawn clipped: they do not widen the view
+        .chain(
+            s.obstacles
+                .iter()
+                .filter(|o| !o.environment)
+                .flat_map(|o| o.shapes.iter().flatten()),
+        );
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in all {
         for (k, a) in [v.axes.0, v.axes.1].into_iter().enumerate() {
@@ -216,6 +287,101 @@ const X_AREA: u32 = 40;
 const Y_AREA: u32 = 56;
 const PANEL_CAPTION: u32 = 26;
 
+/// What a legend entry's sample is: the very element drawn for it in the views.
+#[derive(Debug, Clone, Copy)]
+enum Sample {
+    /// A link outline: pale fill, opaque edge.
+    Outline(RGBColor),
+    /// An obstacle or environment body: its outline (a circle here) and its centre
+    /// cross, in this colour.
+    Obstacle(RGBColor),
+    /// A path: a line of this colour and width.
+    Line(RGBColor, u32),
+}
+
+/// The legend entries of what `s` draws, in drawing order.
+fn legend_entries(s: &Scene) -> Vec<(String, Sample)> {
+    let mut out: Vec<(String, Sample)> = s
+        .arms
+        .iter()
+        .enumerate()
+        .map(|(k, (t, _))| {
+            (
+                format!("arm at t = {t:.2} s (collision outline)"),
+                Sample::Outline(arm_color(k)),
+            )
+        })
+        .collect();
+    if s.obstacles.iter().any(|o| !o.environment) {
+        out.push((
+            "obstacle: outline, centre ×".into(),
+            Sample::Obstacle(obstacle_color()),
+        ));
+    }
+    if s.obstacles.iter().any(|o| o.environment) {
+        out.push((
+            "environment: outline, centre ×".into(),
+            Sample::Obstacle(environment_color()),
+        ));
+    }
+    out.push(("desired rd".into(), Sample::Line(chart::color(1), 2)));
+    out.push(("simulated re".into(), Sample::Line(chart::color(0), 1)));
+    out
+}
+
+/// Height of the legend band under the title [px].
+const LEGEND_BAND: u32 = 44;
+
+/// The legend, in a band of its own under the title so it covers nothing drawn: entries
+/// left to right, wrapped over two lines.
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(String, Sample)],
+) -> Result<(), String> {
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let (w, _) = area.dim_in_pixel();
+    let (left, right) = (MARGIN as i32 + 8, w as i32 - MARGIN as i32);
+    let (mut x, mut y) = (left, 10);
+    let grey = RGBColor(60, 60, 60);
+    for (text, sample) in entries {
+        let width = 26 + (text.chars().count() as f64 * 6.6) as i32 + 18;
+        if x + width > right && x > left {
+            (x, y) = (left, y + 18);
+        }
+        match *sample {
+            Sample::Outline(c) => {
+                let square = vec![(x, y - 5), (x + 18, y - 5), (x + 18, y + 5), (x, y + 5)];
+                area.draw(&Polygon::new(square.clone(), c.mix(ARM_FILL).filled()))
+                    .map_err(e)?;
+                let closed: Vec<(i32, i32)> = square.iter().copied().chain([square[0]]).collect();
+                area.draw(&PathElement::new(closed, c.stroke_width(1)))
+                    .map_err(e)?;
+            }
+            Sample::Obstacle(c) => {
+                area.draw(&Circle::new((x + 9, y), 7, c.stroke_width(1)))
+                    .map_err(e)?;
+                area.draw(&Cross::new((x + 9, y), CROSS, c.stroke_width(1)))
+                    .map_err(e)?;
+            }
+            Sample::Line(c, lw) => {
+                area.draw(&PathElement::new(
+                    vec![(x, y), (x + 18, y)],
+                    c.stroke_width(lw),
+                ))
+                .map_err(e)?;
+            }
+        }
+        area.draw(&Text::new(
+            text.clone(),
+            (x + 26, y - 7),
+            ("sans-serif", 13).into_font().color(&grey),
+        ))
+        .map_err(e)?;
+        x += width;
+    }
+    Ok(())
+}
+
 fn draw<'a, DB: DrawingBackend + 'a>(
     root: DrawingArea<DB, Shift>,
     s: &Scene,
@@ -228,12 +394,14 @@ fn draw<'a, DB: DrawingBackend + 'a>(
             ("sans-serif", 22),
         )
         .map_err(e)?;
+    let (band, root) = root.split_vertically(LEGEND_BAND);
+    draw_legend(&band, &legend_entries(s))?;
     let (w, h) = root.dim_in_pixel();
     let panels = root.split_evenly((1, 2));
     let pw = w / 2 - 2 * MARGIN - Y_AREA;
     let ph = h.saturating_sub(2 * MARGIN + X_AREA + PANEL_CAPTION);
     let aspect = f64::from(pw) / f64::from(ph.max(1));
-    for (panel, (i, v)) in panels.iter().zip(VIEWS.iter().enumerate()) {
+    for (panel, v) in panels.iter().zip(VIEWS.iter()) {
         let ((x0, x1), (y0, y1)) = ranges(s, *v, aspect);
         let mut ctx = ChartBuilder::on(panel)
             .caption(v.title, ("sans-serif", 16))
@@ -253,91 +421,116 @@ fn draw<'a, DB: DrawingBackend + 'a>(
             .draw()
             .map_err(e)?;
         let xy = |p: &Point3<f64>| (p[v.axes.0], p[v.axes.1]);
-        let line = |c: RGBColor, w: u32| {
-            move |(px, py): (i32, i32)| {
-                PathElement::new(vec![(px, py), (px + 18, py)], c.stroke_width(w))
-            }
-        };
-        let legend = i == 0;
-        for (k, (name, points)) in s.obstacles.iter().enumerate() {
-            let outline = hull(points.iter().map(xy).collect());
-            let c = obstacle_color();
-            let a = ctx
-                .draw_series(std::iter::once(PathElement::new(
-                    outline.clone(),
-                    c.stroke_width(1),
-                )))
-                .map_err(e)?;
-            if legend && k == 0 {
-                a.label("obstacles").legend(line(c, 2));
-            }
-            let n = outline.len().saturating_sub(1).max(1) as f64;
-            let centre = outline
+        // the arm: each link shape's outline projected (the hull of its projection),
+        // filled pale and edged, one colour per instant
+        for (k, (_, shapes)) in s.arms.iter().enumerate() {
+            let c = arm_color(k);
+            let outlines: Vec<Vec<(f64, f64)>> = shapes
                 .iter()
-                .take(outline.len().saturating_sub(1))
-                .fold((0.0, 0.0), |m, p| (m.0 + p.0 / n, m.1 + p.1 / n));
-            ctx.draw_series([
-                Cross::new(centre, 4, c.stroke_width(1)).into_dyn(),
-                Text::new(
-                    name.clone(),
-                    centre,
-                    ("sans-serif", 13).into_font().color(&c),
-                )
-                .into_dyn(),
-            ])
+                .map(|p| hull(p.iter().map(xy).collect()))
+                .filter(|h| h.len() >= 3)
+                .collect();
+            ctx.draw_series(
+                outlines
+                    .iter()
+                    .map(|h| Polygon::new(h.clone(), c.mix(ARM_FILL).filled())),
+            )
+            .map_err(e)?;
+            ctx.draw_series(
+                outlines
+                    .into_iter()
+                    .map(|h| PathElement::new(h, c.stroke_width(1))),
+            )
             .map_err(e)?;
         }
-        let n = s.arms.len();
-        for (k, (t, origins)) in s.arms.iter().enumerate() {
-            let c = ARM.mix(0.35 + 0.65 * (k + 1) as f64 / n as f64);
-            let pts: Vec<(f64, f64)> = origins.iter().map(xy).collect();
-            let a = ctx
-                .draw_series(std::iter::once(PathElement::new(
-                    pts.clone(),
-                    c.stroke_width(2),
-                )))
-                .map_err(e)?;
-            if legend {
-                a.label(format!("arm at t = {t:.2} s"))
-                    .legend(move |(px, py)| {
-                        PathElement::new(vec![(px, py), (px + 18, py)], c.stroke_width(2))
-                    });
+        // obstacles: each shape's outline, a cross at the centre, the label beside it
+        let crosses: Vec<(i32, i32)> = s
+            .obstacles
+            .iter()
+            .map(|o| ctx.backend_coord(&xy(&o.centre)))
+            .collect();
+        // label boxes taken so far [px]: a label goes up a line until it is clear of
+        // the others and of every cross
+        let mut taken: Vec<[i32; 4]> = crosses
+            .iter()
+            .map(|&(x, y)| {
+                let r = CROSS as i32 + 1;
+                [x - r, y - r, x + r, y + r]
+            })
+            .collect();
+        for (k, o) in s.obstacles.iter().enumerate() {
+            let c = if o.environment {
+                environment_color()
+            } else {
+                obstacle_color()
+            };
+            let outlines: Vec<Vec<(f64, f64)>> = o
+                .shapes
+                .iter()
+                .map(|p| hull(p.iter().map(xy).collect()))
+                .collect();
+            ctx.draw_series(
+                outlines
+                    .into_iter()
+                    .map(|h| PathElement::new(h, c.stroke_width(1))),
+            )
+            .map_err(e)?;
+            let centre = xy(&o.centre);
+            ctx.draw_series(std::iter::once(Cross::new(
+                centre,
+                CROSS,
+                c.stroke_width(1),
+            )))
+            .map_err(e)?;
+            let (cx, cy) = crosses[k];
+            let width = (o.label.chars().count() as f64 * LABEL_CHAR).ceil() as i32;
+            let boxed = |dy: i32| {
+                [
+                    cx + LABEL_OFFSET.0,
+                    cy + dy,
+                    cx + LABEL_OFFSET.0 + width,
+                    cy + dy + 14,
+                ]
+            };
+            let clear = |b: [i32; 4], taken: &[[i32; 4]]| {
+                taken
+                    .iter()
+                    .all(|t| b[2] <= t[0] || b[0] >= t[2] || b[3] <= t[1] || b[1] >= t[3])
+            };
+            let mut dy = LABEL_OFFSET.1;
+            while !clear(boxed(dy), &taken) && dy > LABEL_OFFSET.1 - 14 * 12 {
+                dy -= 14;
             }
-            ctx.draw_series(pts.into_iter().map(|p| Circle::new(p, 2, c.filled())))
-                .map_err(e)?;
-        }
-        let a = ctx
-            .draw_series(LineSeries::new(
-                s.desired.iter().map(xy),
-                chart::color(1).stroke_width(2),
+            taken.push(boxed(dy));
+            ctx.draw_series(std::iter::once(
+                EmptyElement::at(centre)
+                    + Text::new(
+                        o.label.clone(),
+                        (LABEL_OFFSET.0, dy),
+                        ("sans-serif", 13).into_font().color(&c),
+                    ),
             ))
             .map_err(e)?;
-        if legend {
-            a.label("desired rd").legend(line(chart::color(1), 2));
         }
-        let a = ctx
-            .draw_series(LineSeries::new(
-                s.actual.iter().map(xy),
-                chart::color(0).stroke_width(1),
-            ))
-            .map_err(e)?;
-        if legend {
-            a.label("simulated re").legend(line(chart::color(0), 2));
-            ctx.configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(200, 200, 200))
-                .label_font(("sans-serif", 13))
-                .position(SeriesLabelPosition::LowerLeft)
-                .draw()
-                .map_err(e)?;
-        }
+        ctx.draw_series(LineSeries::new(
+            s.desired.iter().map(xy),
+            chart::color(1).stroke_width(2),
+        ))
+        .map_err(e)?;
+        ctx.draw_series(LineSeries::new(
+            s.actual.iter().map(xy),
+            chart::color(0).stroke_width(1),
+        ))
+        .map_err(e)?;
     }
     root.present().map_err(e)
 }
 
-/// Fig. 5: the desired and simulated end-effector paths, with the arm (its link origins
-/// joined) and the obstacles at the first, middle and last playback frames when the run
-/// wrote playback.json; two views, from above and from the side.
+/// Fig. 5: the desired and simulated end-effector paths, with the arm (the projected
+/// outline of each link's collision shapes, one colour per instant) and the obstacles
+/// (outline and centre; a moving one at each instant, labelled with its time) at the
+/// first, middle and last playback frames when the run wrote playback.json; two views,
+/// from above and from the side.
 pub fn render_path(r: &RunOutputs, path: &Path, format: Format) -> Result<(), PlotError> {
     chart::register_font();
     let s = scene(r)?;

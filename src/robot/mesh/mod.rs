@@ -137,6 +137,16 @@ pub(super) fn read(
     })
 }
 
+/// A mesh's distinct vertices \[m\] and its triangles (indices into the vertices).
+pub type MeshParts = (Vec<Point3<f64>>, Vec<[u32; 3]>);
+
+/// Reads the mesh file at `path` (STL, OBJ or COLLADA, by its extension) within the
+/// same bounds as a URDF's meshes, scaled per axis by `scale`: its distinct vertices
+/// \[m\] and triangles. For bodies outside the arm (a world's environment meshes).
+pub fn read_mesh(path: &Path, scale: Vector3<f64>) -> Result<MeshParts, MeshError> {
+    read_file(path, scale, &Isometry3::identity()).map(|m| (m.vertices, m.triangles))
+}
+
 fn read_file(
     path: &Path,
     scale: Vector3<f64>,
