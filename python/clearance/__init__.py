@@ -111,11 +111,12 @@ class RunResult:
     """A finished run: ``summary`` (summary.json as a dict), ``trace`` (trace.csv, a numpy
     array a column) and ``events`` (events.jsonl, a dict an event)."""
 
-    def __init__(self, summary_json: str, trace_csv: str, events_jsonl: str):
+    def __init__(self, summary_json: str, trace: Union[str, dict], events_jsonl: str):
         #: summary.json as a dict (its keys: docs/outputs.md).
         self.summary: dict = json.loads(summary_json)
-        #: trace.csv's columns: a float64 array each, or an array of str for text columns.
-        self.trace: dict = _trace_columns(trace_csv)
+        #: trace.csv's columns: a float64 array each, or an array of str for text columns
+        #: (given as trace.csv's text, or as its columns already).
+        self.trace: dict = _trace_columns(trace) if isinstance(trace, str) else dict(trace)
         #: events.jsonl: one dict an event.
         self.events: list = [json.loads(line) for line in events_jsonl.splitlines() if line.strip()]
 
@@ -316,6 +317,19 @@ class Sim:
         ``RuntimeError`` once the run is finished.
         """
         return self._sim.step(joint_rates)
+
+    def move_obstacle(self, obstacle: Union[int, str], position, velocity=None) -> None:
+        """Steers a kinematic obstacle (index or name): from now on at ``position`` [m], moving
+        at ``velocity`` [m/s] (still when None), its motion from the world file replaced.
+        The next measurement sees it there; the present one stays as measured. The summary
+        says ``steered``. ``ValueError`` for a fixed or dynamic body or a non-finite value."""
+        self._sim.move_obstacle(obstacle, position, velocity)
+
+    def set_goal(self, position, velocity=None) -> None:
+        """From now on the goal is ``position`` [m] moving at ``velocity`` [m/s] (still when
+        None), the orientation goal kept; the judge measures tracking against it and the
+        summary says ``steered``."""
+        self._sim.set_goal(position, velocity)
 
     def summary(self) -> dict:
         """Ends the run and returns its summary (summary.json's keys), judged as ``run`` judges.

@@ -82,7 +82,9 @@ class RunResult:
     """trace.csv, one array a column (float64, or str for text columns)."""
     events: list[dict[str, Any]]
     """events.jsonl, one dict an event."""
-    def __init__(self, summary_json: str, trace_csv: str, events_jsonl: str) -> None: ...
+    def __init__(
+        self, summary_json: str, trace: Union[str, dict[str, np.ndarray]], events_jsonl: str
+    ) -> None: ...
     def trace_frame(self) -> Any:
         """The trace as a pandas DataFrame (needs pandas)."""
 
@@ -150,5 +152,14 @@ class Sim:
         """(lower, upper) joint-rate bounds at the sensed joint positions."""
     def step(self, joint_rates: npt.ArrayLike) -> dict[str, Any]:
         """Advances one control period; ValueError for bad rates (nothing advanced)."""
+    def move_obstacle(
+        self,
+        obstacle: Union[int, str],
+        position: npt.ArrayLike,
+        velocity: Optional[npt.ArrayLike] = None,
+    ) -> None:
+        """Steers a kinematic obstacle: at ``position`` now, moving at ``velocity`` on."""
+    def set_goal(self, position: npt.ArrayLike, velocity: Optional[npt.ArrayLike] = None) -> None:
+        """From now on the goal is ``position`` moving at ``velocity``."""
     def summary(self) -> dict[str, Any]:
         """Ends the run; its summary, judged as ``run`` judges."""

@@ -8,6 +8,7 @@ use clearance::run::{
     rates_problem, run_into, run_with,
 };
 use clearance::scheme::JointRateBounds;
+use clearance::stress::{self, RunRecord, SeedPlan, Shard, SweepIdentity, VariantWorldError};
 use clearance::{Goal, World};
 use nalgebra::{Isometry3, Point3, Vector3};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1};
@@ -17,9 +18,12 @@ use pyo3::exceptions::{
 };
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use clearance::stress::{self, RunRecord, SeedPlan, Shard, SweepIdentity, VariantWorldError};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
+
+// As the command line's: the sweeps and runs allocate per step.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 create_exception!(
     _clearance,
@@ -475,7 +479,9 @@ fn failed(slot: &ErrorSlot) -> bool {
 
 /// Keeps `e` unless an earlier error is there.
 fn keep(slot: &ErrorSlot, e: PyErr) {
-    slot.lock().unwrap_or_else(|e| e.into_inner()).get_or_insert(e);
+    slot.lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .get_or_insert(e);
 }
 
 /// A Python callable `(measurement, goal) -> rates` as a [`Controller`]. Its first error
@@ -577,21 +583,53 @@ fn runner<'w>(
 /// Lower and upper joint-rate bounds, as numpy arrays.
 type Bounds<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
-/// What a run returns to Python: summary.json's text, trace.csv's, events.jsonl's.
-type RunTexts = (String, String, String);
+/// What a run returns to Python: summary.json's text, trace.csv's columns
+/// ([`trace_columns`]), events.jsonl's text.
+type RunTexts<'py> = (String, Bound<'py, PyDict>, String);
+
+/// trace.csv's columns by name: a float64 array for a column of numbers, an array of
+/// str for a text column (status, safe_action, contacts). The trace is written without
+/// quoting (no cell holds a comma), so a line splits at its commas.
+fn trace_columns<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let mut lines = text.lines();
+    let Some(header) = lines.next() else {
+        return Ok(d);
+    };
+    let header: Vec<&str> = header.split(',').collect();
+    let mut cells: Vec<Vec<&str>> = vec![Vec::new(); header.len()];
+    for line in lines {
+        for (column, cell) in cells.iter_mut().zip(line.split(',')) {
+            column.push(cell);
+        }
+    }
+    let np = py.import("numpy")?;
+    for (name, column) in header.iter().zip(cells) {
+        let numbers: Result<Vec<f64>, _> = column.iter().map(|c| c.parse::<f64>()).collect();
+        match numbers {
+            Ok(v) => d.set_item(*name, PyArray1::from_vec(py, v))?,
+            Err(_) => {
+                let kw = PyDict::new(py);
+                kw.set_item("dtype", "str")?;
+                d.set_item(*name, np.call_method("array", (column,), Some(&kw))?)?
+            }
+        }
+    }
+    Ok(d)
+}
 
 /// Runs `world` (on `engine` when given), with `controller` in the loop when given;
 /// writes the run folder into `out` when given. Returns summary.json, trace.csv and
 /// events.jsonl as text.
 #[pyfunction]
 #[pyo3(signature = (world, engine=None, out=None, controller=None))]
-fn run(
-    py: Python<'_>,
+fn run<'py>(
+    py: Python<'py>,
     world: &PyWorld,
     engine: Option<String>,
     out: Option<PathBuf>,
     controller: Option<Py<PyAny>>,
-) -> PyResult<RunTexts> {
+) -> PyResult<RunTexts<'py>> {
     let w = with_engine(&world.inner, engine)?;
     let error = ErrorSlot::new(None);
     // What was there before the run: a failed Python controller leaves nothing behind.
@@ -636,7 +674,11 @@ fn run(
         return Err(e);
     }
     match result {
-        Ok((s, trace, events)) => Ok((summary_json(&s)?, trace, events.jsonl())),
+        Ok((s, trace, events)) => Ok((
+            summary_json(&s)?,
+            trace_columns(py, &trace)?,
+            events.jsonl(),
+        )),
         Err(e) => Err(PyOSError::new_err(match &out {
             Some(dir) => format!("{}: {e}", dir.display()),
             None => e.to_string(),
@@ -677,6 +719,18 @@ fn variant_error(e: VariantWorldError) -> PyErr {
                     let _ = v.setattr("args", (msg,));
                 });
             }
+            err
+        }
+        VariantWorldError::NoStress { ref file, .. } => {
+            let err = WorldError::new_err(e.to_string());
+            Python::attach(|py| {
+                let v = err.value(py);
+                let _ = v.setattr("location", file.display().to_string());
+                let _ = v.setattr(
+                    "detail",
+                    "no [stress] table; expected one describing the scenario family",
+                );
+            });
             err
         }
         e => PyValueError::new_err(e.to_string()),
@@ -771,9 +825,9 @@ fn folder_texts(
 /// folder run on the world as loaded. Without `vary` and controllers, one folder as
 /// the command line's; else one folder a variant and the comparison.
 #[pyfunction]
-#[pyo3(signature = (world, out, runs=100, vary=Vec::new(), jobs=None, controllers=Vec::new(), resume=false))]
+#[pyo3(name = "stress", signature = (world, out, runs=100, vary=Vec::new(), jobs=None, controllers=Vec::new(), resume=false))]
 #[allow(clippy::too_many_arguments)]
-fn stress(
+fn sweep(
     py: Python<'_>,
     world: &PyWorld,
     out: PathBuf,
@@ -845,7 +899,8 @@ fn stress(
     }
     for (name, c) in &controllers {
         let dir = out.join(name);
-        let id = SweepIdentity::new(base, file, sets, &[], &plan).with_controllers(vec![name.clone()]);
+        let id =
+            SweepIdentity::new(base, file, sets, &[], &plan).with_controllers(vec![name.clone()]);
         let _held = claim(&dir, &id)?;
         let records = sweep_folder(py, base, &plan, &dir, jobs, Some((name, c)))?;
         texts.push(folder_texts(&dir, name, &[], Some(name))?);
@@ -1068,6 +1123,6 @@ fn _clearance(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySim>()?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
-    m.add_function(wrap_pyfunction!(stress, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
     Ok(())
 }

@@ -281,6 +281,73 @@ def test_a_held_sim_is_hit_by_the_ball_as_a_held_run_is():
     assert sim.finished
 
 
+def test_a_sim_steers_the_ball_away_and_the_held_arm_stays_clear():
+    w = twin(CROSSING)
+    sim = clearance.Sim(w)
+    sim.step(np.zeros(w.dof))
+    start = sim.measure()["obstacle_positions"][0]
+    sim.move_obstacle("crosser", start + [0.0, -1.0, 0.0], velocity=[0.0, 0.0, 0.1])
+    sim.step(np.zeros(w.dof))
+    m = sim.measure()
+    # Placed where it was put, carried one period on at its new velocity.
+    assert np.allclose(m["obstacle_positions"][0], start + [0.0, -1.0, w.dt * 0.1], atol=1e-12)
+    while not sim.finished:
+        sim.step(np.zeros(w.dof))
+    s = sim.summary()
+    # Held still, the arm is hit by the ball the world file sends (the test above); the
+    # ball steered away never touches it.
+    assert s["collision_free"] is True and s["steered"] is True
+    sim = clearance.Sim(w)
+    with pytest.raises(KeyError, match="crosser"):
+        sim.move_obstacle("nothing", [0, 0, 0])
+    with pytest.raises(IndexError, match="1 obstacles"):
+        sim.move_obstacle(1, [0, 0, 0])
+    with pytest.raises(ValueError, match="finite"):
+        sim.move_obstacle(0, [np.nan, 0, 0])
+    with pytest.raises(ValueError, match="3 numbers"):
+        sim.move_obstacle(0, [0, 0])
+    assert "steered" not in clearance.run(w, controller=hold).summary
+
+
+def test_a_sim_tracks_a_goal_set_from_python_and_is_judged_against_it():
+    w = twin(CROSSING, **{"sim.duration": 1.0})
+    sim = clearance.Sim(w)
+    first = sim.goal()["position"]
+    goal = first + [0.0, 0.0, 0.02]
+    sim.set_goal(goal)
+    assert np.allclose(sim.goal()["position"], goal)
+    gain = w.controller_settings["feedback_gain"]
+    while not sim.finished:
+        m = sim.measure()
+        g = sim.goal()
+        re = m["link_positions"][w.tip]
+        j = sim.jacobian(w.tip)
+        v = g["velocity"] + gain * (g["position"] - re)
+        rec = sim.step(j.T @ np.linalg.solve(j @ j.T, v))
+    assert np.allclose(rec["desired"], goal)
+    assert rec["tracking_error"] < 1e-4
+    assert np.linalg.norm(rec["actual"] - first) > 0.019
+    s = sim.summary()
+    assert s["steered"] is True
+    # The judge measured against the new goal, 20 mm away: after the first step, which
+    # closes K·dt = 25 % of the gap, 15 mm are left.
+    assert 0.0145 < s["max_tracking_error"] < 0.0155
+    with pytest.raises(ValueError, match="finite"):
+        clearance.Sim(w).set_goal([np.inf, 0, 0])
+
+
+def test_controller_settings_are_the_worlds_controller_after_defaults():
+    w = twin(CROSSING, **{"controller.scheme": "damper", "controller.damper_gain": 0.3})
+    s = w.controller_settings
+    assert s["scheme"] == "damper" and s["solver"] == "sdnn"
+    assert s["feedback_gain"] == 50.0 and s["safety_margin"] == 0.05
+    assert s["damper_gain"] == 0.3
+    # d_a is the margin (no influence_distance), d_s a fifth of it.
+    assert s["activation_distance"] == 0.05 and abs(s["stop_distance"] - 0.01) < 1e-15
+    assert s["links"] and all(0 < k < len(w.link_names) for k in s["links"])
+    assert s["max_joint_acceleration"] is None
+
+
 # ---- a controller of the user's own ---------------------------------------------------
 
 
@@ -435,6 +502,15 @@ def records_untimed(records):
     return [{k: v for k, v in r.items() if k not in RECORD_TIMING} for r in records]
 
 
+def figures_untimed(x):
+    """comparison.json without its timing figures (control_time_p50_us, …): wall clock."""
+    if isinstance(x, dict):
+        return {k: figures_untimed(v) for k, v in x.items() if not k.startswith("control_time")}
+    if isinstance(x, list):
+        return [figures_untimed(v) for v in x]
+    return x
+
+
 def read_records(path):
     rows = [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]
     return sorted(rows, key=lambda r: r["seed"])
@@ -442,6 +518,14 @@ def read_records(path):
 
 def short_stress(**sets):
     return clearance.load(STRESS, set={"sim.engine": "kinematic", "sim.duration": 1.0, **sets})
+
+
+def last_cells_dropped(markdown):
+    """comparison.md with each table row's last cell (the control-step times, wall clock,
+    in the main table) left out, on both sides alike."""
+    import re
+
+    return [re.sub(r"\|[^|]*\|$", "|", line) for line in markdown.splitlines()]
 
 
 def test_stress_gives_the_command_lines_records_and_comparison(tmp_path):
@@ -462,8 +546,10 @@ def test_stress_gives_the_command_lines_records_and_comparison(tmp_path):
         assert records_untimed(v.records) == records_untimed(theirs), name
         assert v.summary == json.loads((tmp_path / "cli" / name / "summary.json").read_text())
     theirs = json.loads((tmp_path / "cli" / "comparison.json").read_text())
-    assert r.comparison == theirs
-    assert r.comparison_markdown == (tmp_path / "cli" / "comparison.md").read_text()
+    assert figures_untimed(r.comparison) == figures_untimed(theirs)
+    assert "control_time_p50_us" in json.dumps(theirs)  # what was left out is there
+    md = (tmp_path / "cli" / "comparison.md").read_text()
+    assert last_cells_dropped(r.comparison_markdown) == last_cells_dropped(md)
 
 
 def test_a_one_folder_stress_is_the_command_lines_and_refuses_a_second_sweep_into_it(tmp_path):
@@ -493,17 +579,22 @@ def test_a_python_controller_in_a_sweep_is_judged_as_the_built_in_scheme_it_re_w
     mine, builtin = r.variants["numpy_damper"], r.variants["scheme-damper"]
     assert mine.controller == "numpy_damper" and builtin.controller is None
     assert [x["seed"] for x in mine.records] == [x["seed"] for x in builtin.records]
-    engaged = 0
+    matched = 0
     for a, b in zip(mine.records, builtin.records):
         assert a["ok"] and b["ok"], (a.get("error"), b.get("error"))
         assert a["params"] == b["params"]
-        assert (a["collision_free"], a["outcome"], a["task_kept"]) == (
-            b["collision_free"], b["outcome"], b["task_kept"]), a["seed"]
-        # A step the built-in QP could not solve ends in a safe action of its own.
-        if b["infeasible_steps"] == 0 and b["not_converged_steps"] == 0:
-            assert abs(a["min_clearance"] - b["min_clearance"]) < 1e-5, a["seed"]
-        engaged += b["outcome"] != "untested"
-    assert engaged > 0
+        # The numpy damper re-writes the built-in QP and its first safe action (best-effort
+        # tracking), not the later ones (avoidance only, the relaxed QP): where the
+        # built-in controller needed those, the two differ (seed 5005: the built-in one
+        # avoided the ball in its relaxed QP, the numpy one held and was hit).
+        t = b["safe_action_time"]
+        if t.get("avoid", 0) == t.get("relax", 0) == t.get("hold", 0) == 0:
+            assert (a["collision_free"], a["outcome"], a["task_kept"]) == (
+                b["collision_free"], b["outcome"], b["task_kept"]), a["seed"]
+            assert abs(a["min_clearance"] - b["min_clearance"]) < 1e-6, a["seed"]
+            assert a["infeasible_steps"] == 0  # it poses no QP of the testbed's
+            matched += b["outcome"] != "untested"
+    assert matched >= 3
     names = [v["name"] for v in r.comparison["variants"]]
     assert sorted(names) == ["numpy_damper", "scheme-damper"]
     assert "numpy_damper" in r.comparison_markdown
@@ -541,3 +632,30 @@ def test_a_failing_controller_stops_the_sweep_and_leaves_only_whole_records(tmp_
         clearance.stress(short_stress(), runs=1, out=tmp_path / "t", controllers={"a/b": hold})
     with pytest.raises(clearance.WorldError, match="no \\[stress\\] table"):
         clearance.stress(twin(CROSSING), runs=1, out=tmp_path / "u")
+
+
+def test_the_sweep_and_plot_examples_run(tmp_path):
+    pytest.importorskip("quadprog")
+    import sys
+
+    examples = ROOT / "python" / "examples"
+    p = subprocess.run(
+        [sys.executable, str(examples / "sweep_compare.py"), "4", "kinematic", str(tmp_path / "s")],
+        capture_output=True, text=True,
+    )
+    assert p.returncode == 0, p.stderr
+    assert "numpy_damper" in p.stdout and "scheme-damper" in p.stdout
+    assert (tmp_path / "s" / "comparison.md").read_text() in p.stdout
+    pytest.importorskip("matplotlib")
+    png = tmp_path / "c.png"
+    p = subprocess.run(
+        [sys.executable, str(examples / "plot_clearance.py"), str(png), "kinematic"],
+        capture_output=True, text=True,
+    )
+    assert p.returncode == 0, p.stderr
+    import matplotlib.image
+
+    assert matplotlib.image.imread(png).shape[:2] == (600, 840)
+    lines = p.stdout.splitlines()
+    assert lines[0].startswith("built-in damper: collision free True")
+    assert lines[2].startswith("no avoidance: collision free False")
