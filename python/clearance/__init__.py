@@ -109,9 +109,12 @@ def _trace_columns(text: str) -> dict:
 
 class RunResult:
     """A finished run: ``summary`` (summary.json as a dict), ``trace`` (trace.csv, a numpy
-    array a column) and ``events`` (events.jsonl, a dict an event)."""
+    array a column), ``events`` (events.jsonl, a dict an event) and ``commanded`` (every
+    step's commanded rates, unrounded)."""
 
-    def __init__(self, summary_json: str, trace: Union[str, dict], events_jsonl: str):
+    def __init__(
+        self, summary_json: str, trace: Union[str, dict], events_jsonl: str, commanded=None
+    ):
         #: summary.json as a dict (its keys: docs/outputs.md).
         self.summary: dict = json.loads(summary_json)
         #: trace.csv's columns: a float64 array each, or an array of str for text columns
@@ -119,6 +122,9 @@ class RunResult:
         self.trace: dict = _trace_columns(trace) if isinstance(trace, str) else dict(trace)
         #: events.jsonl: one dict an event.
         self.events: list = [json.loads(line) for line in events_jsonl.splitlines() if line.strip()]
+        #: Every step's commanded joint rates as computed, (steps, n) [rad/s or m/s]:
+        #: trace.csv's qdot_cmd columns before they were rounded to its printed digits.
+        self.commanded: Optional[np.ndarray] = commanded
 
     def trace_frame(self):
         """The trace as a pandas DataFrame (needs pandas installed)."""

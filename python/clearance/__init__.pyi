@@ -82,8 +82,15 @@ class RunResult:
     """trace.csv, one array a column (float64, or str for text columns)."""
     events: list[dict[str, Any]]
     """events.jsonl, one dict an event."""
+    commanded: Optional[Array]
+    """Every step's commanded joint rates as computed, (steps, n): trace.csv's qdot_cmd
+    columns before rounding."""
     def __init__(
-        self, summary_json: str, trace: Union[str, dict[str, np.ndarray]], events_jsonl: str
+        self,
+        summary_json: str,
+        trace: Union[str, dict[str, np.ndarray]],
+        events_jsonl: str,
+        commanded: Optional[Array] = None,
     ) -> None: ...
     def trace_frame(self) -> Any:
         """The trace as a pandas DataFrame (needs pandas)."""

@@ -584,8 +584,31 @@ fn runner<'w>(
 type Bounds<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// What a run returns to Python: summary.json's text, trace.csv's columns
-/// ([`trace_columns`]), events.jsonl's text.
-type RunTexts<'py> = (String, Bound<'py, PyDict>, String);
+/// ([`trace_columns`]), events.jsonl's text, and every step's commanded rates as
+/// computed (trace.csv rounds them to its printed digits).
+type RunTexts<'py> = (
+    String,
+    Bound<'py, PyDict>,
+    String,
+    Bound<'py, PyArray2<f64>>,
+);
+
+/// Every step's commanded joint rates, unrounded.
+#[derive(Default)]
+struct Commands(Vec<Vec<f64>>);
+
+impl Observer for Commands {
+    fn start(&mut self, _: &Moment) -> std::io::Result<()> {
+        Ok(())
+    }
+    fn finish(&mut self, _: &Summary) -> std::io::Result<()> {
+        Ok(())
+    }
+    fn step(&mut self, m: &Moment) -> std::io::Result<()> {
+        self.0.push(m.record.command.rates.clone());
+        Ok(())
+    }
+}
 
 /// trace.csv's columns by name: a float64 array for a column of numbers, an array of
 /// str for a text column (status, safe_action, contacts). The trace is written without
@@ -644,18 +667,30 @@ fn run<'py>(
         };
         let runner = runner(&w, controller.as_ref(), "python", &error);
         let mut events = EventLog::default();
+        let mut commands = Commands::default();
         match &out {
-            Some(dir) => run_into(runner, dir, &mut [&mut stop, &mut events]).and_then(|s| {
-                let trace = std::fs::read_to_string(dir.join(TRACE))?;
-                Ok((s, trace, events))
-            }),
+            Some(dir) => run_into(runner, dir, &mut [&mut stop, &mut events, &mut commands])
+                .and_then(|s| {
+                    let trace = std::fs::read_to_string(dir.join(TRACE))?;
+                    Ok((s, trace, events, commands))
+                }),
             None => {
                 let mut buf = Vec::new();
                 let s = {
                     let mut trace = TraceWriter::new(&mut buf);
-                    run_with(runner, &mut [&mut stop, &mut trace, &mut events])
+                    run_with(
+                        runner,
+                        &mut [&mut stop, &mut trace, &mut events, &mut commands],
+                    )
                 };
-                s.map(|s| (s, String::from_utf8_lossy(&buf).into_owned(), events))
+                s.map(|s| {
+                    (
+                        s,
+                        String::from_utf8_lossy(&buf).into_owned(),
+                        events,
+                        commands,
+                    )
+                })
             }
         }
     });
@@ -674,10 +709,11 @@ fn run<'py>(
         return Err(e);
     }
     match result {
-        Ok((s, trace, events)) => Ok((
+        Ok((s, trace, events, commands)) => Ok((
             summary_json(&s)?,
             trace_columns(py, &trace)?,
             events.jsonl(),
+            array2(py, commands.0, w.robot.dof()),
         )),
         Err(e) => Err(PyOSError::new_err(match &out {
             Some(dir) => format!("{}: {e}", dir.display()),
@@ -778,12 +814,19 @@ fn sweep_folder(
         }
         let record = match controller {
             None => stress::run_seed(base, seed),
-            Some((name, c)) => stress::run_seed_with(base, seed, &|w| {
-                let mut stop = Stop {
-                    error: &error,
-                    steps: 0,
-                };
-                run_with(runner(w, Some(c), name, &error), &mut [&mut stop])
+            // The worker thread keeps one Python thread state for the run (attached once,
+            // the GIL released at once): each controller call then only takes the GIL,
+            // instead of making and dropping a thread state a call.
+            Some((name, c)) => Python::attach(|py| {
+                py.detach(|| {
+                    stress::run_seed_with(base, seed, &|w| {
+                        let mut stop = Stop {
+                            error: &error,
+                            steps: 0,
+                        };
+                        run_with(runner(w, Some(c), name, &error), &mut [&mut stop])
+                    })
+                })
             }),
         };
         match failed(&error) {

@@ -462,10 +462,14 @@ def test_the_damper_example_keeps_the_forearm_clear_of_the_crossing_ball():
 
 
 def commanded(result, dof):
+    """Every step's commanded rates, unrounded, checked against trace.csv's (rounded)."""
     cols = [c for c in result.trace if c.startswith("qdot_cmd[")]
     assert len(cols) == dof
     # Row 0 is the t = 0 state, before any command.
-    return np.column_stack([result.trace[c][1:] for c in cols])
+    printed = np.column_stack([result.trace[c][1:] for c in cols])
+    assert result.commanded.shape == printed.shape
+    assert np.max(np.abs(result.commanded - printed)) <= 5e-10 + 1e-15  # 9 decimals printed
+    return result.commanded
 
 
 def test_the_numpy_damper_reproduces_the_built_in_damper_step_by_step_on_crossing():
