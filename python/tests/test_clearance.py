@@ -152,6 +152,24 @@ def test_a_run_of_crossing_on_the_twin_matches_its_folder_and_the_command_line(t
     assert untimed(cli_summary) == untimed(s)
 
 
+BUNDLED = sorted(WORLDS.glob("*.toml"))
+
+
+@pytest.mark.parametrize("path", BUNDLED, ids=[p.stem for p in BUNDLED])
+def test_every_bundled_world_gives_the_command_lines_summary(path, tmp_path):
+    # Its own engine (Rapier for most), its first 1.5 s: every summary number but the
+    # wall-clock timings equal.
+    sets = {"sim.duration": 1.5}
+    r = clearance.run(clearance.load(path, set=sets))
+    code, _, err = cli("run", str(path), "--set", "sim.duration=1.5", "--out", str(tmp_path / "c"))
+    theirs = json.loads((tmp_path / "c" / "summary.json").read_text())
+    assert untimed(r.summary) == untimed(theirs)
+    # Exit 1 when an [expect] of the world fails (some need the whole duration).
+    met = all(e["pass"] for e in theirs.get("expectations", []))
+    assert code == (0 if met else 1), err
+    assert r.summary["steps"] > 0
+
+
 def test_the_engine_argument_picks_the_engine():
     w = clearance.load(CROSSING, set={"sim.duration": 0.2})
     rapier = clearance.run(w, engine="rapier").summary
