@@ -681,3 +681,29 @@ def test_the_sweep_and_plot_examples_run(tmp_path):
     lines = p.stdout.splitlines()
     assert lines[0].startswith("built-in damper: collision free True")
     assert lines[2].startswith("no avoidance: collision free False")
+
+
+def readme_python_blocks():
+    text = (ROOT / "README.md").read_text()
+    section = text.split("\n## From Python\n", 1)[1].split("\n## ", 1)[0]
+    return [b.split("```", 1)[0] for b in section.split("```python\n")[1:]]
+
+
+def test_the_readmes_python_examples_run_as_written(tmp_path):
+    pytest.importorskip("quadprog")
+    import sys
+
+    blocks = readme_python_blocks()
+    assert len(blocks) >= 2
+    # As a user would run them from the checkout: its worlds, robots and examples at hand,
+    # the output folders in a scratch folder.
+    for name in ("worlds", "urdf", "robots"):
+        (tmp_path / name).symlink_to(ROOT / name)
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "python" / "examples")}
+    for k, code in enumerate(blocks):
+        p = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env,
+                           capture_output=True, text=True)
+        assert p.returncode == 0, f"block {k}:\n{code}\n{p.stderr}"
+        assert p.stdout.strip(), f"block {k} printed nothing"
+    assert (tmp_path / "out" / "pinv" / "summary.json").exists()
+    assert (tmp_path / "out" / "py-sweep" / "comparison.md").exists()
