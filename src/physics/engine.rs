@@ -46,5 +46,13 @@ pub fn build_engine(
     match spec.engine {
         EngineKind::Rapier => Box::new(RapierEngine::new(robot, q0, obstacles, spec)),
         EngineKind::Kinematic => Box::new(KinematicEngine::new(robot, q0, obstacles, spec)),
+        #[cfg(feature = "mujoco")]
+        EngineKind::Mujoco => Box::new(super::MujocoEngine::new(robot, q0, obstacles, spec)),
+        // Worlds from files, the command line and the Python package refuse the word
+        // first (EngineKind::parse_available); a world built in code reaches this.
+        #[cfg(not(feature = "mujoco"))]
+        EngineKind::Mujoco => panic!(
+            "engine mujoco: this build has no MuJoCo engine (build with the cargo feature `mujoco`)"
+        ),
     }
 }

@@ -7,6 +7,10 @@ mod distance;
 mod engine;
 mod exact_distance;
 mod kinematic;
+#[cfg(feature = "mujoco")]
+mod mjcf;
+#[cfg(feature = "mujoco")]
+mod mujoco;
 mod obstacle;
 mod rapier;
 mod self_distance;
@@ -17,6 +21,8 @@ mod truth;
 pub use distance::{clearances, closest_links, measure_pairs, proximity, touches_of};
 pub use engine::{Engine, build_engine};
 pub use kinematic::KinematicEngine;
+#[cfg(feature = "mujoco")]
+pub use mujoco::MujocoEngine;
 pub use obstacle::{Body, Obstacle, ObstacleShape, POINT_RADIUS, SteerError};
 pub use rapier::RapierEngine;
 pub use self_distance::{

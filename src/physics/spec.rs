@@ -15,6 +15,45 @@ named_enum! {
         /// The ideal kinematic twin: θ ← θ + dt·θ̇_cmd exactly; obstacles follow their
         /// motions (free-flying ones ballistically) and pass through the arm.
         Kinematic = "kinematic",
+        /// MuJoCo 3.17: the arm on hinge and slide joints with force-limited velocity
+        /// actuators, obstacles as mocap or free bodies with MuJoCo's soft contacts; in
+        /// builds with the cargo feature `mujoco` only ([`EngineKind::available`]).
+        Mujoco = "mujoco",
+    }
+}
+
+impl EngineKind {
+    /// Whether this build has the engine: MuJoCo needs the cargo feature `mujoco`.
+    pub fn available(self) -> bool {
+        match self {
+            EngineKind::Mujoco => cfg!(feature = "mujoco"),
+            EngineKind::Rapier | EngineKind::Kinematic => true,
+        }
+    }
+
+    /// The engines this build has, in [`EngineKind::ALL`] order.
+    pub fn built() -> Vec<EngineKind> {
+        EngineKind::ALL
+            .into_iter()
+            .filter(|e| e.available())
+            .collect()
+    }
+
+    /// The engine named `word`, refused with a message saying how to get it when this
+    /// build does not have it.
+    pub fn parse_available(word: &str) -> Result<EngineKind, String> {
+        let e: EngineKind = word.parse()?;
+        if !e.available() {
+            return Err(format!(
+                "engine {word}: this build has no MuJoCo engine; expected {} (or build with the cargo feature `mujoco`: eval \"$(scripts/mujoco-setup.sh)\"; cargo build --release --features mujoco)",
+                EngineKind::built()
+                    .iter()
+                    .map(|k| k.name())
+                    .collect::<Vec<_>>()
+                    .join(" or ")
+            ));
+        }
+        Ok(e)
     }
 }
 

@@ -4,7 +4,7 @@ use super::ctx::Ctx;
 use super::raw::{RawTask, RawWorld, S};
 use super::{Judge, WorldError};
 use crate::control::{ControllerSpec, Sensing};
-use crate::physics::SimSpec;
+use crate::physics::{EngineKind, SimSpec};
 use crate::robot::Robot;
 use crate::scheme::Scheme;
 use crate::trajectory::{Orientation, Task};
@@ -335,9 +335,7 @@ pub(super) fn build_sim(ctx: &Ctx, raw: &RawWorld, task: &Task) -> Result<SimSpe
     if let Some(s) = &raw.sim {
         let s = s.get_ref();
         if let Some(v) = &s.engine {
-            sim.engine = v
-                .get_ref()
-                .parse()
+            sim.engine = EngineKind::parse_available(v.get_ref())
                 .map_err(|e: String| ctx.err(v.span(), e))?;
         }
         if let Some(v) = &s.dt {
