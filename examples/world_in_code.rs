@@ -35,7 +35,7 @@ fn world(engine: EngineKind) -> Result<World, Box<dyn Error>> {
 }
 
 fn main() -> Result<(), Box<dyn Error>> {
-    for engine in EngineKind::ALL {
+    for engine in EngineKind::built() {
         let s: Summary = run(&world(engine)?, None)?;
         println!(
             "{engine}: collision free {}, min clearance {:.2} mm, max tracking error {:.3} mm",
@@ -53,7 +53,7 @@ mod tests {
 
     #[test]
     fn the_box_comes_within_the_margin_and_is_avoided_on_both_engines() {
-        for engine in EngineKind::ALL {
+        for engine in EngineKind::built() {
             let w = world(engine).unwrap();
             let s = run(&w, None).unwrap();
             assert!(s.collision_free, "{engine}: {:?}", s.first_contact);

@@ -240,7 +240,7 @@ fn at_1_ms_tracking_is_a_physics_effect() {
 
 #[test]
 fn every_moving_world_is_touched_without_avoidance_in_both_engines() {
-    for engine in EngineKind::ALL {
+    for engine in EngineKind::built() {
         for name in ["crossing", "orbit", "thrown"] {
             let set = format!("sim.engine={engine}");
             let s = run(&world(name, &["controller.scheme=none", &set]), None).unwrap();

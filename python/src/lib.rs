@@ -961,8 +961,7 @@ fn with_engine(w: &Arc<World>, engine: Option<String>) -> PyResult<Arc<World>> {
     let Some(e) = engine else {
         return Ok(w.clone());
     };
-    let kind = e
-        .parse()
+    let kind = clearance::physics::EngineKind::parse_available(&e)
         .map_err(|err| PyValueError::new_err(format!("engine {e:?}: {err}")))?;
     let mut w2 = World::clone(w);
     w2.sim.engine = kind;

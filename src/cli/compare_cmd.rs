@@ -17,7 +17,8 @@ pub(crate) struct CompareArgs {
     /// Comma-separated schemes.
     #[arg(long, default_value_t = every_scheme())]
     schemes: String,
-    /// Comma-separated engines (rapier, kinematic); every scheme runs on each
+    /// Comma-separated engines (rapier, kinematic, and mujoco in builds with the feature
+    /// `mujoco`); every scheme runs on each
     /// (default: the world's engine only).
     #[arg(long)]
     engines: Option<String>,
@@ -55,11 +56,7 @@ pub(crate) fn run(a: CompareArgs) -> Result<ExitCode> {
         None => Vec::new(),
         Some(list) => list
             .split(',')
-            .map(|s| {
-                s.trim()
-                    .parse::<EngineKind>()
-                    .map_err(|e| miette!("--engines: {e}"))
-            })
+            .map(|s| EngineKind::parse_available(s.trim()).map_err(|e| miette!("--engines: {e}")))
             .collect::<Result<_>>()?,
     };
     let solver = a
