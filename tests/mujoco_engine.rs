@@ -3,11 +3,11 @@
 //! servo's tracking and its effort limit, free-flying and steered obstacles. Without the
 //! feature: `engine = "mujoco"` refused with a message saying how to get it.
 
-use clearance::{EngineKind, World, run};
+use clearance::{EngineKind, World};
 
-fn load(path: &str, sets: &[&str]) -> Result<World, clearance::WorldError> {
+fn load(path: &str, sets: &[&str]) -> Result<World, Box<clearance::WorldError>> {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    World::load_with(format!("{}/{path}", env!("CARGO_MANIFEST_DIR")), &sets)
+    World::load_with(format!("{}/{path}", env!("CARGO_MANIFEST_DIR")), &sets).map_err(Box::new)
 }
 
 #[cfg(not(feature = "mujoco"))]
@@ -28,7 +28,7 @@ fn a_build_without_the_feature_refuses_mujoco_and_says_how_to_get_it() {
 #[cfg(feature = "mujoco")]
 mod with_mujoco {
     use super::*;
-    use clearance::Runner;
+    use clearance::{Runner, run};
     use nalgebra::{Point3, Vector3};
 
     fn bundled() -> Vec<String> {

@@ -28,6 +28,7 @@ macro_rules! eprintln {
     };
 }
 
+mod agree_cmd;
 mod compare_cmd;
 mod explain_cmd;
 #[cfg(feature = "mcap")]
@@ -110,6 +111,9 @@ enum Command {
     Export(export_cmd::ExportArgs),
     /// Run one world under several schemes; overlay figures and a markdown table.
     Compare(compare_cmd::CompareArgs),
+    /// Run worlds (or their stress seeds) on several engines; verdicts side by side and
+    /// every disagreement with its first diverging step.
+    Agree(agree_cmd::AgreeArgs),
     /// Run many seeded scenarios of a world's [stress] table in parallel.
     Stress(stress_cmd::StressArgs),
     /// Merge stress output directories (shards) into one summary.
@@ -136,6 +140,7 @@ pub(crate) fn main() -> ExitCode {
         Command::Plot(a) => plot_cmd::run(a),
         Command::Explain(a) => explain_cmd::run(a),
         Command::Compare(a) => compare_cmd::run(a),
+        Command::Agree(a) => agree_cmd::run(a),
         #[cfg(feature = "mcap")]
         Command::Export(a) => export_cmd::run(a),
         Command::View(a) => view_cmd::run(a),

@@ -2,6 +2,8 @@
 //! appended to `runs.jsonl` as soon as it finishes, then summarized; the sweep's folder
 //! taken and resumed, its shards merged.
 //!
+//! `agreement` runs worlds or seeds on several engines ([`agree`]).
+//!
 //! One job per file: [`record`](RunRecord) (a line of runs.jsonl and the run of one
 //! seed), `records` (reading runs.jsonl back), `plan` (which seeds), `shard` (`K/M`
 //! and `--shard auto`), `sweep` (running seeds, appending records), `identity`
@@ -10,6 +12,7 @@
 //! comparison files), `error` ([`SweepError`]); `generate` and `emit` draw and write
 //! scenarios; `summary`, `outcomes`, `comparison` compute the figures.
 
+mod agreement;
 mod claim;
 mod comparison;
 mod comparison_plot;
@@ -28,6 +31,10 @@ mod summary;
 mod sweep;
 mod variants;
 
+pub use agreement::{
+    Agreement, CLEARANCE_TOLERANCE, Case, Cases, Cause, Divergence, EngineFigures,
+    POSITION_TOLERANCE, agree,
+};
 pub use claim::{Claim, claim, claim_top};
 pub use comparison::{
     BandFigures, Comparison, Paired, SPEED_BANDS, VariantFigures, band_of, compare, mcnemar_exact,

@@ -1,0 +1,448 @@
+//! Agreement between engines: the same worlds, or a sweep's seeds, run on each engine;
+//! per case the verdict, clearance, tracking and saturation on each, whether the verdicts
+//! agree with the first engine's, and for every disagreement its first diverging step
+//! and a cause class — so a verdict can be told apart from one engine's artefact.
+
+use super::{Scenario, scenario, wilson};
+use crate::control::SafeAction;
+use crate::physics::EngineKind;
+use crate::run::{Outcome, Runner, StepRecord};
+use crate::solver::Status;
+use crate::world::{World, WorldError};
+use nalgebra::Point3;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// Two runs have parted at a step where their tools are this far apart \[m\]...
+pub const POSITION_TOLERANCE: f64 = 1e-3;
+/// ...or their smallest clearances differ by this much \[m\], or one touches and the
+/// other does not.
+pub const CLEARANCE_TOLERANCE: f64 = 1e-3;
+
+named_enum! {
+    /// What first set two engines' runs apart, judged on the steps up to the first
+    /// diverging one: the motors, the QP's answers, or the contacts.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+    #[serde(rename_all = "snake_case")]
+    pub enum Cause("cause") {
+        /// A motor of either run could not follow its command before they parted.
+        MotorSaturation = "motor_saturation",
+        /// The QP of the two runs ended differently (solved against not, or another
+        /// safe action) before they parted, with no motor saturated.
+        Solver = "solver",
+        /// They parted at or after a contact (one engine touches where the other does not,
+        /// or pushes the arm differently): the contact model.
+        ContactModel = "contact_model",
+        /// None of these: the states drifted apart (integration, rounding).
+        Drift = "drift",
+    }
+}
+
+/// One step as the comparison needs it.
+#[derive(Debug, Clone, Copy)]
+struct Track {
+    time: f64,
+    tool: Point3<f64>,
+    clearance: f64,
+    contact: bool,
+    saturated: bool,
+    solved: bool,
+    safe_action: SafeAction,
+}
+
+impl Track {
+    fn of(r: &StepRecord) -> Self {
+        Track {
+            time: r.time,
+            tool: r.actual,
+            clearance: r.clearance.iter().copied().fold(f64::INFINITY, f64::min),
+            contact: !r.contacts.is_empty(),
+            saturated: r.metrics.saturated,
+            solved: r.command.report.status == Status::Solved,
+            safe_action: r.command.safe_action,
+        }
+    }
+}
+
+/// One engine's run of a case: its figures (from the simulated bodies).
+#[derive(Debug, Clone, Serialize)]
+pub struct EngineFigures {
+    /// The engine.
+    pub engine: EngineKind,
+    /// The run in one word.
+    pub outcome: Outcome,
+    /// No arm–obstacle contact.
+    pub collision_free: bool,
+    /// No contact of the arm with itself.
+    pub self_collision_free: bool,
+    /// The first contact's link and time \[s\].
+    pub first_contact: Option<(String, f64)>,
+    /// Smallest clearance over the run \[m\].
+    pub min_clearance: f64,
+    /// Largest tracking error \[m\].
+    pub max_tracking_error: f64,
+    /// Steps at which some motor could not follow its command.
+    pub saturated_steps: usize,
+    #[serde(skip)]
+    steps: Vec<Track>,
+}
+
+/// Where two engines' runs first parted, and why.
+#[derive(Debug, Clone, Serialize)]
+pub struct Divergence {
+    /// The engine that disagrees with the first one.
+    pub engine: EngineKind,
+    /// Time of the first diverging step \[s\].
+    pub time: f64,
+    /// What differed there.
+    pub what: String,
+    /// Its cause class.
+    pub cause: Cause,
+}
+
+/// One world (or one seed of a sweep) on every engine.
+#[derive(Debug, Clone, Serialize)]
+pub struct Case {
+    /// The world's name.
+    pub world: String,
+    /// The seed of a sweep's scenario; `None` for the world itself.
+    pub seed: Option<u64>,
+    /// Each engine's run, in the order asked.
+    pub runs: Vec<EngineFigures>,
+    /// Every engine's verdict (collision free, first contact link, self-collision free)
+    /// equals the first engine's.
+    pub agree: bool,
+    /// Largest difference of an engine's min clearance from the first engine's \[m\].
+    pub max_clearance_difference: f64,
+    /// For each disagreeing engine, its first diverging step and cause.
+    pub divergences: Vec<Divergence>,
+}
+
+/// The agreement over all cases.
+#[derive(Debug, Clone, Serialize)]
+pub struct Agreement {
+    /// The engines, the first the reference.
+    pub engines: Vec<EngineKind>,
+    /// Cases whose verdicts agree, of all.
+    pub agreeing: usize,
+    /// All cases.
+    pub cases_run: usize,
+    /// The agreeing share's 95 % Wilson interval.
+    pub ci95: (f64, f64),
+    /// The tolerances that mark a diverging step \[m\].
+    pub tolerances: (f64, f64),
+    /// Every case.
+    pub cases: Vec<Case>,
+}
+
+/// What [`agree`] runs: a world as it is, or the scenarios of its `[stress]` seeds.
+#[derive(Debug, Clone)]
+pub enum Cases<'a> {
+    /// The world itself.
+    World(&'a World),
+    /// Seeds of the world's `[stress]` family.
+    Seeds(&'a World, Vec<u64>),
+}
+
+fn figures(w: &World, engine: EngineKind) -> EngineFigures {
+    let mut w = w.clone();
+    w.sim.engine = engine;
+    let mut runner = Runner::new(&w);
+    let mut steps = Vec::new();
+    while !runner.finished() {
+        let r = runner.step();
+        if runner.diverged() {
+            break;
+        }
+        steps.push(Track::of(&r));
+    }
+    let s = runner.finish();
+    EngineFigures {
+        engine,
+        outcome: s.outcome,
+        collision_free: s.collision_free,
+        self_collision_free: s.self_collision_free,
+        first_contact: s.first_contact.as_ref().map(|c| (c.link.clone(), c.time)),
+        min_clearance: s.min_clearance.overall,
+        max_tracking_error: s.max_tracking_error,
+        saturated_steps: s.hardest_steps.saturated_steps,
+        steps,
+    }
+}
+
+fn verdict(f: &EngineFigures) -> (bool, bool, Option<&str>) {
+    (
+        f.collision_free,
+        f.self_collision_free,
+        f.first_contact.as_ref().map(|c| c.0.as_str()),
+    )
+}
+
+/// The first step at which `b` parts from `a`, and its cause.
+fn divergence(a: &EngineFigures, b: &EngineFigures) -> Option<Divergence> {
+    let (sa, sb) = (&a.steps, &b.steps);
+    let i = (0..sa.len().min(sb.len())).find(|&i| {
+        let (x, y) = (&sa[i], &sb[i]);
+        x.contact != y.contact
+            || (x.tool - y.tool).norm() > POSITION_TOLERANCE
+            || (x.clearance - y.clearance).abs() > CLEARANCE_TOLERANCE
+    })?;
+    let (x, y) = (&sa[i], &sb[i]);
+    let what = if x.contact != y.contact {
+        format!(
+            "{} touches, {} does not",
+            if x.contact { a.engine } else { b.engine },
+            if x.contact { b.engine } else { a.engine }
+        )
+    } else if (x.tool - y.tool).norm() > POSITION_TOLERANCE {
+        format!("tools {:.1} mm apart", 1e3 * (x.tool - y.tool).norm())
+    } else {
+        format!(
+            "clearances {:.1} and {:.1} mm",
+            1e3 * x.clearance,
+            1e3 * y.clearance
+        )
+    };
+    let before = 0..i;
+    let saturated = before.clone().any(|k| sa[k].saturated || sb[k].saturated);
+    let solver = before
+        .clone()
+        .any(|k| sa[k].solved != sb[k].solved || sa[k].safe_action != sb[k].safe_action);
+    let contact = (0..=i).any(|k| sa[k].contact || sb[k].contact);
+    let cause = if saturated {
+        Cause::MotorSaturation
+    } else if solver {
+        Cause::Solver
+    } else if contact {
+        Cause::ContactModel
+    } else {
+        Cause::Drift
+    };
+    Some(Divergence {
+        engine: b.engine,
+        time: x.time,
+        what,
+        cause,
+    })
+}
+
+fn case(world: &World, seed: Option<u64>, engines: &[EngineKind]) -> Case {
+    let runs: Vec<EngineFigures> = engines.iter().map(|&e| figures(world, e)).collect();
+    let reference = &runs[0];
+    let mut divergences = Vec::new();
+    let mut agree = true;
+    for r in &runs[1..] {
+        if verdict(r) != verdict(reference) {
+            agree = false;
+            divergences.extend(divergence(reference, r).or(Some(Divergence {
+                engine: r.engine,
+                time: r.steps.len().min(reference.steps.len()) as f64 * world.sim.dt,
+                what: "the verdicts differ with no step apart (a contact only the judge's shapes show)"
+                    .into(),
+                cause: Cause::ContactModel,
+            })));
+        }
+    }
+    let max_clearance_difference = runs
+        .iter()
+        .map(|r| (r.min_clearance - reference.min_clearance).abs())
+        .fold(0.0, f64::max);
+    Case {
+        world: world.name.clone(),
+        seed,
+        runs,
+        agree,
+        max_clearance_difference,
+        divergences,
+    }
+}
+
+/// Runs every case on every engine (`engines`, the first the reference; cases in
+/// parallel on `jobs` threads) and tabulates the agreement.
+pub fn agree(
+    cases: &[Cases],
+    engines: &[EngineKind],
+    jobs: usize,
+) -> Result<Agreement, Box<WorldError>> {
+    let mut worlds: Vec<(World, Option<u64>)> = Vec::new();
+    for c in cases {
+        match c {
+            Cases::World(w) => worlds.push(((*w).clone(), None)),
+            Cases::Seeds(w, seeds) => {
+                let spec = w.stress.as_ref().ok_or_else(|| {
+                    Box::new(WorldError::at(
+                        &w.file,
+                        &w.source,
+                        None,
+                        "no [stress] table; expected one to draw the seeds' scenarios from".into(),
+                    ))
+                })?;
+                for &seed in seeds {
+                    let Scenario { world, .. } = scenario(w, spec, seed).map_err(Box::new)?;
+                    worlds.push((world, Some(seed)));
+                }
+            }
+        }
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()
+        .expect("a thread pool");
+    let cases: Vec<Case> = pool.install(|| {
+        worlds
+            .par_iter()
+            .map(|(w, seed)| case(w, *seed, engines))
+            .collect()
+    });
+    let agreeing = cases.iter().filter(|c| c.agree).count();
+    Ok(Agreement {
+        engines: engines.to_vec(),
+        agreeing,
+        cases_run: cases.len(),
+        ci95: wilson(agreeing, cases.len()),
+        tolerances: (POSITION_TOLERANCE, CLEARANCE_TOLERANCE),
+        cases,
+    })
+}
+
+fn mm(x: f64) -> String {
+    format!("{:.2}", 1e3 * x)
+}
+
+impl Agreement {
+    /// The tables of agreement.md: the share, every case's figures per engine, and the
+    /// disagreements with their first diverging steps and causes.
+    pub fn markdown(&self) -> String {
+        let mut s = String::new();
+        let names: Vec<&str> = self.engines.iter().map(|e| e.name()).collect();
+        let _ = writeln!(
+            s,
+            "Verdicts (collision free, first contact link, self-collision free) against {}: {} of {} cases agree ({:.1} %, 95 % CI {:.1}–{:.1} %); engines {}.\n",
+            names[0],
+            self.agreeing,
+            self.cases_run,
+            100.0 * self.agreeing as f64 / self.cases_run.max(1) as f64,
+            100.0 * self.ci95.0,
+            100.0 * self.ci95.1,
+            names.join(", ")
+        );
+        let _ = writeln!(
+            s,
+            "| world | seed | engine | outcome | first contact | min clearance [mm] | max tracking error [mm] | saturated steps |\n|---|---|---|---|---|---|---|---|"
+        );
+        for c in &self.cases {
+            let seed = c.seed.map_or("-".to_string(), |k| k.to_string());
+            for r in &c.runs {
+                let fc = r
+                    .first_contact
+                    .as_ref()
+                    .map_or("-".to_string(), |(l, t)| format!("{l} at {t:.3} s"));
+                let _ = writeln!(
+                    s,
+                    "| {}{} | {seed} | {} | {} | {fc} | {} | {} | {} |",
+                    c.world,
+                    if c.agree { "" } else { " **≠**" },
+                    r.engine,
+                    r.outcome,
+                    mm(r.min_clearance),
+                    mm(r.max_tracking_error),
+                    r.saturated_steps
+                );
+            }
+        }
+        let disagreements: Vec<&Case> = self.cases.iter().filter(|c| !c.agree).collect();
+        let _ = writeln!(s, "\nDisagreements: {}", disagreements.len());
+        for c in disagreements {
+            for d in &c.divergences {
+                let _ = writeln!(
+                    s,
+                    "- {}{}: {} against {}: first diverging step at {:.3} s ({}); cause {}",
+                    c.world,
+                    c.seed.map_or(String::new(), |k| format!(" seed {k}")),
+                    d.engine,
+                    names[0],
+                    d.time,
+                    d.what,
+                    d.cause
+                );
+            }
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn track(t: f64, x: f64, clearance: f64) -> Track {
+        Track {
+            time: t,
+            tool: Point3::new(x, 0.0, 0.0),
+            clearance,
+            contact: clearance <= 0.0,
+            saturated: false,
+            solved: true,
+            safe_action: SafeAction::None,
+        }
+    }
+
+    fn run(engine: EngineKind, steps: Vec<Track>) -> EngineFigures {
+        EngineFigures {
+            engine,
+            outcome: Outcome::Avoided,
+            collision_free: true,
+            self_collision_free: true,
+            first_contact: None,
+            min_clearance: 0.0,
+            max_tracking_error: 0.0,
+            saturated_steps: 0,
+            steps,
+        }
+    }
+
+    #[test]
+    fn the_first_diverging_step_is_where_a_tolerance_is_first_passed() {
+        let a = run(
+            EngineKind::Rapier,
+            (0..10).map(|k| track(k as f64, 0.0, 0.05)).collect(),
+        );
+        // Tools part by 0.4 mm a step: past 1 mm at the third step (1.2 mm).
+        let b = run(
+            EngineKind::Kinematic,
+            (0..10)
+                .map(|k| track(k as f64, 4e-4 * k as f64, 0.05))
+                .collect(),
+        );
+        let d = divergence(&a, &b).unwrap();
+        assert_eq!((d.time, d.cause), (3.0, Cause::Drift));
+        assert!(d.what.contains("1.2 mm apart"), "{}", d.what);
+        assert!(divergence(&a, &a).is_none());
+    }
+
+    #[test]
+    fn the_cause_is_saturation_then_the_solver_then_a_contact() {
+        let base: Vec<Track> = (0..6).map(|k| track(k as f64, 0.0, 0.05)).collect();
+        let a = run(EngineKind::Rapier, base.clone());
+        // A touch at step 4 only on b: the contact model, unless something came first.
+        let mut touch = base.clone();
+        touch[4].clearance = -1e-3;
+        touch[4].contact = true;
+        let d = divergence(&a, &run(EngineKind::Kinematic, touch.clone())).unwrap();
+        assert_eq!((d.time, d.cause), (4.0, Cause::ContactModel));
+        assert!(
+            d.what.contains("kinematic touches, rapier does not"),
+            "{}",
+            d.what
+        );
+        let mut solver = touch.clone();
+        solver[2].solved = false;
+        let d = divergence(&a, &run(EngineKind::Kinematic, solver.clone())).unwrap();
+        assert_eq!(d.cause, Cause::Solver);
+        let mut saturated = solver;
+        saturated[1].saturated = true;
+        let d = divergence(&a, &run(EngineKind::Kinematic, saturated)).unwrap();
+        assert_eq!(d.cause, Cause::MotorSaturation);
+    }
+}
