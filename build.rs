@@ -4,7 +4,10 @@
 //! `git describe --always --dirty` (a `-dirty` suffix for uncommitted changes), else
 //! `unknown`. Also sets `cfg(browser)` when the headless browser of the page's tests is
 //! there (`CHROMIUM`, else Debian's `/usr/bin/chromium`), so that `cargo test` runs those
-//! tests where it can and counts them as ignored where it cannot.
+//! tests where it can and counts them as ignored where it cannot. With the feature
+//! `mujoco`, the folder of the MuJoCo library (`MUJOCO_DYNAMIC_LINK_DIR`, as
+//! scripts/mujoco-setup.sh exports it) becomes the binaries' rpath, so they run without
+//! `LD_LIBRARY_PATH`.
 
 fn main() {
     println!("cargo:rerun-if-env-changed=CLEARANCE_COMMIT");
@@ -30,5 +33,12 @@ fn main() {
     let browser = std::env::var_os("CHROMIUM").unwrap_or_else(|| "/usr/bin/chromium".into());
     if std::path::Path::new(&browser).is_file() {
         println!("cargo:rustc-cfg=browser");
+    }
+
+    println!("cargo:rerun-if-env-changed=MUJOCO_DYNAMIC_LINK_DIR");
+    if std::env::var_os("CARGO_FEATURE_MUJOCO").is_some()
+        && let Ok(dir) = std::env::var("MUJOCO_DYNAMIC_LINK_DIR")
+    {
+        println!("cargo:rustc-link-arg=-Wl,-rpath,{dir}");
     }
 }

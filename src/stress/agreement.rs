@@ -40,12 +40,14 @@ named_enum! {
 }
 
 /// One step as the comparison needs it.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 struct Track {
     time: f64,
     tool: Point3<f64>,
     clearance: f64,
     contact: bool,
+    /// The links touching a body at this step (sorted).
+    links: Vec<usize>,
     saturated: bool,
     solved: bool,
     safe_action: SafeAction,
@@ -53,11 +55,15 @@ struct Track {
 
 impl Track {
     fn of(r: &StepRecord) -> Self {
+        let mut links: Vec<usize> = r.contacts.iter().map(|c| c.0).collect();
+        links.sort_unstable();
+        links.dedup();
         Track {
             time: r.time,
             tool: r.actual,
             clearance: r.clearance.iter().copied().fold(f64::INFINITY, f64::min),
             contact: !r.contacts.is_empty(),
+            links,
             saturated: r.metrics.saturated,
             solved: r.command.report.status == Status::Solved,
             safe_action: r.command.safe_action,
@@ -78,6 +84,9 @@ pub struct EngineFigures {
     pub self_collision_free: bool,
     /// The first contact's link and time \[s\].
     pub first_contact: Option<(String, f64)>,
+    /// Every link touching a body at the first contact's step (several links can touch
+    /// in one step: which one the summary names first is an ordering, not physics).
+    pub first_contact_links: Vec<String>,
     /// Smallest clearance over the run \[m\].
     pub min_clearance: f64,
     /// Largest tracking error \[m\].
@@ -110,8 +119,9 @@ pub struct Case {
     pub seed: Option<u64>,
     /// Each engine's run, in the order asked.
     pub runs: Vec<EngineFigures>,
-    /// Every engine's verdict (collision free, first contact link, self-collision free)
-    /// equals the first engine's.
+    /// Every engine's verdict equals the first engine's: collision free or not, self-
+    /// collision free or not, and where both collided, a link touching at both first
+    /// contacts.
     pub agree: bool,
     /// Largest difference of an engine's min clearance from the first engine's \[m\].
     pub max_clearance_difference: f64,
@@ -158,12 +168,23 @@ fn figures(w: &World, engine: EngineKind) -> EngineFigures {
         steps.push(Track::of(&r));
     }
     let s = runner.finish();
+    let first_contact_links = steps
+        .iter()
+        .find(|t| t.contact)
+        .map(|t| {
+            t.links
+                .iter()
+                .map(|&l| w.robot.links[l].name.clone())
+                .collect()
+        })
+        .unwrap_or_default();
     EngineFigures {
         engine,
         outcome: s.outcome,
         collision_free: s.collision_free,
         self_collision_free: s.self_collision_free,
         first_contact: s.first_contact.as_ref().map(|c| (c.link.clone(), c.time)),
+        first_contact_links,
         min_clearance: s.min_clearance.overall,
         max_tracking_error: s.max_tracking_error,
         saturated_steps: s.hardest_steps.saturated_steps,
@@ -171,12 +192,16 @@ fn figures(w: &World, engine: EngineKind) -> EngineFigures {
     }
 }
 
-fn verdict(f: &EngineFigures) -> (bool, bool, Option<&str>) {
-    (
-        f.collision_free,
-        f.self_collision_free,
-        f.first_contact.as_ref().map(|c| c.0.as_str()),
-    )
+/// Whether `b`'s verdict is `a`'s: collision free or not alike, self-collision free or
+/// not alike, and where both collided, a link touching at both first contacts.
+fn same_verdict(a: &EngineFigures, b: &EngineFigures) -> bool {
+    let links_meet = a.collision_free
+        || a.first_contact_links
+            .iter()
+            .any(|l| b.first_contact_links.contains(l));
+    a.collision_free == b.collision_free
+        && a.self_collision_free == b.self_collision_free
+        && links_meet
 }
 
 /// The first step at which `b` parts from `a`, and its cause.
@@ -233,7 +258,7 @@ fn case(world: &World, seed: Option<u64>, engines: &[EngineKind]) -> Case {
     let mut divergences = Vec::new();
     let mut agree = true;
     for r in &runs[1..] {
-        if verdict(r) != verdict(reference) {
+        if !same_verdict(reference, r) {
             agree = false;
             divergences.extend(divergence(reference, r).or(Some(Divergence {
                 engine: r.engine,
@@ -318,7 +343,7 @@ impl Agreement {
         let names: Vec<&str> = self.engines.iter().map(|e| e.name()).collect();
         let _ = writeln!(
             s,
-            "Verdicts (collision free, first contact link, self-collision free) against {}: {} of {} cases agree ({:.1} %, 95 % CI {:.1}–{:.1} %); engines {}.\n",
+            "Verdicts (collision free, self-collision free, a link touching at both first contacts) against {}: {} of {} cases agree ({:.1} %, 95 % CI {:.1}–{:.1} %); engines {}.\n",
             names[0],
             self.agreeing,
             self.cases_run,
@@ -334,10 +359,9 @@ impl Agreement {
         for c in &self.cases {
             let seed = c.seed.map_or("-".to_string(), |k| k.to_string());
             for r in &c.runs {
-                let fc = r
-                    .first_contact
-                    .as_ref()
-                    .map_or("-".to_string(), |(l, t)| format!("{l} at {t:.3} s"));
+                let fc = r.first_contact.as_ref().map_or("-".to_string(), |(_, t)| {
+                    format!("{} at {t:.3} s", r.first_contact_links.join("+"))
+                });
                 let _ = writeln!(
                     s,
                     "| {}{} | {seed} | {} | {} | {fc} | {} | {} | {} |",
@@ -382,6 +406,7 @@ mod tests {
             tool: Point3::new(x, 0.0, 0.0),
             clearance,
             contact: clearance <= 0.0,
+            links: Vec::new(),
             saturated: false,
             solved: true,
             safe_action: SafeAction::None,
@@ -395,6 +420,7 @@ mod tests {
             collision_free: true,
             self_collision_free: true,
             first_contact: None,
+            first_contact_links: Vec::new(),
             min_clearance: 0.0,
             max_tracking_error: 0.0,
             saturated_steps: 0,
@@ -425,6 +451,17 @@ mod tests {
     fn the_cause_is_saturation_then_the_solver_then_a_contact() {
         let base: Vec<Track> = (0..6).map(|k| track(k as f64, 0.0, 0.05)).collect();
         let a = run(EngineKind::Rapier, base.clone());
+        // Where both engines collide, a link touching at both first contacts is one
+        // verdict, whichever link each summary names first.
+        let hit = |links: &[&str]| {
+            let mut r = run(EngineKind::Kinematic, Vec::new());
+            r.collision_free = false;
+            r.first_contact_links = links.iter().map(|l| l.to_string()).collect();
+            r
+        };
+        assert!(same_verdict(&hit(&["S2", "S3"]), &hit(&["S3"])));
+        assert!(!same_verdict(&hit(&["S2"]), &hit(&["S3"])));
+        assert!(!same_verdict(&a, &hit(&["S3"])));
         // A touch at step 4 only on b: the contact model, unless something came first.
         let mut touch = base.clone();
         touch[4].clearance = -1e-3;
