@@ -57,8 +57,25 @@ fn a_sweeps_seeds_are_the_stress_scenarios_on_each_engine() {
     assert_eq!(got, seeds.into_iter().map(Some).collect::<Vec<_>>());
     for c in &a.cases {
         assert_eq!(c.world, format!("stress_fast_seed{}", c.seed.unwrap()));
-        // Each disagreement names the engine that parts and where.
-        assert_eq!(c.agree, c.divergences.is_empty(), "{c:?}");
+        // Each engine ran the seed's scenario to its end (1 s at 5 ms).
+        assert!(
+            c.runs
+                .iter()
+                .all(|r| r.engine == EngineKind::Rapier || r.engine == EngineKind::Kinematic)
+        );
+        assert_eq!(c.runs.len(), 2);
+    }
+    // The library refuses what the command line refuses.
+    let one = agree(&[Cases::World(&w)], &[EngineKind::Rapier], 1).unwrap_err();
+    assert!(one.to_string().contains("at least two"), "{one}");
+    if !EngineKind::Mujoco.available() {
+        let e = agree(
+            &[Cases::World(&w)],
+            &[EngineKind::Rapier, EngineKind::Mujoco],
+            1,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("no MuJoCo engine"), "{e}");
     }
     // The world without [stress] cannot give seeds.
     let e = agree(

@@ -155,6 +155,73 @@ mod with_mujoco {
     }
 
     #[test]
+    fn mujocos_bodies_stand_where_the_chains_kinematics_put_them() {
+        // MuJoCo's own kinematics of the generated model against the robot's forward
+        // kinematics, at start poses of all three arms (quaternion order, frames,
+        // joint axes): a step with zero command from rest moves the arm by gravity only
+        // as much as the servo lets it (nothing), so the poses are the start's.
+        for path in [
+            "worlds/crossing.toml",
+            "worlds/panda_crossing.toml",
+            "worlds/iiwa_crossing.toml",
+        ] {
+            let w = load(path, &["sim.engine=mujoco"]).unwrap();
+            let r = Runner::new(&w);
+            let seen = &r.truth().exact.link_poses;
+            let expected = w.robot.forward(&w.initial_joints).links;
+            for (i, (a, b)) in seen.iter().zip(&expected).enumerate() {
+                let d = (a.translation.vector - b.translation.vector).norm();
+                let angle = (a.rotation.inverse() * b.rotation).angle();
+                assert!(
+                    d < 1e-9 && angle < 1e-9,
+                    "{path} link {i}: {d} m, {angle} rad"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_turned_box_keeps_its_orientation_on_mujoco() {
+        let w = load(
+            "worlds/crossing.toml",
+            &[
+                "sim.engine=mujoco",
+                "sim.duration=0.1",
+                r#"obstacle.0.shape={ type = "cuboid", half_extents = [0.05, 0.02, 0.01] }"#,
+                "obstacle.0.orientation=[0.3, -0.2, 1.1]",
+            ],
+        )
+        .unwrap();
+        let k = load(
+            "worlds/crossing.toml",
+            &[
+                "sim.engine=kinematic",
+                "sim.duration=0.1",
+                r#"obstacle.0.shape={ type = "cuboid", half_extents = [0.05, 0.02, 0.01] }"#,
+                "obstacle.0.orientation=[0.3, -0.2, 1.1]",
+            ],
+        )
+        .unwrap();
+        let (mut a, mut b) = (Runner::new(&w), Runner::new(&k));
+        for _ in 0..10 {
+            a.step();
+            b.step();
+        }
+        let (pa, pb) = (
+            a.truth().exact.obstacle_poses[0],
+            b.truth().exact.obstacle_poses[0],
+        );
+        assert!((pa.translation.vector - pb.translation.vector).norm() < 1e-9);
+        assert!((pa.rotation.inverse() * pb.rotation).angle() < 1e-9);
+        // And the pairs the controller is given are the same.
+        let (da, db) = (&a.truth().exact.pairs, &b.truth().exact.pairs);
+        assert_eq!(da.len(), db.len());
+        for (x, y) in da.iter().zip(db) {
+            assert!((x.proximity.distance - y.proximity.distance).abs() < 1e-6);
+        }
+    }
+
+    #[test]
     fn a_thrown_ball_flies_ballistically_and_a_steered_one_goes_where_it_is_put() {
         let w = load(
             "worlds/thrown.toml",

@@ -86,7 +86,7 @@ fn a_set_goal_is_tracked_and_judged() {
     let start = g.position;
     g.position = start + Vector3::new(0.0, 0.0, 0.01);
     g.velocity = Vector3::new(0.0, 0.02, 0.0);
-    r.set_goal(g);
+    r.set_goal(g).unwrap();
     let t0 = r.truth().exact.time;
     let mut last = None;
     while !r.finished() {
@@ -99,6 +99,11 @@ fn a_set_goal_is_tracked_and_judged() {
     assert!(rec.tracking_error < 1e-3, "{}", rec.tracking_error);
     assert!((rec.actual - start).norm() > 0.01);
     assert!(r.finish().steered);
+    let mut r = Runner::new(&w);
+    let mut bad = r.goal_now();
+    bad.velocity.x = f64::NAN;
+    assert_eq!(r.set_goal(bad), Err(clearance::run::GoalError::NonFinite));
+    assert!(!r.finish().steered);
 }
 
 #[test]

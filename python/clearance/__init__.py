@@ -18,8 +18,6 @@ the task's goal; the verdicts come from the simulated bodies.
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import math
 import os
@@ -92,21 +90,6 @@ def load(path: PathLike, set: Optional[Mapping[str, Any]] = None) -> World:
     return _clearance.load(os.fspath(path), sets)
 
 
-def _trace_columns(text: str) -> dict:
-    rows = list(csv.reader(io.StringIO(text)))
-    if not rows:
-        return {}
-    header, body = rows[0], rows[1:]
-    columns = {}
-    for k, name in enumerate(header):
-        values = [r[k] for r in body]
-        try:
-            columns[name] = np.array([float(v) for v in values], dtype=np.float64)
-        except ValueError:
-            columns[name] = np.array(values, dtype=str)
-    return columns
-
-
 class RunResult:
     """A finished run: ``summary`` (summary.json as a dict), ``trace`` (trace.csv, a numpy
     array a column), ``events`` (events.jsonl, a dict an event) and ``commanded`` (every
@@ -119,11 +102,12 @@ class RunResult:
         self.summary: dict = json.loads(summary_json)
         #: trace.csv's columns: a float64 array each, or an array of str for text columns
         #: (given as trace.csv's text, or as its columns already).
-        self.trace: dict = _trace_columns(trace) if isinstance(trace, str) else dict(trace)
+        self.trace: dict = _clearance.parse_trace(trace) if isinstance(trace, str) else dict(trace)
         #: events.jsonl: one dict an event.
         self.events: list = [json.loads(line) for line in events_jsonl.splitlines() if line.strip()]
         #: Every step's commanded joint rates as computed, (steps, n) [rad/s or m/s]:
         #: trace.csv's qdot_cmd columns before they were rounded to its printed digits.
+        #: Row k is the command of step k + 1: the trace's row k + 1 (its row 0 is t = 0).
         self.commanded: Optional[np.ndarray] = commanded
 
     def trace_frame(self):
@@ -153,7 +137,8 @@ def run(
 ) -> RunResult:
     """Runs ``world`` to its end and judges it on the simulated bodies.
 
-    ``engine``: "rapier" or "kinematic" (the world's ``[sim] engine`` when None).
+    ``engine``: "rapier", "kinematic" or "mujoco" (a build with the feature; the world's
+    ``[sim] engine`` when None).
     ``out``: a folder to write the run into as ``clearance run --out`` does (trace.csv,
     playback.json, events.jsonl, summary.json, run.json).
     ``controller``: a callable ``(measurement, goal) -> joint rates`` in place of the
@@ -239,7 +224,9 @@ def stress(
     call. ``out``: the sweep's folder (``out/<world name>-stress`` when None, as the command
     line's); ``resume``: skip seeds already recorded there. An exception in a controller (or
     rates of the wrong shape or not finite) stops the sweep and is raised here; no record of
-    that seed is written, and records already written stay (``resume=True`` goes on).
+    that seed is written, and records already written stay (``resume=True`` goes on); so does
+    Ctrl-C. A controller folder is known by its name: resuming it with another function under
+    the same name mixes their records.
     """
     vary_options = [f"{k}={','.join(toml_literal(v) for v in values)}" for k, values in (vary or {}).items()]
     if out is None:

@@ -401,7 +401,7 @@ impl PyWorld {
         self.inner.sim.duration
     }
 
-    /// The engine the world runs on: "rapier" or "kinematic".
+    /// The engine the world runs on: "rapier", "kinematic" or "mujoco".
     #[getter]
     fn engine(&self) -> String {
         self.inner.sim.engine.to_string()
@@ -592,6 +592,12 @@ type RunTexts<'py> = (
     String,
     Bound<'py, PyArray2<f64>>,
 );
+
+/// trace.csv's text as its columns ([`trace_columns`]): the package's one trace reader.
+#[pyfunction]
+fn parse_trace<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyDict>> {
+    trace_columns(py, text)
+}
 
 /// Every step's commanded joint rates, unrounded.
 #[derive(Default)]
@@ -786,6 +792,20 @@ fn controller_name(name: &str, taken: &[String]) -> PyResult<()> {
             "controller name {name:?}: expected a folder name of letters, digits, '-', '_' or '.'"
         )));
     }
+    if [
+        "comparison",
+        "sweep.json",
+        "runs.jsonl",
+        "summary.json",
+        "clearance.lock",
+    ]
+    .iter()
+    .any(|r| name.starts_with(r))
+    {
+        return Err(PyValueError::new_err(format!(
+            "controller name {name:?}: the sweep's own files take that name; expected another"
+        )));
+    }
     if taken.iter().any(|t| t == name) {
         return Err(PyValueError::new_err(format!(
             "controller name {name:?}: a variant of the sweep has that name already; expected names that differ"
@@ -813,7 +833,14 @@ fn sweep_folder(
             return Err(stopped());
         }
         let record = match controller {
-            None => stress::run_seed(base, seed),
+            // The built-in controller, with the observer that ends a run on Ctrl-C.
+            None => stress::run_seed_with(base, seed, &|w| {
+                let mut stop = Stop {
+                    error: &error,
+                    steps: 0,
+                };
+                run_with(Runner::new(w), &mut [&mut stop])
+            }),
             // The worker thread keeps one Python thread state for the run (attached once,
             // the GIL released at once): each controller call then only takes the GIL,
             // instead of making and dropping a thread state a call.
@@ -834,7 +861,20 @@ fn sweep_folder(
             false => Ok(record),
         }
     };
-    let v = py.detach(|| stress::run_variant_with(&seeds, dir, jobs, &run_one, &|_, _, _| {}));
+    // The sweep runs on a thread of its own; this (the main) thread, where CPython
+    // delivers signals, looks for a Ctrl-C every 50 ms and stops the sweep with it.
+    let v = std::thread::scope(|s| {
+        let sweep =
+            s.spawn(|| stress::run_variant_with(&seeds, dir, jobs, &run_one, &|_, _, _| {}));
+        while !sweep.is_finished() {
+            if let Err(e) = py.check_signals() {
+                keep(&error, e);
+            }
+            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(50)));
+        }
+        sweep.join()
+    })
+    .map_err(|_| PyRuntimeError::new_err("the sweep's thread panicked"))?;
     if let Some(e) = error.into_inner().unwrap_or_else(|e| e.into_inner()) {
         return Err(e);
     }
@@ -956,7 +996,7 @@ fn sweep(
     Ok((texts, Some((json, c.markdown()))))
 }
 
-/// `w` on `engine` ("rapier" or "kinematic") when given, else `w` as it is.
+/// `w` on `engine` ("rapier", "kinematic" or "mujoco") when given, else `w` as it is.
 fn with_engine(w: &Arc<World>, engine: Option<String>) -> PyResult<Arc<World>> {
     let Some(e) = engine else {
         return Ok(w.clone());
@@ -1126,11 +1166,6 @@ impl PySim {
             .map(|v| vector(py, v, 3, "velocity"))
             .transpose()?
             .unwrap_or_else(|| vec![0.0; 3]);
-        if !p.iter().chain(&v).all(|x| x.is_finite()) {
-            return Err(PyValueError::new_err(
-                "the goal's position and velocity must be finite numbers",
-            ));
-        }
         self.cell.with_dependent_mut(|_, r| {
             let r = r.as_mut().ok_or_else(|| {
                 PyRuntimeError::new_err("the run is finished: summary() was taken")
@@ -1138,8 +1173,8 @@ impl PySim {
             let mut g = r.goal_now();
             g.position = Point3::new(p[0], p[1], p[2]);
             g.velocity = Vector3::new(v[0], v[1], v[2]);
-            r.set_goal(g);
-            Ok(())
+            r.set_goal(g)
+                .map_err(|e| PyValueError::new_err(e.to_string()))
         })
     }
 
@@ -1166,5 +1201,6 @@ fn _clearance(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(parse_trace, m)?)?;
     Ok(())
 }

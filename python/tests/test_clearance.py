@@ -707,3 +707,29 @@ def test_the_readmes_python_examples_run_as_written(tmp_path):
         assert p.stdout.strip(), f"block {k} printed nothing"
     assert (tmp_path / "out" / "pinv" / "summary.json").exists()
     assert (tmp_path / "out" / "py-sweep" / "comparison.md").exists()
+
+
+def test_ctrl_c_stops_a_sweep_and_leaves_only_whole_records(tmp_path):
+    import signal
+
+    calls = []
+
+    def interrupted(m, goal):
+        calls.append(m["time"])
+        if len(calls) == 250:  # in the second run (200 steps a run)
+            signal.raise_signal(signal.SIGINT)
+        return np.zeros_like(m["joint_positions"])
+
+    with pytest.raises(KeyboardInterrupt):
+        clearance.stress(short_stress(), runs=20, jobs=1, out=tmp_path / "s",
+                         controllers={"c": interrupted})
+    records = read_records(tmp_path / "s" / "c" / "runs.jsonl")
+    # The main thread looks every 50 ms: a few short runs (10 ms each) may finish after
+    # the signal, then the sweep stops, its lines whole.
+    seeds = [r["seed"] for r in records]
+    assert 1 <= len(seeds) < 20 and seeds == list(range(5000, 5000 + len(seeds)))
+    assert all(r["ok"] for r in records)
+    assert len(calls) < 200 * 20
+    with pytest.raises(ValueError, match="own files"):
+        clearance.stress(short_stress(), runs=1, out=tmp_path / "t",
+                         controllers={"comparison.json": hold})

@@ -4,7 +4,7 @@
 
 use clearance::physics::EngineKind;
 use clearance::run::{FolderLock, write_atomic};
-use clearance::stress::{self, Cases};
+use clearance::stress::{self, AgreeError, Cases, SeedPlan, Shard};
 use clearance::world::World;
 use miette::{IntoDiagnostic, Result, WrapErr, miette};
 use std::path::PathBuf;
@@ -64,7 +64,9 @@ pub(crate) fn run(a: AgreeArgs) -> Result<ExitCode> {
         .iter()
         .map(|w| match (a.runs, &w.stress) {
             (None, _) => Ok(Cases::World(w)),
-            (Some(n), Some(spec)) => Ok(Cases::Seeds(w, (spec.seed..spec.seed + n).collect())),
+            (Some(n), Some(spec)) => SeedPlan::new(spec.seed, n, Shard::WHOLE)
+                .map(|plan| Cases::Seeds(w, plan.seeds()))
+                .map_err(|e| miette!("--runs {n}: {e}")),
             (Some(_), None) => Err(miette!(
                 "{}: no [stress] table; --runs draws each world's stress seeds, expected worlds that have one",
                 w.file.display()
@@ -77,7 +79,10 @@ pub(crate) fn run(a: AgreeArgs) -> Result<ExitCode> {
         .wrap_err_with(|| format!("cannot create {}", out.display()))?;
     // Two processes never write one folder's files at once.
     let _lock = FolderLock::acquire(&out).map_err(|e| miette!("{e}"))?;
-    let agreement = stress::agree(&cases, &engines, jobs).map_err(|e| miette::Report::new(*e))?;
+    let agreement = stress::agree(&cases, &engines, jobs).map_err(|e| match e {
+        AgreeError::World(w) => miette::Report::new(*w),
+        e => miette!("{e}"),
+    })?;
     let json = serde_json::to_string_pretty(&agreement).into_diagnostic()?;
     let md = agreement.markdown();
     for (name, text) in [("agreement.json", json), ("agreement.md", md.clone())] {

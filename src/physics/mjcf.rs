@@ -10,9 +10,6 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use rapier3d_f64::parry::shape::SharedShape;
 use std::fmt::Write as _;
 
-/// Mass given to links the URDF leaves massless, as the Rapier engine does \[kg\].
-pub(super) const MIN_LINK_MASS: f64 = 0.01;
-
 /// Collision bits: arm geoms (type 1, affinity 2) touch obstacles (type 3, affinity 3),
 /// obstacles touch each other, the arm never touches itself (self-collision is judged
 /// on the distances).
@@ -79,6 +76,15 @@ fn geom(
         )
     } else if let Some(c) = shape.as_capsule() {
         let (a, b) = (at(from_vec(c.segment.a)), at(from_vec(c.segment.b)));
+        // A capsule of length 0 (which the loaders accept) is a ball; MuJoCo refuses a
+        // `fromto` whose two points meet.
+        if (b - a).norm() < 1e-9 {
+            return format!(
+                r#"<geom name="{name}" type="sphere" size="{:e}" pos="{}" {extra}/>"#,
+                c.radius,
+                v3(&a.coords)
+            );
+        }
         format!(
             r#"<geom name="{name}" type="capsule" size="{:e}" fromto="{} {}" {extra}/>"#,
             c.radius,
@@ -86,7 +92,7 @@ fn geom(
             v3(&b.coords)
         )
     } else if let Some(c) = shape.as_cylinder() {
-        // parry's cylinders stand on their y axis.
+        // parry's cylinders stand on their y axis (the loaders give them length > 0).
         let h = Vector3::y() * c.half_height;
         let (a, b) = (at(-h), at(h));
         format!(
@@ -127,7 +133,6 @@ pub(super) fn mjcf(
     let mut assets = String::new();
     let mut world = String::new();
     let mut actuators = String::new();
-    let limits = robot.limits();
     let mut k = 0;
     let mut depth = 0;
     for (i, link) in robot.links.iter().enumerate() {
@@ -155,30 +160,18 @@ pub(super) fn mjcf(
                     joint_name(k),
                     v3(&j.axis.into_inner())
                 );
-                // A torque (force) motor within the URDF effort; the engine turns the rate
-                // command into its torque each step (MujocoEngine::advance).
-                let effort = limits[k].effort;
+                // A torque (force) motor; the engine turns the rate command into its
+                // torque each step, clamped at the URDF effort (MujocoEngine::advance).
                 let _ = writeln!(
                     actuators,
-                    r#"    <motor name="{}" joint="{}" gear="1" ctrllimited="true" ctrlrange="{:e} {:e}"/>"#,
+                    r#"    <motor name="{}" joint="{}" gear="1"/>"#,
                     joint_name(k),
-                    joint_name(k),
-                    -effort,
-                    effort
+                    joint_name(k)
                 );
                 k += 1;
             }
         }
-        let inert = &link.inertial;
-        let (m, inertia, com) = if inert.mass > 0.0 {
-            (inert.mass, inert.inertia, inert.com)
-        } else {
-            (
-                MIN_LINK_MASS,
-                nalgebra::Matrix3::identity() * 1e-6,
-                Point3::origin(),
-            )
-        };
+        let (m, inertia, com) = super::mass::simulated(&link.inertial);
         let _ = writeln!(
             world,
             r#"{pad}  <inertial pos="{}" mass="{m:e}" fullinertia="{:e} {:e} {:e} {:e} {:e} {:e}"/>"#,
@@ -239,7 +232,7 @@ pub(super) fn mjcf(
     }
     format!(
         r#"<mujoco model="{name}">
-  <compiler angle="radian" autolimits="false" inertiafromgeom="auto"/>
+  <compiler angle="radian" autolimits="false" inertiafromgeom="auto" balanceinertia="true"/>
   <option timestep="{dt:e}" gravity="{gravity}" integrator="Euler"/>
   <asset>
 {assets}  </asset>

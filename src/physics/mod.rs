@@ -7,6 +7,7 @@ mod distance;
 mod engine;
 mod exact_distance;
 mod kinematic;
+mod mass;
 #[cfg(feature = "mujoco")]
 mod mjcf;
 #[cfg(feature = "mujoco")]

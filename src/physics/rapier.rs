@@ -21,8 +21,6 @@ const MOTOR_FACTOR: f64 = 1e6;
 /// a 10 mm gap (1089 N in the two-cube world); at 2 mm every force-carrying contact is a
 /// touch within 2 mm.
 const PREDICTION_DISTANCE: f64 = 0.002;
-/// Mass given to links the URDF leaves massless, so the multibody stays regular [kg].
-const MIN_LINK_MASS: f64 = 0.01;
 
 struct ObstacleBody {
     handle: RigidBodyHandle,
@@ -112,12 +110,7 @@ impl RapierEngine {
         }
         let mut mass: Vec<Option<MassProperties>> = vec![None; robot.links.len()];
         for (i, link) in robot.links.iter().enumerate() {
-            let inert = &link.inertial;
-            let (m, inertia) = if inert.mass > 0.0 {
-                (inert.mass, inert.inertia)
-            } else {
-                (MIN_LINK_MASS, nalgebra::Matrix3::identity() * 1e-6)
-            };
+            let (m, inertia, com) = super::mass::simulated(&link.inertial);
             let inertia = rapier3d_f64::math::Matrix::from_cols_array(&[
                 inertia[(0, 0)],
                 inertia[(1, 0)],
@@ -129,7 +122,7 @@ impl RapierEngine {
                 inertia[(1, 2)],
                 inertia[(2, 2)],
             ]);
-            let own = MassProperties::with_inertia_matrix(to_vec(&inert.com.coords), m, inertia);
+            let own = MassProperties::with_inertia_matrix(to_vec(&com.coords), m, inertia);
             let own = if host[i] == i {
                 own
             } else {

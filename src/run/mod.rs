@@ -30,7 +30,7 @@ pub use outputs::{
 };
 pub use playback::{BodyView, Frame, PackedPose, Playback, ShapeView};
 pub use quantile::quantile;
-pub use runner::{RatesError, Runner, StepRecord, rates_problem};
+pub use runner::{GoalError, RatesError, Runner, StepRecord, rates_problem};
 pub use summary::{
     Clearance, Contact, ControlTime, Divergence, Expectation, RunStatus, SelfContact, Summary,
 };

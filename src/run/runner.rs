@@ -97,6 +97,14 @@ pub struct Runner<'w> {
     s: Summary,
 }
 
+/// Why [`Runner::set_goal`] refused a goal: nothing was changed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum GoalError {
+    /// A position, velocity or orientation value is NaN or infinite.
+    #[error("the goal's position, velocity and orientation must be finite numbers")]
+    NonFinite,
+}
+
 /// Why [`Runner::step_with`] refused the caller's rates: nothing was advanced.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RatesError {
@@ -480,12 +488,30 @@ impl<'w> Runner<'w> {
     }
 
     /// From the present time on, the task's goal is `goal`'s position moving on at its
-    /// velocity (rd = position + velocity·(t − now), the orientation held as given): the
-    /// controller is given it and the judge measures tracking against it. The summary
-    /// says the run was steered.
-    pub fn set_goal(&mut self, goal: Goal) {
+    /// velocity (rd = position + velocity·(t − now)) and its orientation held (R_d as
+    /// given, ω_d taken as 0): the controller is given it and the judge measures
+    /// tracking against it. The summary says the run was steered. Refused, nothing
+    /// changed, when a value is not finite.
+    pub fn set_goal(&mut self, goal: Goal) -> Result<(), GoalError> {
+        let finite = goal
+            .position
+            .iter()
+            .chain(goal.velocity.iter())
+            .all(|v| v.is_finite())
+            && goal
+                .orientation
+                .as_ref()
+                .is_none_or(|(r, _)| r.coords.iter().all(|v| v.is_finite()));
+        if !finite {
+            return Err(GoalError::NonFinite);
+        }
+        let goal = Goal {
+            orientation: goal.orientation.map(|(r, _)| (r, Vector3::zeros())),
+            ..goal
+        };
         self.set_goal = Some((self.last.exact.time, goal));
         self.s.steered = true;
+        Ok(())
     }
 
     /// Steers kinematic obstacle `index` ([`Engine::steer_obstacle`]): from the present
@@ -498,6 +524,11 @@ impl<'w> Runner<'w> {
         position: Point3<f64>,
         velocity: Vector3<f64>,
     ) -> Result<(), SteerError> {
+        // The engine's bodies are the obstacles, then the environment (fixed).
+        let count = self.world.obstacles.len();
+        if index >= count {
+            return Err(SteerError::NoSuch { index, count });
+        }
         self.engine.steer_obstacle(index, position, velocity)?;
         self.s.steered = true;
         Ok(())

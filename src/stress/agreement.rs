@@ -102,8 +102,9 @@ pub struct EngineFigures {
 pub struct Divergence {
     /// The engine that disagrees with the first one.
     pub engine: EngineKind,
-    /// Time of the first diverging step \[s\].
-    pub time: f64,
+    /// Time of the first diverging step \[s\]; `None` when no step parted beyond the
+    /// tolerances although the verdicts differ.
+    pub time: Option<f64>,
     /// What differed there.
     pub what: String,
     /// Its cause class.
@@ -192,10 +193,17 @@ fn figures(w: &World, engine: EngineKind) -> EngineFigures {
     }
 }
 
-/// Whether `b`'s verdict is `a`'s: collision free or not alike, self-collision free or
-/// not alike, and where both collided, a link touching at both first contacts.
+/// Whether `b`'s verdict is `a`'s: both diverged or neither; collision free or not alike,
+/// self-collision free or not alike, and where both touched an obstacle, a link touching
+/// at both first contacts.
 fn same_verdict(a: &EngineFigures, b: &EngineFigures) -> bool {
-    let links_meet = a.collision_free
+    let diverged = |f: &EngineFigures| f.outcome == Outcome::Diverged;
+    if diverged(a) || diverged(b) {
+        return diverged(a) == diverged(b);
+    }
+    // Links are compared where both runs touched an obstacle at a step.
+    let links_meet = a.first_contact_links.is_empty()
+        || b.first_contact_links.is_empty()
         || a.first_contact_links
             .iter()
             .any(|l| b.first_contact_links.contains(l));
@@ -229,24 +237,38 @@ fn divergence(a: &EngineFigures, b: &EngineFigures) -> Option<Divergence> {
             1e3 * y.clearance
         )
     };
-    let before = 0..i;
-    let saturated = before.clone().any(|k| sa[k].saturated || sb[k].saturated);
-    let solver = before
-        .clone()
-        .any(|k| sa[k].solved != sb[k].solved || sa[k].safe_action != sb[k].safe_action);
-    let contact = (0..=i).any(|k| sa[k].contact || sb[k].contact);
-    let cause = if saturated {
-        Cause::MotorSaturation
-    } else if solver {
-        Cause::Solver
-    } else if contact {
-        Cause::ContactModel
-    } else {
-        Cause::Drift
-    };
+    // The first step before the parting at which the two runs differed in each respect;
+    // the earliest names the cause (a contact that then saturates a motor is the
+    // contact's doing).
+    let first =
+        |differs: &dyn Fn(&Track, &Track) -> bool| (0..i).find(|&k| differs(&sa[k], &sb[k]));
+    let candidates = [
+        (
+            first(&|p, q| p.saturated != q.saturated),
+            Cause::MotorSaturation,
+        ),
+        (
+            first(&|p, q| p.solved != q.solved || p.safe_action != q.safe_action),
+            Cause::Solver,
+        ),
+        (
+            first(&|p, q| p.contact != q.contact || p.links != q.links),
+            Cause::ContactModel,
+        ),
+    ];
+    let cause = candidates
+        .iter()
+        .filter_map(|(k, c)| k.map(|k| (k, *c)))
+        .min_by_key(|(k, _)| *k)
+        .map(|(_, c)| c)
+        .unwrap_or(if x.contact || y.contact || (0..i).any(|k| sa[k].contact) {
+            Cause::ContactModel
+        } else {
+            Cause::Drift
+        });
     Some(Divergence {
         engine: b.engine,
-        time: x.time,
+        time: Some(x.time),
         what,
         cause,
     })
@@ -262,9 +284,8 @@ fn case(world: &World, seed: Option<u64>, engines: &[EngineKind]) -> Case {
             agree = false;
             divergences.extend(divergence(reference, r).or(Some(Divergence {
                 engine: r.engine,
-                time: r.steps.len().min(reference.steps.len()) as f64 * world.sim.dt,
-                what: "the verdicts differ with no step apart (a contact only the judge's shapes show)"
-                    .into(),
+                time: None,
+                what: "no step parted beyond the tolerances".into(),
                 cause: Cause::ContactModel,
             })));
         }
@@ -283,28 +304,66 @@ fn case(world: &World, seed: Option<u64>, engines: &[EngineKind]) -> Case {
     }
 }
 
+/// Why [`agree`] cannot run.
+#[derive(Debug, thiserror::Error)]
+pub enum AgreeError {
+    /// A world (or a seed's scenario) is wrong.
+    #[error(transparent)]
+    World(#[from] Box<WorldError>),
+    /// Fewer than two engines, or one this build lacks.
+    #[error("engines {given}: {why}")]
+    Engines {
+        /// The engines given.
+        given: String,
+        /// What was expected.
+        why: String,
+    },
+}
+
 /// Runs every case on every engine (`engines`, the first the reference; cases in
 /// parallel on `jobs` threads) and tabulates the agreement.
 pub fn agree(
     cases: &[Cases],
     engines: &[EngineKind],
     jobs: usize,
-) -> Result<Agreement, Box<WorldError>> {
+) -> Result<Agreement, AgreeError> {
+    let given = || {
+        engines
+            .iter()
+            .map(|e| e.name())
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    if engines.len() < 2 {
+        return Err(AgreeError::Engines {
+            given: given(),
+            why: "expected at least two engines to compare".into(),
+        });
+    }
+    if let Some(e) = engines.iter().find(|e| !e.available()) {
+        return Err(AgreeError::Engines {
+            given: given(),
+            why: EngineKind::parse_available(e.name())
+                .err()
+                .unwrap_or_default(),
+        });
+    }
     let mut worlds: Vec<(World, Option<u64>)> = Vec::new();
     for c in cases {
         match c {
             Cases::World(w) => worlds.push(((*w).clone(), None)),
             Cases::Seeds(w, seeds) => {
                 let spec = w.stress.as_ref().ok_or_else(|| {
-                    Box::new(WorldError::at(
+                    AgreeError::World(Box::new(WorldError::at(
                         &w.file,
                         &w.source,
                         None,
                         "no [stress] table; expected one to draw the seeds' scenarios from".into(),
-                    ))
+                    )))
                 })?;
                 for &seed in seeds {
-                    let Scenario { world, .. } = scenario(w, spec, seed).map_err(Box::new)?;
+                    let Scenario { world, .. } =
+                        scenario(w, spec, seed).map_err(|e| AgreeError::World(Box::new(e)))?;
                     worlds.push((world, Some(seed)));
                 }
             }
@@ -313,7 +372,10 @@ pub fn agree(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
         .build()
-        .expect("a thread pool");
+        .map_err(|e| AgreeError::Engines {
+            given: given(),
+            why: format!("no thread pool: {e}"),
+        })?;
     let cases: Vec<Case> = pool.install(|| {
         worlds
             .par_iter()
@@ -379,14 +441,16 @@ impl Agreement {
         let _ = writeln!(s, "\nDisagreements: {}", disagreements.len());
         for c in disagreements {
             for d in &c.divergences {
+                let at = d.time.map_or("no diverging step".to_string(), |t| {
+                    format!("first diverging step at {t:.3} s")
+                });
                 let _ = writeln!(
                     s,
-                    "- {}{}: {} against {}: first diverging step at {:.3} s ({}); cause {}",
+                    "- {}{}: {} against {}: {at} ({}); cause {}",
                     c.world,
                     c.seed.map_or(String::new(), |k| format!(" seed {k}")),
                     d.engine,
                     names[0],
-                    d.time,
                     d.what,
                     d.cause
                 );
@@ -442,7 +506,7 @@ mod tests {
                 .collect(),
         );
         let d = divergence(&a, &b).unwrap();
-        assert_eq!((d.time, d.cause), (3.0, Cause::Drift));
+        assert_eq!((d.time, d.cause), (Some(3.0), Cause::Drift));
         assert!(d.what.contains("1.2 mm apart"), "{}", d.what);
         assert!(divergence(&a, &a).is_none());
     }
@@ -462,12 +526,17 @@ mod tests {
         assert!(same_verdict(&hit(&["S2", "S3"]), &hit(&["S3"])));
         assert!(!same_verdict(&hit(&["S2"]), &hit(&["S3"])));
         assert!(!same_verdict(&a, &hit(&["S3"])));
+        // A diverged run agrees with a diverged one only.
+        let mut gone = run(EngineKind::Kinematic, Vec::new());
+        (gone.outcome, gone.collision_free) = (Outcome::Diverged, false);
+        assert!(same_verdict(&gone, &gone.clone()));
+        assert!(!same_verdict(&gone, &hit(&[])));
         // A touch at step 4 only on b: the contact model, unless something came first.
         let mut touch = base.clone();
         touch[4].clearance = -1e-3;
         touch[4].contact = true;
         let d = divergence(&a, &run(EngineKind::Kinematic, touch.clone())).unwrap();
-        assert_eq!((d.time, d.cause), (4.0, Cause::ContactModel));
+        assert_eq!((d.time, d.cause), (Some(4.0), Cause::ContactModel));
         assert!(
             d.what.contains("kinematic touches, rapier does not"),
             "{}",
@@ -479,7 +548,23 @@ mod tests {
         assert_eq!(d.cause, Cause::Solver);
         let mut saturated = solver;
         saturated[1].saturated = true;
-        let d = divergence(&a, &run(EngineKind::Kinematic, saturated)).unwrap();
+        let d = divergence(&a, &run(EngineKind::Kinematic, saturated.clone())).unwrap();
         assert_eq!(d.cause, Cause::MotorSaturation);
+        // Saturated alike on both is no difference: the solver's step names the cause.
+        let mut both = base.clone();
+        both[1].saturated = true;
+        let d = divergence(
+            &run(EngineKind::Rapier, both),
+            &run(EngineKind::Kinematic, saturated),
+        )
+        .unwrap();
+        assert_eq!(d.cause, Cause::Solver);
+        // A contact that differs first, then a saturation: the contact's doing.
+        let mut contact_first = base.clone();
+        contact_first[1].links = vec![3];
+        contact_first[2].saturated = true;
+        contact_first[4].contact = true;
+        let d = divergence(&a, &run(EngineKind::Kinematic, contact_first)).unwrap();
+        assert_eq!(d.cause, Cause::ContactModel);
     }
 }

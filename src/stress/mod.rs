@@ -32,7 +32,7 @@ mod sweep;
 mod variants;
 
 pub use agreement::{
-    Agreement, CLEARANCE_TOLERANCE, Case, Cases, Cause, Divergence, EngineFigures,
+    AgreeError, Agreement, CLEARANCE_TOLERANCE, Case, Cases, Cause, Divergence, EngineFigures,
     POSITION_TOLERANCE, agree,
 };
 pub use claim::{Claim, claim, claim_top};
