@@ -1,4 +1,5 @@
-//! `clearance robot URDF`: inspect a chain.
+//! `clearance robot FILE`: inspect a chain from a URDF, or from an MJCF (`.xml`, with
+//! the feature `mujoco`).
 
 use clearance::robot::{PackagePaths, Robot, UrdfOptions};
 use miette::{IntoDiagnostic, Result};
@@ -7,7 +8,7 @@ use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub(crate) struct Args {
-    /// The URDF file.
+    /// The URDF file, or an MJCF file (`.xml`: needs a build with the feature `mujoco`).
     urdf: PathBuf,
     /// Base link (default: the URDF's root).
     #[arg(long)]
@@ -24,13 +25,40 @@ pub(crate) struct Args {
     joints: Option<Vec<f64>>,
 }
 
+/// An MJCF's chain (no velocity limits: they print as inf).
+#[cfg(feature = "mujoco")]
+fn mjcf(path: &std::path::Path, o: UrdfOptions) -> Result<Robot> {
+    let options = clearance::robot::MjcfOptions {
+        base: o.base,
+        tip: o.tip,
+        velocity_limits: None,
+    };
+    Robot::from_mjcf_file(path, &options).into_diagnostic()
+}
+
+#[cfg(not(feature = "mujoco"))]
+fn mjcf(path: &std::path::Path, _: UrdfOptions) -> Result<Robot> {
+    Err(miette::miette!(
+        "{}: an MJCF file needs MuJoCo's compiler: this build has no feature `mujoco` (eval \"$(scripts/mujoco-setup.sh)\"; cargo build --release --features mujoco)",
+        path.display()
+    ))
+}
+
 pub(crate) fn run(a: Args) -> Result<ExitCode> {
     let options = UrdfOptions {
         base: a.base,
         tip: a.tip,
         packages: PackagePaths::with_env(a.package_paths),
     };
-    let robot = Robot::from_urdf_file_with(&a.urdf, &options).into_diagnostic()?;
+    let is_mjcf = a
+        .urdf
+        .extension()
+        .is_some_and(|e| e == "xml" || e == "mjcf");
+    let robot = if is_mjcf {
+        mjcf(&a.urdf, options)?
+    } else {
+        Robot::from_urdf_file_with(&a.urdf, &options).into_diagnostic()?
+    };
     let q = a.joints.unwrap_or_else(|| vec![0.0; robot.dof()]);
     robot.check_joint_vector(&q).into_diagnostic()?;
     outln!(

@@ -12,6 +12,10 @@ pub enum RobotError {
     /// The file could not be read.
     #[error("{}: cannot read the URDF file: {message}", file.display())]
     Io { file: PathBuf, message: String },
+    /// An MJCF file MuJoCo's compiler refused, or whose bodies are not a serial chain of
+    /// hinge and slide joints with what a chain needs (feature `mujoco`).
+    #[error("{}: {problem}", file.display())]
+    Mjcf { file: PathBuf, problem: String },
     /// The path is a directory, device, FIFO or socket: reading one can block forever.
     #[error("{}: not a regular file ({kind}); expected a URDF file", file.display())]
     NotAFile { file: PathBuf, kind: String },

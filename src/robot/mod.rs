@@ -8,6 +8,8 @@ mod error;
 mod kinematics;
 mod mass;
 mod mesh;
+#[cfg(feature = "mujoco")]
+mod mjcf;
 mod urdf;
 mod xml_scan;
 
@@ -18,6 +20,8 @@ pub use mesh::{
     MAX_MESH_POSITIONS, MAX_MESH_TRIANGLES, MAX_MESH_VERTICES, MeshError, MeshParts, MeshPlace,
     PackagePaths, read_mesh,
 };
+#[cfg(feature = "mujoco")]
+pub use mjcf::MjcfOptions;
 pub use urdf::MAX_CHAIN_JOINTS;
 pub use xml_scan::{MAX_XML_ATTRIBUTES, MAX_XML_DEPTH, MAX_XML_ELEMENTS};
 
@@ -283,6 +287,17 @@ impl Robot {
         tip: Option<&str>,
     ) -> Result<Robot, RobotError> {
         urdf::load_str(text, source.into(), &UrdfOptions::new(base, tip))
+    }
+
+    /// Loads the chain from an MJCF file through MuJoCo's compiler (feature `mujoco`):
+    /// `base` and `tip` bodies default to the first body under the world and the single
+    /// leaf below it; MJCF has no joint velocity limits, so `options` gives them.
+    #[cfg(feature = "mujoco")]
+    pub fn from_mjcf_file(
+        path: impl Into<PathBuf>,
+        options: &MjcfOptions,
+    ) -> Result<Robot, RobotError> {
+        mjcf::load_file(path.into(), options)
     }
 
     /// Loads the chain from a URDF file with every option.

@@ -4,15 +4,17 @@
 use super::Scenario;
 use std::path::{Component, Path, PathBuf};
 
-/// Makes `robot.urdf` and each `robot.package_paths` entry absolute, from `dir` (the
+/// Makes `robot.urdf` (or `robot.mjcf`) and each `robot.package_paths` entry absolute, from `dir` (the
 /// base world's folder).
 pub(super) fn absolute_paths(robot: &mut toml::Table, dir: &Path) {
     let abs = |p: &str| {
         let joined = dir.join(p);
         std::fs::canonicalize(&joined).unwrap_or(joined)
     };
-    if let Some(toml::Value::String(u)) = robot.get_mut("urdf") {
-        *u = abs(u).display().to_string();
+    for key in ["urdf", "mjcf"] {
+        if let Some(toml::Value::String(u)) = robot.get_mut(key) {
+            *u = abs(u).display().to_string();
+        }
     }
     if let Some(toml::Value::Array(list)) = robot.get_mut("package_paths") {
         for v in list {
@@ -66,8 +68,10 @@ impl Scenario {
         let dir = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
         let rel = |p: &str| relative(Path::new(p), &dir).display().to_string();
         if let Some(toml::Value::Table(robot)) = root.get_mut("robot") {
-            if let Some(toml::Value::String(u)) = robot.get_mut("urdf") {
-                *u = rel(u);
+            for key in ["urdf", "mjcf"] {
+                if let Some(toml::Value::String(u)) = robot.get_mut(key) {
+                    *u = rel(u);
+                }
             }
             if let Some(toml::Value::Array(list)) = robot.get_mut("package_paths") {
                 for v in list {

@@ -56,22 +56,67 @@ impl World {
     }
 }
 
+/// The chain of `[robot] mjcf` (feature `mujoco`: MuJoCo's compiler reads it).
+#[cfg(feature = "mujoco")]
+fn mjcf_robot(
+    _ctx: &Ctx,
+    path: &Path,
+    r: &super::raw::RawRobot,
+) -> Result<Result<Robot, crate::robot::RobotError>, WorldError> {
+    let options = crate::robot::MjcfOptions {
+        base: r.base_link.as_ref().map(|s| s.get_ref().clone()),
+        tip: r.tip_link.as_ref().map(|s| s.get_ref().clone()),
+        velocity_limits: r.velocity_limits.as_ref().map(|v| v.get_ref().clone()),
+    };
+    Ok(Robot::from_mjcf_file(path, &options))
+}
+
+/// Without the feature an MJCF robot is refused, with how to get it.
+#[cfg(not(feature = "mujoco"))]
+fn mjcf_robot(
+    ctx: &Ctx,
+    _path: &Path,
+    r: &super::raw::RawRobot,
+) -> Result<Result<Robot, crate::robot::RobotError>, WorldError> {
+    let span = r.mjcf.as_ref().map(|m| m.span()).unwrap_or_default();
+    Err(ctx.err(
+        span,
+        "an MJCF robot needs MuJoCo's compiler: this build has no feature `mujoco`; expected urdf = \"FILE.urdf\", or a build with the feature (eval \"$(scripts/mujoco-setup.sh)\"; cargo build --release --features mujoco)",
+    ))
+}
+
 fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
     let dir = file.parent().unwrap_or(Path::new("."));
     let r = raw.robot.get_ref();
-    let urdf_path = dir.join(r.urdf.get_ref());
+    let (desc, key) = match (&r.urdf, &r.mjcf) {
+        (Some(u), None) => (u, "urdf"),
+        (None, Some(m)) => (m, "mjcf"),
+        (Some(_), Some(m)) => {
+            return Err(ctx.err(
+                m.span(),
+                "[robot] has both urdf and mjcf; expected one robot description",
+            ));
+        }
+        (None, None) => {
+            return Err(ctx.err(
+                raw.robot.span(),
+                "[robot] has no urdf; expected urdf = \"FILE.urdf\" (or mjcf = \"FILE.xml\")",
+            ));
+        }
+    };
+    let urdf_path = dir.join(desc.get_ref());
     if !urdf_path.is_file() {
         let what = if urdf_path.exists() {
             "not a file"
         } else {
             "no file"
         };
-        let rule = if Path::new(r.urdf.get_ref()).is_absolute() {
+        let rule = if Path::new(desc.get_ref()).is_absolute() {
             String::new()
         } else {
             format!(
-                ": urdf = '{}' is relative to the world file's folder ({}), not to the working folder",
-                r.urdf.get_ref(),
+                ": {key} = '{}' is relative to the world file's folder ({}), not to the working folder",
+                desc.get_ref(),
                 if dir.as_os_str().is_empty() {
                     Path::new(".")
                 } else {
@@ -81,9 +126,30 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
             )
         };
         return Err(ctx.err(
-            r.urdf.span(),
+            desc.span(),
             format!("{what} at {}{rule}", urdf_path.display()),
         ));
+    }
+    match (key, &r.velocity_limits, &r.package_paths) {
+        ("urdf", Some(v), _) => {
+            return Err(ctx.err(
+                v.span(),
+                "velocity_limits is for an MJCF robot; a URDF's <limit velocity> gives them",
+            ));
+        }
+        ("mjcf", None, _) => {
+            return Err(ctx.err(
+                desc.span(),
+                "an MJCF gives no joint velocity limits; expected [robot] velocity_limits = [...] with one value [rad/s or m/s] per movable joint",
+            ));
+        }
+        ("mjcf", _, Some(p)) => {
+            return Err(ctx.err(
+                p.span(),
+                "package_paths is for a URDF's package:// meshes; an MJCF finds its meshes through its own meshdir",
+            ));
+        }
+        _ => {}
     }
     let folders: Vec<PathBuf> = r
         .package_paths
@@ -106,21 +172,25 @@ fn build(ctx: &Ctx, file: &Path, raw: RawWorld) -> Result<World, WorldError> {
         tip: r.tip_link.as_ref().map(|s| s.get_ref().clone()),
         packages: PackagePaths::with_env(folders),
     };
-    let mut robot = Robot::from_urdf_file_with(&urdf_path, &options).map_err(|e| {
+    let loaded = match key {
+        "urdf" => Robot::from_urdf_file_with(&urdf_path, &options),
+        _ => mjcf_robot(ctx, &urdf_path, r)?,
+    };
+    let mut robot = loaded.map_err(|e| {
         let span = match &e {
             crate::robot::RobotError::UnknownLink { name, .. } => [&r.base_link, &r.tip_link]
                 .into_iter()
                 .flatten()
                 .find(|s| s.get_ref() == name)
-                .map_or(r.urdf.span(), |s| s.span()),
-            _ => r.urdf.span(),
+                .map_or(desc.span(), |s| s.span()),
+            _ => desc.span(),
         };
         ctx.err(span, e.to_string())
     })?;
     let decompose = r.convex_decomposition.unwrap_or(false);
     if decompose && let Some((link, mesh, n)) = too_large_to_decompose(&robot) {
         return Err(ctx.err(
-            r.urdf.span(),
+            desc.span(),
             format!(
                 "link '{link}': mesh '{mesh}' has {n} triangles; [robot] convex_decomposition takes meshes of at most {MAX_DECOMPOSITION_TRIANGLES} (its time grows with them): simplify the mesh or leave decomposition off (one convex hull per mesh)"
             ),

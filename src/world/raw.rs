@@ -74,10 +74,17 @@ pub(super) struct RawStress {
 #[derive(Debug, Deserialize)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a [robot] table with urdf and initial_joints"
+    expecting = "a [robot] table with urdf (or mjcf) and initial_joints"
 )]
 pub(super) struct RawRobot {
-    pub urdf: S<String>,
+    #[serde(default)]
+    pub urdf: Option<S<String>>,
+    /// An MJCF file instead of the URDF (feature `mujoco`: read by MuJoCo's compiler).
+    #[serde(default)]
+    pub mjcf: Option<S<String>>,
+    /// One velocity limit per movable joint [rad/s or m/s]: an MJCF has none.
+    #[serde(default)]
+    pub velocity_limits: Option<S<Vec<f64>>>,
     #[serde(default)]
     pub base_link: Option<S<String>>,
     #[serde(default)]
