@@ -1,5 +1,5 @@
-//! `clearance robot FILE`: inspect a chain from a URDF, or from an MJCF (`.xml`, with
-//! the feature `mujoco`).
+//! `clearance robot FILE`: inspect a chain from a URDF, or from an MJCF (with the
+//! feature `mujoco`).
 
 use clearance::robot::{PackagePaths, Robot, UrdfOptions};
 use miette::{IntoDiagnostic, Result};
@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub(crate) struct Args {
-    /// The URDF file, or an MJCF file (`.xml`: needs a build with the feature `mujoco`).
+    /// The URDF file, or an MJCF file (root `<mujoco>`: in builds with the feature `mujoco`).
     urdf: PathBuf,
     /// Base link (default: the URDF's root).
     #[arg(long)]
@@ -50,11 +50,9 @@ pub(crate) fn run(a: Args) -> Result<ExitCode> {
         tip: a.tip,
         packages: PackagePaths::with_env(a.package_paths),
     };
-    let is_mjcf = a
-        .urdf
-        .extension()
-        .is_some_and(|e| e == "xml" || e == "mjcf");
-    let robot = if is_mjcf {
+    // An MJCF goes to MuJoCo's compiler where the build has it; elsewhere the URDF
+    // reader names it for what it is.
+    let robot = if cfg!(feature = "mujoco") && Robot::is_mjcf_file(&a.urdf) {
         mjcf(&a.urdf, options)?
     } else {
         Robot::from_urdf_file_with(&a.urdf, &options).into_diagnostic()?

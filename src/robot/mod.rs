@@ -300,6 +300,14 @@ impl Robot {
         mjcf::load_file(path.into(), options)
     }
 
+    /// Whether the file at `path` is an MJCF (its root element `<mujoco>`), for callers
+    /// that take either description; false when it cannot be read.
+    pub fn is_mjcf_file(path: &std::path::Path) -> bool {
+        crate::input::read_text(path, MAX_URDF_BYTES)
+            .ok()
+            .is_some_and(|t| matches!(xml_scan::root(&t), Some(("mujoco", _))))
+    }
+
     /// Loads the chain from a URDF file with every option.
     pub fn from_urdf_file_with(
         path: impl Into<PathBuf>,
