@@ -733,3 +733,29 @@ def test_ctrl_c_stops_a_sweep_and_leaves_only_whole_records(tmp_path):
     with pytest.raises(ValueError, match="own files"):
         clearance.stress(short_stress(), runs=1, out=tmp_path / "t",
                          controllers={"comparison.json": hold})
+
+
+def test_the_mujoco_engine_from_python_gives_the_command_lines_summary(tmp_path):
+    # Only a package built with the feature has the engine (MATURIN_PEP517_ARGS="--features
+    # mujoco"); CI builds one and demands this test with CLEARANCE_REQUIRE_MUJOCO=1.
+    try:
+        world = clearance.load(CROSSING, set={"sim.engine": "mujoco", "sim.duration": 2.0})
+    except clearance.WorldError as e:
+        assert "no MuJoCo engine" in str(e)
+        if os.environ.get("CLEARANCE_REQUIRE_MUJOCO") == "1":
+            pytest.fail(f"this package has no MuJoCo engine: {e}")
+        pytest.skip("this package was built without the feature mujoco")
+    r = clearance.run(world)
+    assert r.summary["engine"] == "mujoco" and r.summary["collision_free"] is True
+    code, _, err = cli("run", str(CROSSING), "--set", "sim.engine=mujoco", "--set",
+                       "sim.duration=2.0", "--out", str(tmp_path / "c"))
+    if code == 2 and "no MuJoCo engine" in err:
+        if os.environ.get("CLEARANCE_REQUIRE_MUJOCO") == "1":
+            pytest.fail(f"the command line has no MuJoCo engine: {err}")
+        pytest.skip("the command line was built without the feature mujoco")
+    assert code == 0, err
+    theirs = json.loads((tmp_path / "c" / "summary.json").read_text())
+    assert untimed(r.summary) == untimed(theirs)
+    sim = clearance.Sim(world)
+    sim.step(np.zeros(world.dof))
+    assert sim.summary()["engine"] == "mujoco"
