@@ -97,12 +97,15 @@ fn link_index(w: &World, link: &Bound<'_, PyAny>) -> PyResult<usize> {
 /// An obstacle named by its index or its name.
 fn obstacle_index(w: &World, obstacle: &Bound<'_, PyAny>) -> PyResult<usize> {
     let count = w.obstacles.len();
-    if let Ok(i) = obstacle.extract::<usize>() {
-        if i < count {
-            return Ok(i);
+    if let Ok(i) = obstacle.extract::<i64>() {
+        if let Ok(k) = usize::try_from(i)
+            && k < count
+        {
+            return Ok(k);
         }
         return Err(PyIndexError::new_err(format!(
-            "obstacle {i}: the world has {count} obstacles"
+            "obstacle {i}: the world has {count} obstacles (0 to {})",
+            count.saturating_sub(1)
         )));
     }
     let name: String = obstacle.extract()?;

@@ -320,6 +320,8 @@ def test_a_sim_steers_the_ball_away_and_the_held_arm_stays_clear():
         sim.move_obstacle("nothing", [0, 0, 0])
     with pytest.raises(IndexError, match="1 obstacles"):
         sim.move_obstacle(1, [0, 0, 0])
+    with pytest.raises(IndexError, match="obstacle -1"):
+        sim.move_obstacle(-1, [0, 0, 0])
     with pytest.raises(ValueError, match="finite"):
         sim.move_obstacle(0, [np.nan, 0, 0])
     with pytest.raises(ValueError, match="3 numbers"):
