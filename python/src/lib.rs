@@ -121,9 +121,11 @@ fn obstacle_index(w: &World, obstacle: &Bound<'_, PyAny>) -> PyResult<usize> {
         })
 }
 
-fn vector(py: Python<'_>, x: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<f64>> {
-    let np = py.import("numpy")?;
-    let kw = PyDict::new(py);
+/// A Python value as a 1-D float64 array's values; `noun` names its entries in the
+/// error for another shape ("expected a 1-D array of {n} {noun}").
+fn array1(x: &Bound<'_, PyAny>, n: usize, noun: &str, what: &str) -> PyResult<Vec<f64>> {
+    let np = x.py().import("numpy")?;
+    let kw = PyDict::new(x.py());
     kw.set_item("dtype", np.getattr("float64")?)?;
     let a = np
         .call_method("asarray", (x,), Some(&kw))
@@ -131,11 +133,15 @@ fn vector(py: Python<'_>, x: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResul
     let shape: Vec<usize> = a.getattr("shape")?.extract()?;
     if shape.len() != 1 {
         return Err(PyValueError::new_err(format!(
-            "{what}: expected a 1-D array of {n} numbers, got an array of shape {shape:?}"
+            "{what}: expected a 1-D array of {n} {noun}, got an array of shape {shape:?}"
         )));
     }
     let arr: PyReadonlyArray1<'_, f64> = a.extract()?;
-    let v = arr.as_array().to_vec();
+    Ok(arr.as_array().to_vec())
+}
+
+fn vector(_py: Python<'_>, x: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<f64>> {
+    let v = array1(x, n, "numbers", what)?;
     if v.len() != n {
         return Err(PyValueError::new_err(format!(
             "{what}: expected {n} numbers, got {}",
@@ -153,21 +159,8 @@ fn rates_error(e: RatesError) -> PyErr {
 }
 
 /// Joint rates from a Python value, checked as [`Runner::step_with`] checks them.
-fn rates_of(py: Python<'_>, x: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<f64>> {
-    let np = py.import("numpy")?;
-    let kw = PyDict::new(py);
-    kw.set_item("dtype", np.getattr("float64")?)?;
-    let a = np
-        .call_method("asarray", (x,), Some(&kw))
-        .map_err(|e| PyValueError::new_err(format!("{what}: not an array of numbers ({e})")))?;
-    let shape: Vec<usize> = a.getattr("shape")?.extract()?;
-    if shape.len() != 1 {
-        return Err(PyValueError::new_err(format!(
-            "{what}: expected a 1-D array of {n} joint rates, got an array of shape {shape:?}"
-        )));
-    }
-    let arr: PyReadonlyArray1<'_, f64> = a.extract()?;
-    let v = arr.as_array().to_vec();
+fn rates_of(_py: Python<'_>, x: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<f64>> {
+    let v = array1(x, n, "joint rates", what)?;
     match rates_problem(&v, n) {
         Some(e) => Err(PyValueError::new_err(format!("{what}: {e}"))),
         None => Ok(v),

@@ -120,6 +120,14 @@ impl Engine for KinematicEngine {
         position: Point3<f64>,
         velocity: Vector3<f64>,
     ) -> Result<(), SteerError> {
-        steer_in(&mut self.obstacles, index, self.time, position, velocity)
+        steer_in(
+            &mut self.obstacles,
+            |o| o,
+            index,
+            self.time,
+            position,
+            velocity,
+        )
+        .map(|_| ())
     }
 }

@@ -336,12 +336,14 @@ impl Engine for MujocoEngine {
         position: Point3<f64>,
         velocity: Vector3<f64>,
     ) -> Result<(), SteerError> {
-        let count = self.obstacles.len();
-        let o = self
-            .obstacles
-            .get_mut(index)
-            .ok_or(SteerError::NoSuch { index, count })?;
-        o.spec.steer(self.time, position, velocity)?;
+        super::obstacle::steer_in(
+            &mut self.obstacles,
+            |o| &mut o.spec,
+            index,
+            self.time,
+            position,
+            velocity,
+        )?;
         self.place_mocaps(self.time);
         self.data.kinematics();
         Ok(())

@@ -166,17 +166,20 @@ pub enum SteerError {
     },
 }
 
-/// Obstacle `index` of `obstacles` steered as [`Obstacle::steer`] does.
-pub(crate) fn steer_in(
-    obstacles: &mut [Obstacle],
+/// Item `index` of an engine's obstacles (`spec` its [`Obstacle`]) steered as
+/// [`Obstacle::steer`] does; the item, for the engine to place its body.
+pub(crate) fn steer_in<T>(
+    items: &mut [T],
+    spec: impl Fn(&mut T) -> &mut Obstacle,
     index: usize,
     t: f64,
     position: Point3<f64>,
     velocity: Vector3<f64>,
-) -> Result<(), SteerError> {
-    let count = obstacles.len();
-    obstacles
+) -> Result<&mut T, SteerError> {
+    let count = items.len();
+    let item = items
         .get_mut(index)
-        .ok_or(SteerError::NoSuch { index, count })?
-        .steer(t, position, velocity)
+        .ok_or(SteerError::NoSuch { index, count })?;
+    spec(item).steer(t, position, velocity)?;
+    Ok(item)
 }

@@ -442,12 +442,14 @@ impl Engine for RapierEngine {
         position: Point3<f64>,
         velocity: Vector3<f64>,
     ) -> Result<(), SteerError> {
-        let count = self.obstacles.len();
-        let o = self
-            .obstacles
-            .get_mut(index)
-            .ok_or(SteerError::NoSuch { index, count })?;
-        o.spec.steer(self.time, position, velocity)?;
+        let o = super::obstacle::steer_in(
+            &mut self.obstacles,
+            |o| &mut o.spec,
+            index,
+            self.time,
+            position,
+            velocity,
+        )?;
         let pose = to_pose(&o.spec.pose_at(position));
         let body = &mut self.world.bodies[o.handle];
         body.set_position(pose, true);
